@@ -97,6 +97,11 @@ void main() {
 
 }  // namespace
 
+bool AnyDisplayInitialized() {
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  return !g_display_users.empty();
+}
+
 EglPlatform ParseEglPlatform(const std::string& name) {
   if (name == "auto") return EglPlatform::kAuto;
   if (name == "surfaceless") return EglPlatform::kSurfaceless;

@@ -41,6 +41,11 @@ enum class EglPlatform {
 EglPlatform ParseEglPlatform(const std::string& name);
 const char* EglPlatformName(EglPlatform p);
 
+// True once a Renderer has initialised an EGL display in this process (displays stay
+// initialised for the life of the process). A process that forks children which render
+// must fork before this: a driver's state does not survive fork().
+bool AnyDisplayInitialized();
+
 // How the image is formed from the rendered irradiance, in this order: MSAA (while drawing),
 // defocus blur, exposure and contrast, additive noise, clamping and 8-bit rounding.
 struct ImageFormation {

@@ -143,6 +143,17 @@ TEST_F(Sweep, OneRowPerRunAndModeNoNanAndTwoJobsGiveByteIdenticalResults) {
   std::string out;
   ASSERT_EQ(Cli("sweep " + kSmoke + " --out " + dir + " --jobs 2", &out), 0) << out;
   EXPECT_EQ(ReadFile(fs::path(dir) / "results.csv"), reference_);
+  EXPECT_NE(out.find("\"workers\": 2"), std::string::npos) << out;  // two processes
+
+  // Sweep workers rasterise on their own thread (LP_NUM_THREADS=0 unless the user sets it);
+  // with llvmpipe's rasteriser threads the images, hence the results, are the same.
+  const std::string threaded = (TempDir() / "threaded").string();
+  ASSERT_EQ(Shell("LP_NUM_THREADS=2 " + Cat(PULSEVS_BINARY, " sweep ") + kSmoke + " --out " +
+                      threaded + " --jobs 1",
+                  &out),
+            0)
+      << out;
+  EXPECT_EQ(ReadFile(fs::path(threaded) / "results.csv"), reference_);
 }
 
 TEST_F(Sweep, ResumedSweepEqualsUninterrupted) {

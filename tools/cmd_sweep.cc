@@ -75,7 +75,8 @@ void RunSweepCommand(const SweepArgs& a) {
   j["runs_per_minute"] = r.runs_per_minute;
   j["cpu_s"] = r.cpu_s;
   j["cpu_s_per_run"] = r.cpu_s_per_run;
-  j["peak_rss_mib"] = static_cast<double>(r.peak_rss_kib) / 1024.0;
+  j["workers"] = r.workers;
+  j["peak_rss_mib_per_worker"] = static_cast<double>(r.peak_rss_kib) / 1024.0;
   std::printf("%s\n", j.dump(2).c_str());
   if (a.plot) {
     const std::string script = io::AssetsRoot() + "/../tools/plot_sweep.py";
@@ -105,7 +106,7 @@ void RegisterSweepCommand(CLI::App& app) {
   cmd->add_option("study", args->study, "Study YAML (see assets/studies/noise.yaml)")->required();
   cmd->add_option("--out", args->out_dir, "Output directory (new or empty, or --resume)")
       ->required();
-  cmd->add_option("--jobs", args->jobs, "Worker threads, one EGL context each (default 1)");
+  cmd->add_option("--jobs", args->jobs, "Workers: processes of one core and one EGL context each (default 1)");
   cmd->add_option("--shard", args->shard,
                   "Run only grid points with index % N == K-1 (K/N, 1-based); join the "
                   "shards' results.csv with `pulsevs merge`");

@@ -1,27 +1,33 @@
 #include "tools/sweep.h"
 
+#include <sys/mman.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <set>
 #include <sstream>
-#include <thread>
 #include <cstdlib>
 
 #include <nlohmann/json.hpp>
 
 #include "control/pbvs.h"
 #include "core/error.h"
+#include "renderer/renderer.h"
 #include "tools/io/camera_io.h"
 #include "tools/io/target_io.h"
 #include "tools/io/yaml_util.h"
@@ -174,6 +180,52 @@ std::string RowsFor(const GridPoint& p, const RunOutcome& r) {
   }
   return out;
 }
+
+double Seconds(const timeval& t) {
+  return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+}
+
+// The workers' shared state: the next run to take, counts, the first failure and each
+// run's timing. In anonymous memory shared with the worker processes (MAP_SHARED) when
+// there are several; the atomics are lock-free, so they are atomic across processes too.
+struct WorkQueue {
+  struct Timing {
+    double wall_s = 0.0, cpu_s = 0.0;  // cpu: the worker thread's
+    int ran = 0;
+  };
+  enum : int { kNone = 0, kInputError = 1, kOtherError = 2 };
+  static_assert(std::atomic<std::size_t>::is_always_lock_free &&
+                std::atomic<int>::is_always_lock_free);
+
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> done{0};
+  std::atomic<int> failed{kNone};  // the kind of the first failure
+  std::size_t bytes = 0;
+  char message[4096] = {};         // its message; read once every worker has ended
+
+  static WorkQueue* Create(std::size_t runs, bool shared) {
+    const std::size_t bytes = sizeof(WorkQueue) + runs * sizeof(Timing);
+    void* m = ::mmap(nullptr, bytes, PROT_READ | PROT_WRITE,
+                     (shared ? MAP_SHARED : MAP_PRIVATE) | MAP_ANONYMOUS, -1, 0);
+    if (m == MAP_FAILED) throw std::runtime_error("sweep: mmap of the work queue failed");
+    WorkQueue* q = new (m) WorkQueue;
+    q->bytes = bytes;
+    for (std::size_t i = 0; i < runs; ++i) new (q->timing() + i) Timing;
+    return q;
+  }
+  static void Destroy(WorkQueue* q) {
+    const std::size_t bytes = q->bytes;
+    q->~WorkQueue();
+    ::munmap(q, bytes);
+  }
+  Timing* timing() { return reinterpret_cast<Timing*>(this + 1); }
+  void Fail(int kind, const std::string& what) {
+    int none = kNone;
+    if (!failed.compare_exchange_strong(none, kind)) return;  // the first one is reported
+    std::snprintf(message, sizeof message, "%s", what.c_str());
+  }
+};
+static_assert(sizeof(WorkQueue) % alignof(WorkQueue::Timing) == 0);
 
 double ProcessCpuSeconds() {
   rusage u{};
@@ -491,25 +543,23 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
   }
   rep.shard_points = static_cast<int>(mine.size());
 
-  struct Timing {
-    double wall_s = 0.0, thread_cpu_s = 0.0;
-  };
-  std::map<int, Timing> timings;
-  std::mutex mu;
-  std::atomic<std::size_t> next{0};
-  std::atomic<int> done{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  const bool progress = o.progress;
   const int total = static_cast<int>(todo.size());
+  const int nworkers = std::min<int>(o.jobs, std::max(1, total));
+  // A worker is one core: its llvmpipe context rasterises on the worker's own thread
+  // instead of spawning a rasteriser thread per core of the machine (which, in N workers
+  // on an N-core node, oversubscribes the cores). Mesa reads LP_NUM_THREADS when the
+  // display is initialised, in the worker. The user's setting wins; the images do not
+  // depend on it (tests/sweep_test.cc compares a sweep with `pulsevs run`).
+  ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
+  WorkQueue* q = WorkQueue::Create(todo.size(), /*shared=*/nworkers > 1);
   const double cpu0 = ProcessCpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    VisionLoopCache loops;  // this thread's EGL context and texture, reused between runs
+  const auto work = [&] {
+    VisionLoopCache loops;  // this worker's EGL context and texture, reused between runs
     try {
       for (;;) {
-        if (failed) return;
-        const std::size_t i = next++;
+        if (q->failed.load() != 0) return;
+        const std::size_t i = q->next.fetch_add(1);
         if (i >= todo.size()) return;
         const GridPoint& p = *todo[i];
         const auto w0 = std::chrono::steady_clock::now();
@@ -518,39 +568,85 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
         req.scenario = ScenarioFor(s, p);
         req.traces = false;
         req.loops = &loops;
-        // The VisionLoop (its EGL context) is created and used in this thread only.
         const RunOutcome r = RunScenario(req);
         io::WriteFileAtomic((parts / (RunId(p.index) + ".csv")).string(), RowsFor(p, r));
-        Timing t;
+        WorkQueue::Timing& t = q->timing()[i];
         t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-        t.thread_cpu_s = ThreadCpuSeconds() - c0;
-        std::lock_guard<std::mutex> lock(mu);
-        timings[p.index] = t;
-        const int n = ++done;
-        if (progress) {
-          std::fprintf(stderr, "\rsweep: %d/%d runs (%d done before)", n, total, rep.skipped);
-          if (n == total) std::fprintf(stderr, "\n");
+        t.cpu_s = ThreadCpuSeconds() - c0;
+        t.ran = 1;
+        const int n = q->done.fetch_add(1) + 1;
+        if (o.progress) {  // one write(2) each: lines of different workers do not mix
+          char line[96];
+          std::snprintf(line, sizeof line, "\rsweep: %d/%d runs (%d done before)%s", n, total,
+                        rep.skipped, n == total ? "\n" : "");
+          std::fputs(line, stderr);
         }
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      failed = true;
+    } catch (const InputError& e) {
+      q->Fail(WorkQueue::kInputError, e.what());
+    } catch (const std::exception& e) {
+      q->Fail(WorkQueue::kOtherError, e.what());
     }
   };
-  const int nthreads = std::min<int>(o.jobs, std::max(1, total));
-  // Several workers share the cores: let each llvmpipe context rasterise on one thread
-  // instead of every context spawning one thread per core (Mesa reads LP_NUM_THREADS when
-  // the EGL display is initialised, i.e. by the first worker). The user's setting wins.
-  // The images do not depend on it (tests/sweep_test.cc compares --jobs 1 and 2).
-  if (nthreads > 1) ::setenv("LP_NUM_THREADS", "1", /*overwrite=*/0);
-  std::vector<std::thread> threads;
-  for (int k = 0; k < nthreads; ++k) threads.emplace_back(worker);
-  for (std::thread& t : threads) t.join();
-  if (error) std::rethrow_exception(error);
+  long worker_rss_kib = 0;
+  double children_cpu_s = 0.0;
+  if (nworkers == 1) {
+    work();
+  } else {
+    // Workers are processes, not threads: a driver may serialise the contexts of one
+    // process (llvmpipe rasterises all of a process's contexts through one queue, so two
+    // threads reached only 1.3x one), while processes share nothing but `q`.
+    PULSEVS_CHECK(!renderer::AnyDisplayInitialized());  // fork() before any EGL state
+    std::fflush(nullptr);
+    const pid_t parent = ::getpid();
+    std::vector<pid_t> pids;
+    for (int k = 0; k < nworkers; ++k) {
+      const pid_t pid = ::fork();
+      if (pid < 0) {
+        q->Fail(WorkQueue::kOtherError, std::string("sweep: fork failed: ") + std::strerror(errno));
+        break;
+      }
+      if (pid == 0) {
+        ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // do not outlive a killed sweep
+        if (::getppid() != parent) ::_exit(1);
+        work();
+        std::fflush(nullptr);
+        ::_exit(0);  // no atexit handlers or destructors of the parent's state
+      }
+      pids.push_back(pid);
+    }
+    for (const pid_t pid : pids) {
+      int status = 0;
+      rusage u{};
+      while (::wait4(pid, &status, 0, &u) < 0 && errno == EINTR) {
+      }
+      children_cpu_s += Seconds(u.ru_utime) + Seconds(u.ru_stime);
+      worker_rss_kib = std::max(worker_rss_kib, u.ru_maxrss);
+      if (WIFSIGNALED(status)) {
+        q->Fail(WorkQueue::kOtherError,
+                "sweep: worker process " + std::to_string(pid) + " was killed by signal " +
+                    std::to_string(WTERMSIG(status)) +
+                    "; the finished runs are kept in " + parts.string() +
+                    ", --resume continues");
+      } else if (WEXITSTATUS(status) != 0 && q->failed.load() == 0) {
+        q->Fail(WorkQueue::kOtherError, "sweep: worker process " + std::to_string(pid) +
+                                            " exited with status " +
+                                            std::to_string(WEXITSTATUS(status)));
+      }
+    }
+  }
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  rep.cpu_s = ProcessCpuSeconds() - cpu0;
-  rep.ran = done;
+  rep.cpu_s = ProcessCpuSeconds() - cpu0 + children_cpu_s;
+  rep.ran = q->done.load();
+  std::map<int, WorkQueue::Timing> timings;
+  for (std::size_t i = 0; i < todo.size(); ++i) {
+    if (q->timing()[i].ran) timings[todo[i]->index] = q->timing()[i];
+  }
+  const int failure = q->failed.load();
+  const std::string message = q->message;
+  WorkQueue::Destroy(q);
+  if (failure == WorkQueue::kInputError) throw InputError(message);
+  if (failure != 0) throw std::runtime_error(message);
 
   // results.csv: this shard's rows, in run id order, from the parts on disk.
   std::string csv = SweepCsvHeader();
@@ -566,7 +662,7 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
     tcsv += ',';
     tcsv += Num(t.wall_s);
     tcsv += ',';
-    tcsv += Num(t.thread_cpu_s);
+    tcsv += Num(t.cpu_s);
     tcsv += '\n';
   }
   io::WriteFileAtomic((dir / "timing.csv").string(), tcsv);
@@ -574,7 +670,8 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
   rep.runs_per_minute = rep.wall_s > 0 ? 60.0 * rep.ran / rep.wall_s : 0.0;
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  rep.peak_rss_kib = u.ru_maxrss;
+  rep.peak_rss_kib = std::max(worker_rss_kib, u.ru_maxrss);
+  rep.workers = nworkers;
   return rep;
 }
 
