@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 namespace pulsevs::renderer::internal {
 namespace {
@@ -57,6 +58,77 @@ std::uint64_t SplitMix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+// The noise table indices of one row: pixel 4 g + j takes bits 16 j .. 16 j + 11 of
+// SplitMix64(frame_seed + (base + 4 g) C), so one hash serves 4 pixels. Loops of
+// independent integer and table operations, which vectorise (and run on AVX2 or AVX-512
+// lanes where the CPU has them: the same values on every machine).
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void NoiseIndices(
+    std::uint64_t frame_seed, std::uint64_t base, int groups, std::uint16_t* __restrict idx) {
+  for (int g = 0; g < groups; ++g) {
+    const std::uint64_t h = SplitMix64(
+        frame_seed + (base + 4 * static_cast<std::uint64_t>(g)) * 0x9e3779b97f4a7c15ULL);
+    for (int j = 0; j < 4; ++j) {
+      idx[4 * g + j] = static_cast<std::uint16_t>((h >> (16 * j)) & (kNormalTableSize - 1));
+    }
+  }
+}
+
+// px[x] = clamp(px[x] + table[idx[x]], 0, 255): the noise of the no-blur path.
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void AddNoiseInt(
+    const std::uint16_t* __restrict idx, const std::int32_t* __restrict table, int w,
+    std::uint8_t* __restrict px) {
+  for (int x = 0; x < w; ++x) {
+    int g = px[x] + table[idx[x]];
+    g = g < 0 ? 0 : g;
+    px[x] = static_cast<std::uint8_t>(g > 255 ? 255 : g);
+  }
+}
+
+// v[x] += table[idx[x]]; the same float addition per pixel on every code path.
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void AddNoiseFloat(
+    const std::uint16_t* __restrict idx, const float* __restrict table, int w,
+    float* __restrict v) {
+  for (int x = 0; x < w; ++x) v[x] += table[idx[x]];
+}
+
+// out[x] = clamp(round(v[x]), 0, 255). Values are within a few hundred gray levels:
+// truncating v + 0.5 rounds the non-negative ones, and the clamp catches the rest
+// (branch-free: noisy paper sits at the clamp, where branches mispredict).
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void RoundToGray(
+    const float* __restrict v, int w, std::uint8_t* __restrict out) {
+  for (int x = 0; x < w; ++x) {
+    int q = static_cast<int>(v[x] + 0.5f);
+    q = q < 0 ? 0 : q;
+    out[x] = static_cast<std::uint8_t>(q > 255 ? 255 : q);
+  }
+}
+
+// First index in [0, n) whose byte differs from v (n if none), 8 bytes at a time: rows are
+// mostly background, and a byte loop there was a sixth of the pass.
+int FirstOther(const std::uint8_t* p, int n, std::uint8_t v) {
+  const std::uint64_t pattern = 0x0101010101010101ULL * v;
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, p + i, 8);
+    if (word != pattern) break;
+  }
+  while (i < n && p[i] == v) ++i;
+  return i;
+}
+// Last index in [lo, n) whose byte differs from v (lo - 1 if none).
+int LastOther(const std::uint8_t* p, int lo, int n, std::uint8_t v) {
+  const std::uint64_t pattern = 0x0101010101010101ULL * v;
+  int i = n;  // p[i..n) are all v
+  for (; i - 8 >= lo; i -= 8) {
+    std::uint64_t word;
+    std::memcpy(&word, p + i - 8, 8);
+    if (word != pattern) break;
+  }
+  while (i > lo && p[i - 1] == v) --i;
+  return i - 1;
+}
+
 }  // namespace
 
 ImageFormationPass::ImageFormationPass(const ImageFormation& f) : f_(f) {
@@ -86,7 +158,7 @@ ImageFormationPass::ImageFormationPass(const ImageFormation& f) : f_(f) {
     normal_int_.resize(kN);
     for (int k = 0; k < kN; ++k) {
       normal_[k] = static_cast<float>(q[k] * scale);
-      normal_int_[k] = static_cast<std::int16_t>(std::lround(q[k] * scale));
+      normal_int_[k] = static_cast<std::int32_t>(std::lround(q[k] * scale));
     }
   }
 }
@@ -96,6 +168,7 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
   const size_t n = static_cast<size_t>(w) * h;
   const int r = static_cast<int>(kernel_.size()) - 1;
   row_.resize(w);
+  noise_idx_.resize(static_cast<size_t>((w + 3) / 4) * 4);
   // Rows are mostly a uniform background with the target in a span [a, b]: outside the
   // span grown by the kernel radius, the blur of a constant is that constant's blur,
   // computed once with the very same float operations (so the result is bit-identical to
@@ -119,9 +192,8 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
       const std::uint8_t* in = img->row(y);
       float* out = tmp_.data() + static_cast<size_t>(y) * w;
       const int bg = in[0];
-      int a = 0, b = w - 1;
-      while (a < w && in[a] == bg) ++a;
-      while (b >= a && in[b] == bg) --b;
+      const int a = FirstOther(in, w, in[0]);
+      const int b = a == w ? a - 1 : LastOther(in, a, w, in[0]);
       row_z_[y] = bg;
       row_a_[y] = a;
       row_b_[y] = b;  // b < a: the whole row is bg
@@ -129,16 +201,27 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
       const float flat = hflat(bg);
       for (int x = 0; x < x0; ++x) out[x] = flat;
       for (int x = x1 + 1; x < w; ++x) out[x] = flat;
+      // Interior [i0, i1] tap by tap over the pixels (vectorises), the borders with clamped
+      // indices; each pixel sums its taps in the same order either way.
+      const int i0 = std::max(x0, r), i1 = std::min(x1, w - 1 - r);
       for (int x = x0; x <= x1; ++x) {
+        if (x == i0 && i0 <= i1) x = i1 + 1;
+        if (x > x1) break;
         float acc = kernel_[0] * in[x];
-        if (x >= r && x + r < w) {
-          for (int k = 1; k <= r; ++k) acc += kernel_[k] * (in[x - k] + in[x + k]);
-        } else {
-          for (int k = 1; k <= r; ++k) {
-            acc += kernel_[k] * (in[std::max(x - k, 0)] + in[std::min(x + k, w - 1)]);
-          }
+        for (int k = 1; k <= r; ++k) {
+          acc += kernel_[k] * (in[std::max(x - k, 0)] + in[std::min(x + k, w - 1)]);
         }
         out[x] = acc;
+      }
+      if (i0 <= i1) {
+        const float k0 = kernel_[0];
+        for (int x = i0; x <= i1; ++x) out[x] = k0 * in[x];
+        for (int k = 1; k <= r; ++k) {
+          const float wk = kernel_[k];
+          const std::uint8_t* lo = in - k;
+          const std::uint8_t* hi = in + k;
+          for (int x = i0; x <= i1; ++x) out[x] += wk * static_cast<float>(lo[x] + hi[x]);
+        }
       }
     }
   }
@@ -151,14 +234,8 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
     for (int y = 0; y < h; ++y) {
       std::uint8_t* px = img->row(y);
       const std::uint64_t base = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w);
-      for (int x = 0; x < w; x += 4) {
-        const std::uint64_t bits = SplitMix64(frame_seed + (base + x) * 0x9e3779b97f4a7c15ULL);
-        const int m = std::min(4, w - x);
-        for (int j = 0; j < m; ++j) {
-          const int g = px[x + j] + normal_int_[(bits >> (16 * j)) & (kNormalTableSize - 1)];
-          px[x + j] = static_cast<std::uint8_t>(std::min(std::max(g, 0), 255));
-        }
-      }
+      NoiseIndices(frame_seed, base, (w + 3) / 4, noise_idx_.data());
+      AddNoiseInt(noise_idx_.data(), normal_int_.data(), w, px);
     }
     return;
   }
@@ -199,27 +276,17 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
       for (int x = 0; x < w; ++x) v[x] = in[x];
     }
     // Response: g' = exposure g; g'' = 127.5 + contrast (g' − 127.5).
-    for (int x = 0; x < w; ++x) v[x] = gain * v[x] + offset;
+    if (gain != 1.0f || offset != 0.0f) {
+      for (int x = 0; x < w; ++x) v[x] = gain * v[x] + offset;
+    }
     if (noise) {
       const std::uint64_t base = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w);
-      for (int x = 0; x < w; x += 4) {
-        // One SplitMix64 step of the frame's stream per 4 pixels (the stream is indexed by
-        // pixel, so it is independent of threads and of the order of evaluation).
-        const std::uint64_t bits = SplitMix64(frame_seed + (base + x) * 0x9e3779b97f4a7c15ULL);
-        for (int j = 0; j < 4 && x + j < w; ++j) {
-          v[x + j] += normal_[(bits >> (16 * j)) & (kNormalTableSize - 1)];
-        }
-      }
+      // One SplitMix64 step of the frame's stream per 4 pixels (the stream is indexed by
+      // pixel, so it is independent of threads and of the order of evaluation).
+      NoiseIndices(frame_seed, base, (w + 3) / 4, noise_idx_.data());
+      AddNoiseFloat(noise_idx_.data(), normal_.data(), w, v);
     }
-    std::uint8_t* out = img->row(y);
-    for (int x = 0; x < w; ++x) {
-      // Branch-free clamp on integers (cmov): noisy paper sits at the clamp, where
-      // branches mispredict half the time.
-      // Values are within a few hundred gray levels: truncating v + 0.5 rounds the
-      // non-negative ones, and the clamp catches the rest.
-      const int q = static_cast<int>(v[x] + 0.5f);
-      out[x] = static_cast<std::uint8_t>(q < 0 ? 0 : (q > 255 ? 255 : q));
-    }
+    RoundToGray(v, w, img->row(y));
   }
 }
 
