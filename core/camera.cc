@@ -39,6 +39,17 @@ Eigen::Matrix3d PlaneToPixelHomography(const Pose& X_CT, const PinholeCamera& ca
   return K * M;
 }
 
+Eigen::Matrix2d HomographyJacobian(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
+  const Eigen::Vector3d q = H * Eigen::Vector3d(p.x(), p.y(), 1.0);
+  const double w = q.z();
+  Eigen::Matrix2d J;
+  for (int c = 0; c < 2; ++c) {
+    J(0, c) = (H(0, c) - q.x() / w * H(2, c)) / w;
+    J(1, c) = (H(1, c) - q.y() / w * H(2, c)) / w;
+  }
+  return J;
+}
+
 bool PinholeCamera::HasDistortion() const {
   if (distortion_model == "none") return false;
   for (double k : distortion) {

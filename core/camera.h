@@ -43,6 +43,11 @@ struct PinholeCamera {
 // H = K [r1 r2 p] with r1, r2 the first two columns of R_CT and p = p_CoTo_C.
 Eigen::Matrix3d PlaneToPixelHomography(const Pose& X_CT, const PinholeCamera& camera);
 
+// Jacobian ∂u/∂(x, y) at plane point p of the map u = H(x, y, 1) dehomogenised (pixels per
+// plane unit): the local affine approximation of H. A small disc of radius r there images
+// to an ellipse with second moments (r²/4) J Jᵀ.
+Eigen::Matrix2d HomographyJacobian(const Eigen::Matrix3d& H, const Eigen::Vector2d& p);
+
 // Projection of a camera-frame point into the normalized image plane: (X/Z, Y/Z).
 inline Eigen::Vector2d ProjectNormalized(const Eigen::Vector3d& p_C) {
   return {p_C.x() / p_C.z(), p_C.y() / p_C.z()};

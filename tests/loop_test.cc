@@ -160,9 +160,10 @@ std::string OccludedPaperDots() {
 }
 
 TEST(Loop, OneOccludedDiscEndsWithADocumentedStatus) {
-  // Documented behaviour: every frame is logged with its vision status; frames without a
-  // pose are invalid measurements handled by the lost policy (hold: the camera keeps the
-  // last command, here none, so it stays still); the run ends with a status, no NaN.
+  // Documented behaviour: every frame is logged with its vision status (the painted-out
+  // disc is reported missing, the pose comes from the other three and the dot); frames
+  // without a pose would be invalid measurements handled by the lost policy; the run ends
+  // with a status, no NaN.
   ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
   sc.vision->target = OccludedPaperDots();
   sc.options.max_time_s = 2.0;
@@ -204,13 +205,28 @@ TEST(Loop, DiscOccludedAfterAcquisitionIsTrackedToConvergence) {
   ExpectFiniteOutputs(r);
 }
 
-// Known gap (issue 4): without a prior (the disc hidden from the first frame) the detector
-// does not yet assign three discs and the orientation dot, so this stays disabled.
-TEST(Loop, DISABLED_OneOccludedDiscStillConverges) {
+// Disc 2 hidden from the first frame (no prior): acquired from the three other discs and
+// the orientation dot, then tracked to convergence.
+TEST(Loop, OneOccludedDiscStillConverges) {
   ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
   sc.vision->target = OccludedPaperDots();
-  const RunOutcome r = RunQuiet(sc);
-  EXPECT_EQ(r.experiment.runs[0].result.status, control::RunStatus::kConverged);
+  sc.vision->noise_sigma = 2.0;  // the default scenario's image
+  sc.vision->blur_sigma_px = 0.5;
+  const RunOutcome r = RunCase(sc, true, "occl_cold");
+  const control::ModeRun& g = r.experiment.runs[0];
+  EXPECT_EQ(g.result.status, control::RunStatus::kConverged);
+  EXPECT_EQ(g.result.frames_invalid, 0);  // acquired at the first frame
+  // Near the desired (fronto-parallel) pose the three collinear points (two discs and the
+  // dot) and the fourth disc leave the turn of the plane about the marked edge to second
+  // order; the disc shapes observe it (without them the error reached 33 mm and 3.8°).
+  for (const FrameRecord& f : r.frames.at("gain")) {
+    ASSERT_EQ(f.status, FrameStatus::kOk) << "frame " << f.index;
+    EXPECT_EQ(f.features_detected, 3);
+    const Vector6d e = vision::PoseError(f.X_CsC_estimate, f.X_CsC_true);
+    EXPECT_LT(e.head<3>().norm(), 4e-3) << "frame " << f.index;
+    EXPECT_LT(e.tail<3>().norm() * 180.0 / M_PI, 0.5) << "frame " << f.index;
+  }
+  ExpectFiniteOutputs(r);
 }
 
 }  // namespace

@@ -172,32 +172,49 @@ TEST_F(Rendered, SpuriousBlobsAreRejected) {
   EXPECT_LT(PoseError(r.X_CT, X).head<3>().norm() * 1e3, 0.05);
 }
 
-// One occluded disc: reported as missing; with a prior the 3 discs + the orientation dot
-// give the pose (status ok, partial); without a prior: too_few_features.
+// Covers disc `hidden` of the rendered target with an occluder brighter than the ink (a
+// white finger).
+void Occlude(const PlanarTarget& t, const PinholeCamera& cam, const Pose& X, int hidden,
+             Image8* img) {
+  cv::Mat m(img->height, img->width, CV_8UC1, img->data.data());
+  const Eigen::Vector2d uv = cam.ToPixel(ProjectNormalized(X * t.features[hidden].p_TF_T));
+  cv::circle(m, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())), 22,
+             cv::Scalar(235), cv::FILLED);
+}
+
+// One occluded disc: reported as missing; the 3 discs + the orientation dot give the pose,
+// with a prior and without one (three-corner hypotheses told apart by the blob shapes).
 TEST_F(Rendered, OneOccludedDisc) {
   NEED_RENDERER();
   const PlanarTarget t = Load("paper-dots");
   VisionPipeline vp(t);
-  const Pose X = NamedStudyPose("tilted").X_CT;
-  for (int hidden = 0; hidden < 4; ++hidden) {
-    renderer_->Render(X, cam_, &img_);
-    cv::Mat m(img_.height, img_.width, CV_8UC1, img_.data.data());
-    const Eigen::Vector2d uv = cam_.ToPixel(ProjectNormalized(X * t.features[hidden].p_TF_T));
-    // An occluder brighter than the ink covering the disc fully (a white finger).
-    cv::circle(m, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())), 22,
-               cv::Scalar(235), cv::FILLED);
-    const Pose prior = Pose::FromTranslationThetaU(X.translation() + Eigen::Vector3d(0.002, 0, 0),
-                                                   X.ThetaU() + Eigen::Vector3d(0.01, 0, 0));
-    const VisionResult r = vp.Estimate(img_, cam_, &prior);
-    SCOPED_TRACE("hidden " + std::to_string(hidden));
-    ASSERT_EQ(r.status, Status::kOk) << r.message;
-    EXPECT_TRUE(r.detection.partial);
-    ASSERT_EQ(r.detection.missing, std::vector<int>{hidden});
-    EXPECT_EQ(r.detection.markers.size(), 1u);
-    EXPECT_LT(PoseError(r.X_CT, X).head<3>().norm() * 1e3, 0.5);
-    const VisionResult cold = vp.Estimate(img_, cam_);
-    EXPECT_NE(cold.status, Status::kOk);  // documented: no prior, one disc hidden -> no pose
-    EXPECT_FALSE(cold.detection.missing.empty());
+  std::vector<Pose> poses = BiasPoses();
+  poses.push_back(NamedStudyPose("fronto").X_CT);
+  for (std::size_t pi = 0; pi < poses.size(); ++pi) {
+    const Pose& X = poses[pi];
+    for (int hidden = 0; hidden < 4; ++hidden) {
+      SCOPED_TRACE("pose " + std::to_string(pi) + " hidden " + std::to_string(hidden));
+      renderer_->Render(X, cam_, &img_);
+      Occlude(t, cam_, X, hidden, &img_);
+      const Pose prior = Pose::FromTranslationThetaU(
+          X.translation() + Eigen::Vector3d(0.002, 0, 0), X.ThetaU() + Eigen::Vector3d(0.01, 0, 0));
+      for (const Pose* pr : {&prior, static_cast<const Pose*>(nullptr)}) {
+        SCOPED_TRACE(pr ? "with prior" : "cold");
+        const VisionResult r = vp.Estimate(img_, cam_, pr);
+        ASSERT_EQ(r.status, Status::kOk) << r.message;
+        EXPECT_TRUE(r.detection.partial);
+        ASSERT_EQ(r.detection.missing, std::vector<int>{hidden});
+        ASSERT_EQ(r.detection.markers.size(), 1u);
+        for (const Correspondence& c : r.detection.features) {
+          const Eigen::Vector2d uv = cam_.ToPixel(ProjectNormalized(X * c.p_T));
+          EXPECT_LT((c.uv - uv).norm(), 2.0) << "feature " << c.feature_index;
+        }
+        const Eigen::Vector2d dot = cam_.ToPixel(ProjectNormalized(X * t.markers[0].p_TF_T));
+        EXPECT_LT((r.detection.markers[0].uv - dot).norm(), 2.0);
+        EXPECT_LT(PoseError(r.X_CT, X).head<3>().norm() * 1e3, 0.5);
+        EXPECT_LT(PoseError(r.X_CT, X).tail<3>().norm() / kDeg, 0.2);
+      }
+    }
   }
 }
 

@@ -68,14 +68,23 @@ Eigen::Vector2d Apply(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
 
 // |det| of the homography's Jacobian at p (local area scale).
 double AreaScale(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
-  const Eigen::Vector3d q = H * Eigen::Vector3d(p.x(), p.y(), 1.0);
-  const double w = q.z();
-  Eigen::Matrix2d J;
-  for (int c = 0; c < 2; ++c) {
-    J(0, c) = (H(0, c) - q.x() / w * H(2, c)) / w;
-    J(1, c) = (H(1, c) - q.y() / w * H(2, c)) / w;
-  }
-  return std::abs(J.determinant());
+  return std::abs(HomographyJacobian(H, p).determinant());
+}
+
+// The affine map (as a homography with last row (0, 0, 1)) taking a[k] to b[k], k < 3;
+// false if either triangle is degenerate.
+bool Affine3(const std::array<Eigen::Vector2d, 3>& a, const std::array<Eigen::Vector2d, 3>& b,
+             Eigen::Matrix3d* H) {
+  Eigen::Matrix2d A, B;
+  A << a[1] - a[0], a[2] - a[0];
+  B << b[1] - b[0], b[2] - b[0];
+  const double scale = A.cwiseAbs().maxCoeff() * B.cwiseAbs().maxCoeff();
+  if (!(std::abs(A.determinant() * B.determinant()) > 1e-9 * scale * scale)) return false;
+  const Eigen::Matrix2d L = B * A.inverse();
+  H->setIdentity();
+  H->topLeftCorner<2, 2>() = L;
+  H->topRightCorner<2, 1>() = b[0] - L * a[0];
+  return true;
 }
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -88,6 +97,11 @@ double SignedArea(const std::array<Eigen::Vector2d, 4>& q) {
   return 0.5 * s;
 }
 
+
+// A three-corner hypothesis needs its best rival's shape mismatch above factor × its own +
+// margin (a wrong corner at 45° tilt already costs about 0.5 over four blobs).
+constexpr double kShapeRivalFactor = 3.0;
+constexpr double kShapeRivalMargin = 0.2;
 
 }  // namespace
 
@@ -480,6 +494,7 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     std::vector<int> f, mk;  // blob per feature / marker, −1 if none
     int nfeat = 0, nmark = 0;
     double ss = 0.0;
+    double shape = -1.0;   // three-corner hypotheses: summed EllipseShapeMismatch of the matches
     double x_dir_u = 0.0;  // image u-component of target +x at the centre
   };
   // Match every feature and marker to its nearest unused plausible blob given a prediction.
@@ -580,6 +595,58 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
         }
       }
     }
+    // An outer corner hidden (occluded, out of view) with no prior leaves every quadrilateral
+    // above one corner short. For targets with markers, hypotheses from 3 hull blobs at 3 of
+    // the 4 corners: the affine map through them predicts the rest (off by a few px under
+    // perspective, well inside the gate). Three corners and a marker on an edge admit a
+    // mirror assignment that matches as well (the third blob next to the one or the other
+    // end of the marked edge); the blob shapes tell them apart, as each hypothesis predicts
+    // every ellipse's shape and a wrong one implies a steep tilt that the ellipses lack.
+    bool corners_found = false;
+    for (const Hyp& hq : hyps) {
+      bool all = true;
+      for (int c = 0; c < 4; ++c) all = all && hq.f[corner_index[c]] >= 0;
+      corners_found = corners_found || all;
+    }
+    if (!corners_found && nm > 0) {
+      for (int a = 0; a < np; ++a) {
+        for (int b = a + 1; b < np; ++b) {
+          for (int c = b + 1; c < np; ++c) {
+            std::array<int, 3> t3 = {pool[a], pool[b], pool[c]};
+            if (Cross(bl[t3[1]].centre - bl[t3[0]].centre, bl[t3[2]].centre - bl[t3[0]].centre) *
+                    corner_orientation < 0) {
+              std::swap(t3[1], t3[2]);
+            }
+            for (int hidden = 0; hidden < 4; ++hidden) {
+              std::array<Eigen::Vector2d, 3> tc;  // the other corners, in cyclic order
+              for (int k = 0; k < 3; ++k) tc[k] = tq[(hidden + 1 + k) % 4];
+              for (int shift = 0; shift < 3; ++shift) {
+                std::array<Eigen::Vector2d, 3> ic;
+                for (int k = 0; k < 3; ++k) ic[k] = bl[t3[(k + shift) % 3]].centre;
+                Eigen::Matrix3d H;
+                if (!Affine3(tc, ic, &H)) continue;
+                const double sc = std::sqrt(AreaScale(H, Eigen::Vector2d::Zero()));
+                Hyp hq = match([&](const Eigen::Vector3d& p) { return Apply(H, p.head<2>()); },
+                               [&](const Eigen::Vector3d& p) { return AreaScale(H, p.head<2>()); },
+                               sc);
+                if (hq.nfeat < 3) continue;
+                const Eigen::Matrix2d J = H.topLeftCorner<2, 2>();
+                hq.shape = 0.0;
+                for (std::size_t i = 0; i < nf; ++i) {
+                  if (hq.f[i] >= 0) hq.shape += EllipseShapeMismatch(bl[hq.f[i]].cov, J);
+                }
+                for (std::size_t i = 0; i < nm; ++i) {
+                  if (hq.mk[i] >= 0 && target.markers[i].radius_m > 0.0) {
+                    hq.shape += EllipseShapeMismatch(bl[hq.mk[i]].cov, J);
+                  }
+                }
+                hyps.push_back(hq);
+              }
+            }
+          }
+        }
+      }
+    }
   }
   if (hyps.empty()) {
     best.status = Status::kLost;
@@ -592,6 +659,7 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
   const auto better = [](const Hyp& a, const Hyp& b) {
     if (a.nfeat != b.nfeat) return a.nfeat > b.nfeat;
     if (a.nmark != b.nmark) return a.nmark > b.nmark;
+    if (a.shape >= 0.0 && b.shape >= 0.0) return a.shape < b.shape;
     return a.ss < b.ss;
   };
   int bi = 0;
@@ -605,6 +673,21 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
       if (k == bi || hyps[k].nfeat != hyps[bi].nfeat || hyps[k].nmark != hyps[bi].nmark) continue;
       if (hyps[k].f == hyps[bi].f) continue;
       if (hyps[k].ss <= 4.0 * hyps[bi].ss + 4.0 * nf) rival = k;
+    }
+    if (hyps[bi].shape >= 0.0) {
+      // Three corners: the mirror assignment must be clearly worse in shape.
+      rival = -1;
+      for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
+        const Hyp& hk = hyps[k];
+        if (k == bi || hk.shape < 0.0 || hk.f == hyps[bi].f) continue;
+        if (hk.nfeat != hyps[bi].nfeat || hk.nmark != hyps[bi].nmark) continue;
+        if (hk.shape < kShapeRivalFactor * hyps[bi].shape + kShapeRivalMargin) rival = k;
+      }
+      if (rival >= 0 || hyps[bi].nmark == 0) {
+        best.status = Status::kAmbiguous;
+        best.message = "one outer corner hidden: the assignment of the other three is ambiguous";
+      }
+      rival = -1;
     }
     if (rival >= 0) {
       if (nm > 0 && hyps[bi].nmark == 0) {
@@ -628,6 +711,7 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     c.p_T = target.features[i].p_TF_T;
     c.uv = bl[h.f[i]].centre;
     c.sigma_px = bl[h.f[i]].sigma_px;
+    c.moments = bl[h.f[i]].cov;
     c.feature_index = static_cast<int>(i);
     best.features.push_back(c);
   }
@@ -638,6 +722,7 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     c.p_T = target.markers[i].p_TF_T;
     c.uv = bl[h.mk[i]].centre;
     c.sigma_px = bl[h.mk[i]].sigma_px;
+    if (target.markers[i].radius_m > 0.0) c.moments = bl[h.mk[i]].cov;
     c.feature_index = -1 - static_cast<int>(i);
     best.markers.push_back(c);
   }

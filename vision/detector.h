@@ -21,7 +21,13 @@
 //    hypothesis matching most features (then markers, then lowest residual) wins. The
 //    target's markers break its symmetry (paper-dots: the orientation dot). A target with
 //    no marker whose hypotheses tie (circle-grid, checkerboard: 180° symmetric) is assigned
-//    by convention — target +x towards image +u — and flagged `by_convention`.
+//    by convention — target +x towards image +u — and flagged `by_convention`;
+//  - without a prior, an outer corner hidden (targets with markers): 3 hull blobs at 3 of
+//    the 4 corners, the affine map through them predicting the rest. Three corners and a
+//    marker on an edge also fit the mirror assignment (the third disc next to the other end
+//    of the marked edge), so these hypotheses are ranked by how well the predicted ellipse
+//    shapes (∝ A Aᵀ) match the blobs' second moments; a rival within 3× + 0.2 of the best
+//    is kAmbiguous.
 // Checkerboard corners: cv::findChessboardCorners (no prior) or the prediction (prior),
 // then cv::cornerSubPix.
 //

@@ -1,15 +1,27 @@
 #include "vision/pose_estimator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 #include <ceres/manifold.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 namespace pulsevs::vision {
+
+double EllipseShapeMismatch(const Eigen::Matrix2d& S, const Eigen::Matrix2d& J) {
+  const Eigen::Matrix2d P = J * J.transpose();
+  const double ds = S.determinant(), dp = P.determinant();
+  if (!(ds > 0.0) || !(dp > 0.0)) return 1e3;
+  const Eigen::Matrix2d M = P.inverse() * S / std::sqrt(ds / dp);  // det M = 1
+  const double t = 0.5 * M.trace();
+  const double l = std::log(t + std::sqrt(std::max(0.0, t * t - 1.0)));  // λ = e^±l
+  return 2.0 * l * l;
+}
 
 const char* ToString(Status s) {
   switch (s) {
@@ -25,6 +37,7 @@ const char* ToString(Status s) {
 namespace {
 
 constexpr double kMinDepth = 1e-6;  // m; points closer than this (or behind) are invalid
+constexpr double kShapeSigmaFloor = 1e-3;  // log λ; see ShapeSigma
 
 Eigen::Quaterniond QuaternionFromThetaU(const Eigen::Vector3d& w) {
   const double th = w.norm();
@@ -71,6 +84,75 @@ class SE3LeftManifold final : public ceres::Manifold {
     return true;
   }
 };
+
+// Whitened shape residual of one imaged disc: how the ellipse shape predicted at the pose
+// (second moments ∝ J Jᵀ, J the plane-to-pixel Jacobian at the disc centre) differs from the
+// measured one S, both at unit determinant: M = W (J Jᵀ)_n W with W = S_n^(−1/2), residual
+// (M00 − 1, √2 M01, M11 − 1) / sigma (≈ the deviation of log λ, λ the eigenvalues of
+// S_n⁻¹ (J Jᵀ)_n). Used where the points leave a direction of the pose unobserved.
+// Jacobian in the tangent of SE3LeftManifold by central differences (6 directions).
+class ShapeCostFunction final : public ceres::SizedCostFunction<3, 7> {
+ public:
+  Eigen::Vector2d p_T = Eigen::Vector2d::Zero();  // disc centre on the plane of T
+  Eigen::Matrix2d W = Eigen::Matrix2d::Identity();
+  double inv_sigma = 1.0;
+  double fx = 1, fy = 1, cx = 0, cy = 0;
+
+  void SetMeasured(const Eigen::Matrix2d& S) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S / std::sqrt(S.determinant()));
+    W = es.eigenvectors() * es.eigenvalues().cwiseInverse().cwiseSqrt().asDiagonal() *
+        es.eigenvectors().transpose();
+  }
+  bool Residual(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double* r) const {
+    Eigen::Matrix3d H;
+    H.col(0) = R.col(0);
+    H.col(1) = R.col(1);
+    H.col(2) = t;
+    H.row(0) = fx * H.row(0) + cx * H.row(2);
+    H.row(1) = fy * H.row(1) + cy * H.row(2);
+    if (!((H * Eigen::Vector3d(p_T.x(), p_T.y(), 1.0)).z() > kMinDepth)) return false;
+    const Eigen::Matrix2d J = HomographyJacobian(H, p_T);
+    const Eigen::Matrix2d P = J * J.transpose();
+    const double d = P.determinant();
+    if (!(d > 0.0)) return false;
+    const Eigen::Matrix2d M = W * (P / std::sqrt(d)) * W;
+    r[0] = (M(0, 0) - 1.0) * inv_sigma;
+    r[1] = std::sqrt(2.0) * M(0, 1) * inv_sigma;
+    r[2] = (M(1, 1) - 1.0) * inv_sigma;
+    return true;
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* x = parameters[0];
+    const Eigen::Vector3d t(x[0], x[1], x[2]);
+    const Eigen::Matrix3d R = Eigen::Map<const Eigen::Quaterniond>(x + 3).toRotationMatrix();
+    if (!Residual(R, t, residuals)) return false;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 3, 7, Eigen::RowMajor>> Jac(jacobians[0]);
+      Jac.col(6).setZero();
+      constexpr double h = 1e-6;
+      for (int k = 0; k < 6; ++k) {
+        double rp[3], rm[3];
+        Eigen::Vector3d e = Eigen::Vector3d::Zero();
+        e[k % 3] = h;
+        const bool ok = k < 3 ? Residual(R, t + e, rp) && Residual(R, t - e, rm)
+                              : Residual(QuaternionFromThetaU(e).toRotationMatrix() * R, t, rp) &&
+                                    Residual(QuaternionFromThetaU(-e).toRotationMatrix() * R, t, rm);
+        if (!ok) return false;
+        for (int i = 0; i < 3; ++i) Jac(i, k) = (rp[i] - rm[i]) / (2.0 * h);
+      }
+    }
+    return true;
+  }
+};
+
+// Shape noise (in log λ) of a disc blob whose centre has σ sigma_px and whose equivalent
+// radius is radius_px: 5 sigma_px / radius_px, floored for rendering and anti-aliasing
+// error. Calibrated on the default scenario's image (noise σ 2, blur 0.5 px; discs of
+// 12-16 px radius): the shape chi2 per degree of freedom at the estimate is 1.2.
+double ShapeSigma(double sigma_px, double radius_px) {
+  return std::max(kShapeSigmaFloor, 5.0 * sigma_px / std::max(radius_px, 1.0));
+}
 
 // Whitened pinhole reprojection residual of one point, analytic tangent Jacobian.
 class PointCost final : public ceres::SizedCostFunction<2, 7> {
@@ -187,6 +269,88 @@ bool NearestRotation(const Eigen::Matrix3d& M, Eigen::Matrix3d* R) {
 
 // Homography-based IPPE on target points `q` (in-plane, any centre) and normalized image
 // points `x`. Returns the number of solutions (0 on degenerate data), X_CT for each.
+// A homography, hence IPPE, needs 4 plane points of which no 3 are collinear (3 discs and
+// a marker on the edge between two of them have none such).
+bool HomographyDetermined(const std::vector<Eigen::Vector2d>& q) {
+  const std::size_t n = q.size();
+  if (n > 8) return true;  // the shipped grids; small sets are searched exhaustively
+  double s2 = 0.0;
+  for (const auto& a : q) {
+    for (const auto& b : q) s2 = std::max(s2, (a - b).squaredNorm());
+  }
+  const auto apart = [&](std::size_t i, std::size_t j, std::size_t k) {
+    const Eigen::Vector2d u = q[j] - q[i], v = q[k] - q[i];
+    return std::abs(u.x() * v.y() - u.y() * v.x()) > 1e-6 * s2;
+  };
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t b = a + 1; b < n; ++b) {
+      for (std::size_t c = b + 1; c < n; ++c) {
+        if (!apart(a, b, c)) continue;
+        for (std::size_t d = c + 1; d < n; ++d) {
+          if (apart(a, b, d) && apart(a, c, d) && apart(b, c, d)) return true;
+        }
+      }
+    }
+  }
+  return false;
+}
+
+// Starts where the points do not determine a homography: the up to 4 P3P solutions
+// (OpenCV's AP3P) on the 3 points spanning the largest triangle, and SQPnP's on all; on
+// normalized image coordinates; returns how many.
+int DegenerateStarts(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
+                     std::vector<Pose>* out) {
+  out->clear();
+  const std::size_t n = q.size();
+  std::array<std::size_t, 3> tri{0, 1, 2};
+  double best = -1.0;
+  for (std::size_t a = 0; a < n; ++a) {
+    for (std::size_t b = a + 1; b < n; ++b) {
+      for (std::size_t c = b + 1; c < n; ++c) {
+        const Eigen::Vector2d u = q[b] - q[a], v = q[c] - q[a];
+        const double area = std::abs(u.x() * v.y() - u.y() * v.x());
+        if (area > best) {
+          best = area;
+          tri = {a, b, c};
+        }
+      }
+    }
+  }
+  const auto collect = [&](const std::vector<cv::Point3d>& obj, const std::vector<cv::Point2d>& img,
+                           cv::SolvePnPMethod flag) {
+    std::vector<cv::Mat> rs, ts;
+    try {
+      if (flag == cv::SOLVEPNP_AP3P) {  // all (up to 4) roots of the 3 points
+        cv::solveP3P(obj, img, cv::Matx33d::eye(), cv::noArray(), rs, ts, flag);
+      } else {
+        cv::solvePnPGeneric(obj, img, cv::Matx33d::eye(), cv::noArray(), rs, ts, false, flag);
+      }
+    } catch (const cv::Exception&) {
+      return;
+    }
+    for (std::size_t k = 0; k < rs.size(); ++k) {
+      const Eigen::Vector3d w(rs[k].at<double>(0), rs[k].at<double>(1), rs[k].at<double>(2));
+      const Eigen::Vector3d p(ts[k].at<double>(0), ts[k].at<double>(1), ts[k].at<double>(2));
+      if (w.allFinite() && p.allFinite()) out->push_back(Pose::FromTranslationThetaU(p, w));
+    }
+  };
+  std::vector<cv::Point3d> obj;
+  std::vector<cv::Point2d> img;
+  for (std::size_t i : tri) {
+    obj.emplace_back(q[i].x(), q[i].y(), 0.0);
+    img.emplace_back(x[i].x(), x[i].y());
+  }
+  collect(obj, img, cv::SOLVEPNP_AP3P);
+  obj.clear();
+  img.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    obj.emplace_back(q[i].x(), q[i].y(), 0.0);
+    img.emplace_back(x[i].x(), x[i].y());
+  }
+  collect(obj, img, cv::SOLVEPNP_SQPNP);
+  return static_cast<int>(out->size());
+}
+
 int Ippe(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
          Pose out[2]) {
   const std::size_t n = q.size();
@@ -317,6 +481,9 @@ struct PoseEstimator::Impl {
   PoseEstimatorOptions options;
   SE3LeftManifold manifold;
   std::vector<std::unique_ptr<PointCost>> costs;
+  // Disc-shape residuals, the first nshape in use (point sets without a homography).
+  std::vector<std::unique_ptr<ShapeCostFunction>> shape_costs;
+  std::size_t nshape = 0;
   std::unique_ptr<ceres::LossFunction> loss;
   ceres::Problem::Options problem_options;
   ceres::Solver::Options solver_options;
@@ -326,6 +493,7 @@ struct PoseEstimator::Impl {
   std::vector<Eigen::Vector2d> ideal;  // undistorted pixels
   std::vector<Eigen::Vector2d> flat;
   std::vector<Eigen::Vector2d> qs;
+  std::vector<Pose> starts;  // starts for point sets without a homography
   const Pose* forced_start = nullptr;  // RefineFrom: this start instead of IPPE
 
   double Chi2(const std::vector<Correspondence>& corr, const Pose& X, double* sum_sq_px) const;
@@ -348,6 +516,16 @@ double PoseEstimator::Impl::Chi2(const std::vector<Correspondence>& corr, const 
     chi2 += r.squaredNorm() / (corr[i].sigma_px * corr[i].sigma_px);
   }
   if (sum_sq_px != nullptr) *sum_sq_px = ss;
+  if (nshape > 0) {
+    const Eigen::Matrix3d R = X.rotation();
+    for (std::size_t k = 0; k < nshape; ++k) {
+      double r[3];
+      if (!shape_costs[k]->Residual(R, X.translation(), r)) {
+        return std::numeric_limits<double>::infinity();
+      }
+      chi2 += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    }
+  }
   return chi2;
 }
 
@@ -382,6 +560,7 @@ bool PoseEstimator::Impl::Refine(std::size_t n, Candidate* c) {
   ceres::Problem problem(problem_options);
   problem.AddParameterBlock(x, 7, &manifold);
   for (std::size_t i = 0; i < n; ++i) problem.AddResidualBlock(costs[i].get(), loss.get(), x);
+  for (std::size_t k = 0; k < nshape; ++k) problem.AddResidualBlock(shape_costs[k].get(), nullptr, x);
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   // Keep the start if the solver failed or did not lower its (possibly robust) cost.
@@ -483,19 +662,60 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
     out.message = "image points are collinear: the target plane is seen edge-on";
     return out;
   }
+  m.qs.resize(n);
+  for (std::size_t i = 0; i < n; ++i) m.qs[i] = corr[i].p_T.head<2>();
+  const bool degenerate = !HomographyDetermined(m.qs);
+  // Without a homography (3 of 4 points collinear: paper-dots with a corner hidden next to
+  // the marked edge) the points leave the turn of the plane about that line to second
+  // order, and two solutions fit them exactly. The imaged disc shapes observe it: add
+  // their residuals (chi2 below then counts them too).
+  m.nshape = 0;
+  if (degenerate) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Matrix2d& S = corr[i].moments;
+      if (!(S.determinant() > 0.0) || !S.allFinite()) continue;
+      if (m.shape_costs.size() <= m.nshape) m.shape_costs.push_back(std::make_unique<ShapeCostFunction>());
+      ShapeCostFunction& c = *m.shape_costs[m.nshape++];
+      c.p_T = corr[i].p_T.head<2>();
+      c.SetMeasured(S);
+      c.inv_sigma = 1.0 / ShapeSigma(corr[i].sigma_px, 2.0 * std::pow(S.determinant(), 0.25));
+      c.fx = camera.fx;
+      c.fy = camera.fy;
+      c.cx = camera.cx;
+      c.cy = camera.cy;
+    }
+  }
   // IPPE on normalized coordinates: both solutions; drop any that puts a point behind.
+  // (SQPnP where the points do not determine a homography.)
   Candidate cand[2];
   int nc = 0;
   {
-    m.qs.resize(n);
-    for (std::size_t i = 0; i < n; ++i) m.qs[i] = corr[i].p_T.head<2>();
     Pose sols[2];
-    const int ns = m.forced_start != nullptr ? 1 : Ippe(m.qs, m.flat, sols);
-    if (m.forced_start != nullptr) sols[0] = *m.forced_start;
-    for (int k = 0; k < ns; ++k) {
-      Candidate c{sols[k], 0.0, 0};
-      c.chi2 = m.Chi2(corr, c.X, nullptr);
-      if (std::isfinite(c.chi2)) cand[nc++] = c;
+    if (m.forced_start != nullptr || !degenerate) {
+      const int ns = m.forced_start != nullptr ? 1 : Ippe(m.qs, m.flat, sols);
+      if (m.forced_start != nullptr) sols[0] = *m.forced_start;
+      for (int k = 0; k < ns; ++k) {
+        Candidate c{sols[k], 0.0, 0};
+        c.chi2 = m.Chi2(corr, c.X, nullptr);
+        if (std::isfinite(c.chi2)) cand[nc++] = c;
+      }
+    } else {
+      // The two best starts after a refinement each (a P3P root can sit far from its basin's
+      // minimum in chi2 terms, so starts are compared refined).
+      DegenerateStarts(m.qs, m.flat, &m.starts);
+      for (const Pose& X0 : m.starts) {
+        Candidate c{X0, 0.0, 0};
+        if (!std::isfinite(m.Chi2(corr, c.X, nullptr))) continue;
+        if (m.options.refine && !m.Refine(n, &c)) continue;
+        c.chi2 = m.Chi2(corr, c.X, nullptr);
+        if (!std::isfinite(c.chi2)) continue;
+        if (nc < 2) {
+          cand[nc++] = c;
+        } else {
+          Candidate& worst = cand[0].chi2 > cand[1].chi2 ? cand[0] : cand[1];
+          if (c.chi2 < worst.chi2) worst = c;
+        }
+      }
     }
   }
   if (nc == 0 && prior != nullptr) {

@@ -3,6 +3,15 @@
 // reprojection error, or consistency with a prior pose), Ceres refinement of the
 // reprojection error on SE(3), Gauss–Newton covariance.
 //
+// Point sets that determine no homography (no 4 points without 3 collinear: paper-dots
+// with a corner disc hidden next to the edge that carries the orientation dot) start from
+// every P3P root of the widest triangle and from SQPnP instead of IPPE. Two poses then fit
+// the points exactly (the plane turned about the collinear points' line, 23° apart at the
+// desired pose, merging near fronto-parallel views where the turn is observed to second
+// order only), so the refinement adds each disc's imaged-ellipse shape (its measured second
+// moments, Correspondence::moments) as a residual, and χ² counts it. The covariance
+// stays that of the points alone (conservative in that direction).
+//
 // Parametrisation (used for the covariance, the Cramér–Rao bound and the error metrics):
 // X_CT = (R_CT, p_CoTo_C) is perturbed as
 //     R_CT = exp([δθ]x) R̂_CT,    p_CoTo_C = p̂ + δp,       δ = (δp, δθ) ∈ R⁶,
@@ -83,8 +92,8 @@ class PoseEstimator {
 
   // Coplanar target points (z = 0 in T) and their pixels. `prior` (X_CT), if non-null,
   // disambiguates the planar two-fold ambiguity. `also_start_from_prior`: refine from the
-  // prior as well as from IPPE (for weak configurations, e.g. 3 of 4 points collinear, which
-  // have two exact solutions). Never throws on degenerate data.
+  // prior as well as from the closed-form starts (for weak configurations, e.g. 3 of 4
+  // points collinear). Never throws on degenerate data.
   PoseEstimate Estimate(const std::vector<Correspondence>& corr, const PinholeCamera& camera,
                         const Pose* prior = nullptr, bool also_start_from_prior = false);
 

@@ -23,6 +23,15 @@ struct Correspondence {
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();
   double sigma_px = 1.0;
   int feature_index = -1;  // index into PlanarTarget::features, or -1 - k for markers[k]
+  // For a disc: the second central moments of its imaged ellipse (px²); zero if unknown.
+  Eigen::Matrix2d moments = Eigen::Matrix2d::Zero();
 };
+
+// How far the shape of a measured ellipse (second moments S) is from the shape J Jᵀ of a
+// small disc imaged with Jacobian J (core/camera.h HomographyJacobian): Σ (log λ)² over the
+// eigenvalues λ of (J Jᵀ)⁻¹ S with both scaled to unit determinant, so size (and, to first
+// order, a small isotropic blur) does not count. 0 for the same shape; 0.013 for a circle
+// against the prediction of a 23° tilt; 1.85 against a 67° one. 1e3 if S or J is singular.
+double EllipseShapeMismatch(const Eigen::Matrix2d& S, const Eigen::Matrix2d& J);
 
 }  // namespace pulsevs::vision
