@@ -58,11 +58,18 @@ std::uint64_t SplitMix64(std::uint64_t x) {
   return x ^ (x >> 31);
 }
 
+// Loops that vectorise get AVX-512 and AVX2 variants picked at load time on x86-64.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define PULSEVS_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define PULSEVS_VECTOR_CLONES
+#endif
+
 // The noise table indices of one row: pixel 4 g + j takes bits 16 j .. 16 j + 11 of
 // SplitMix64(frame_seed + (base + 4 g) C), so one hash serves 4 pixels. Loops of
 // independent integer and table operations, which vectorise (and run on AVX2 or AVX-512
 // lanes where the CPU has them: the same values on every machine).
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void NoiseIndices(
+PULSEVS_VECTOR_CLONES void NoiseIndices(
     std::uint64_t frame_seed, std::uint64_t base, int groups, std::uint16_t* __restrict idx) {
   for (int g = 0; g < groups; ++g) {
     const std::uint64_t h = SplitMix64(
@@ -74,7 +81,7 @@ __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void NoiseIn
 }
 
 // px[x] = clamp(px[x] + table[idx[x]], 0, 255): the noise of the no-blur path.
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void AddNoiseInt(
+PULSEVS_VECTOR_CLONES void AddNoiseInt(
     const std::uint16_t* __restrict idx, const std::int32_t* __restrict table, int w,
     std::uint8_t* __restrict px) {
   for (int x = 0; x < w; ++x) {
@@ -85,7 +92,7 @@ __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void AddNois
 }
 
 // v[x] += table[idx[x]]; the same float addition per pixel on every code path.
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void AddNoiseFloat(
+PULSEVS_VECTOR_CLONES void AddNoiseFloat(
     const std::uint16_t* __restrict idx, const float* __restrict table, int w,
     float* __restrict v) {
   for (int x = 0; x < w; ++x) v[x] += table[idx[x]];
@@ -94,7 +101,7 @@ __attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void AddNois
 // out[x] = clamp(round(v[x]), 0, 255). Values are within a few hundred gray levels:
 // truncating v + 0.5 rounds the non-negative ones, and the clamp catches the rest
 // (branch-free: noisy paper sits at the clamp, where branches mispredict).
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default"))) void RoundToGray(
+PULSEVS_VECTOR_CLONES void RoundToGray(
     const float* __restrict v, int w, std::uint8_t* __restrict out) {
   for (int x = 0; x < w; ++x) {
     int q = static_cast<int>(v[x] + 0.5f);
@@ -218,9 +225,7 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
         for (int x = i0; x <= i1; ++x) out[x] = k0 * in[x];
         for (int k = 1; k <= r; ++k) {
           const float wk = kernel_[k];
-          const std::uint8_t* lo = in - k;
-          const std::uint8_t* hi = in + k;
-          for (int x = i0; x <= i1; ++x) out[x] += wk * static_cast<float>(lo[x] + hi[x]);
+          for (int x = i0; x <= i1; ++x) out[x] += wk * static_cast<float>(in[x - k] + in[x + k]);
         }
       }
     }

@@ -104,6 +104,56 @@ TEST(PoseEstimatorTest, PriorDecidesAmbiguousCandidates) {
   EXPECT_LT(RotationDistance(with_wrong_prior.X_CT, wrong), 1e-6);
 }
 
+// Paper-dots with disc 3 hidden: discs 0, 1, 2 and the orientation dot on the edge 0-1 (no
+// homography). With the camera centre in the plane through disc 2 perpendicular to that
+// edge (x = 0.05 in T; near it, as at the desired pose, the problem is ill-conditioned),
+// the points fit two poses exactly, the plane turned about the edge. The estimator finds
+// both, calls them ambiguous from the points alone, lets a prior decide, and with the discs'
+// imaged-ellipse moments picks the true one, prior or not.
+TEST(PoseEstimatorTest, CollinearTripleHasTwoSolutionsThatDiscShapesDecide) {
+  const PinholeCamera cam;
+  const Eigen::Matrix3d R = Pose::FromTranslationThetaU({0, 0, 0}, Eigen::Vector3d(12, -8, 5) * kDeg).rotation();
+  const Eigen::Vector3d c_T(0.05, 0.01, -0.5);  // the camera centre in T
+  const Pose X(R, -R * c_T);
+  const std::vector<Eigen::Vector3d> p = {
+      {-0.05, -0.05, 0}, {0.05, -0.05, 0}, {0.05, 0.05, 0}, {0, -0.05, 0}};
+  const std::vector<double> radius = {0.009, 0.009, 0.009, 0.004};
+  std::vector<Correspondence> c;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Correspondence k;
+    k.p_T = p[i];
+    k.uv = cam.ToPixel(ProjectNormalized(X * p[i]));
+    k.sigma_px = 0.02;
+    k.feature_index = i < 3 ? static_cast<int>(i) : -1;
+    c.push_back(k);
+  }
+  PoseEstimator est;
+  const PoseEstimate points_only = est.Estimate(c, cam);
+  EXPECT_EQ(points_only.status, Status::kAmbiguous) << points_only.message;
+  ASSERT_EQ(points_only.num_candidates, 2);
+  const double apart = RotationDistance(points_only.candidates[0], points_only.candidates[1]);
+  EXPECT_GT(apart, 5 * kDeg);
+  EXPECT_LT(points_only.candidate_chi2[0], 1e-6);
+  EXPECT_LT(points_only.candidate_chi2[1], 1e-6);
+  const int truth = RotationDistance(points_only.candidates[0], X) < 1e-6 ? 0 : 1;
+  ASSERT_LT(RotationDistance(points_only.candidates[truth], X), 1e-6);
+  const Pose mirror = points_only.candidates[1 - truth];
+  EXPECT_LT(RotationDistance(est.Estimate(c, cam, &mirror).X_CT, mirror), 1e-6);
+  EXPECT_LT(RotationDistance(est.Estimate(c, cam, &X).X_CT, X), 1e-6);
+
+  const Eigen::Matrix3d H = PlaneToPixelHomography(X, cam);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const Eigen::Matrix2d J = HomographyJacobian(H, p[i].head<2>());
+    c[i].moments = radius[i] * radius[i] / 4.0 * J * J.transpose();
+  }
+  for (const Pose* prior : {static_cast<const Pose*>(nullptr), &mirror}) {
+    const PoseEstimate shaped = est.Estimate(c, cam, prior);
+    EXPECT_EQ(shaped.status, Status::kOk) << shaped.message;
+    EXPECT_LT(RotationDistance(shaped.X_CT, X), 1e-6);
+    EXPECT_LT((shaped.X_CT.translation() - X.translation()).norm(), 1e-7);
+  }
+}
+
 TEST(PoseEstimatorTest, DegenerateInputsReturnStatus) {
   const PinholeCamera cam;
   PoseEstimator est;

@@ -598,6 +598,13 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
     // threads reached only 1.3x one), while processes share nothing but `q`.
     PULSEVS_CHECK(!renderer::AnyDisplayInitialized());  // fork() before any EGL state
     std::fflush(nullptr);
+    // Workers must stay waitable: an inherited SIG_IGN for SIGCHLD would have the kernel
+    // reap them, hiding how they ended.
+    struct sigaction old_chld {};
+    struct sigaction dfl {};
+    dfl.sa_handler = SIG_DFL;
+    ::sigemptyset(&dfl.sa_mask);
+    ::sigaction(SIGCHLD, &dfl, &old_chld);
     const pid_t parent = ::getpid();
     std::vector<pid_t> pids;
     for (int k = 0; k < nworkers; ++k) {
@@ -618,7 +625,13 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
     for (const pid_t pid : pids) {
       int status = 0;
       rusage u{};
-      while (::wait4(pid, &status, 0, &u) < 0 && errno == EINTR) {
+      pid_t got;
+      while ((got = ::wait4(pid, &status, 0, &u)) < 0 && errno == EINTR) {
+      }
+      if (got < 0) {
+        q->Fail(WorkQueue::kOtherError, "sweep: waiting for worker process " + std::to_string(pid) +
+                                            " failed: " + std::strerror(errno));
+        continue;
       }
       children_cpu_s += Seconds(u.ru_utime) + Seconds(u.ru_stime);
       worker_rss_kib = std::max(worker_rss_kib, u.ru_maxrss);
@@ -634,6 +647,7 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
                                             std::to_string(WEXITSTATUS(status)));
       }
     }
+    ::sigaction(SIGCHLD, &old_chld, nullptr);
   }
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rep.cpu_s = ProcessCpuSeconds() - cpu0 + children_cpu_s;
@@ -643,7 +657,9 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
     if (q->timing()[i].ran) timings[todo[i]->index] = q->timing()[i];
   }
   const int failure = q->failed.load();
-  const std::string message = q->message;
+  // (Empty if the failing worker died between claiming the failure and writing it.)
+  const std::string message = q->message[0] != '\0' ? std::string(q->message)
+                                                     : "sweep: a worker failed without a message";
   WorkQueue::Destroy(q);
   if (failure == WorkQueue::kInputError) throw InputError(message);
   if (failure != 0) throw std::runtime_error(message);

@@ -656,16 +656,22 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     for (const auto& b : bl) best.spurious.push_back(b.centre);
     return best;
   }
-  const auto better = [](const Hyp& a, const Hyp& b) {
-    if (a.nfeat != b.nfeat) return a.nfeat > b.nfeat;
-    if (a.nmark != b.nmark) return a.nmark > b.nmark;
-    if (a.shape >= 0.0 && b.shape >= 0.0) return a.shape < b.shape;
-    return a.ss < b.ss;
+  // Quadrilateral (and prior) hypotheses rank by counts then residual; three-corner ones
+  // among themselves by counts then shape, and the best of those wins only with strictly
+  // higher counts (a quadrilateral explaining as much is exact where the affine map is not).
+  const auto more = [](const Hyp& a, const Hyp& b) {
+    return a.nfeat != b.nfeat ? a.nfeat > b.nfeat : a.nmark > b.nmark;
   };
-  int bi = 0;
-  for (int k = 1; k < static_cast<int>(hyps.size()); ++k) {
-    if (better(hyps[k], hyps[bi])) bi = k;
+  const auto better = [&](const Hyp& a, const Hyp& b) {
+    if (more(a, b) || more(b, a)) return more(a, b);
+    return a.shape >= 0.0 ? a.shape < b.shape : a.ss < b.ss;
+  };
+  int bi = -1, b3 = -1;
+  for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
+    int& b = hyps[k].shape >= 0.0 ? b3 : bi;
+    if (b < 0 || better(hyps[k], hyps[b])) b = k;
   }
+  if (bi < 0 || (b3 >= 0 && more(hyps[b3], hyps[bi]))) bi = b3;
   // Ties: symmetric hypotheses with the same counts and similar residuals.
   if (prior == nullptr) {
     int rival = -1;

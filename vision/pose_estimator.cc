@@ -16,7 +16,7 @@ namespace pulsevs::vision {
 double EllipseShapeMismatch(const Eigen::Matrix2d& S, const Eigen::Matrix2d& J) {
   const Eigen::Matrix2d P = J * J.transpose();
   const double ds = S.determinant(), dp = P.determinant();
-  if (!(ds > 0.0) || !(dp > 0.0)) return 1e3;
+  if (!(ds > 0.0) || !(S.trace() > 0.0) || !(dp > 0.0)) return 1e3;
   const Eigen::Matrix2d M = P.inverse() * S / std::sqrt(ds / dp);  // det M = 1
   const double t = 0.5 * M.trace();
   const double l = std::log(t + std::sqrt(std::max(0.0, t * t - 1.0)));  // λ = e^±l
@@ -666,14 +666,13 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
   for (std::size_t i = 0; i < n; ++i) m.qs[i] = corr[i].p_T.head<2>();
   const bool degenerate = !HomographyDetermined(m.qs);
   // Without a homography (3 of 4 points collinear: paper-dots with a corner hidden next to
-  // the marked edge) the points leave the turn of the plane about that line to second
-  // order, and two solutions fit them exactly. The imaged disc shapes observe it: add
-  // their residuals (chi2 below then counts them too).
+  // the marked edge) the points fix the turn of the plane about that line poorly (see the
+  // header); the imaged disc shapes observe it: add their residuals (chi2 then counts them).
   m.nshape = 0;
   if (degenerate) {
     for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Matrix2d& S = corr[i].moments;
-      if (!(S.determinant() > 0.0) || !S.allFinite()) continue;
+      const Eigen::Matrix2d& S = corr[i].moments;  // positive definite, or not a disc
+      if (!S.allFinite() || !(S.determinant() > 0.0) || !(S.trace() > 0.0)) continue;
       if (m.shape_costs.size() <= m.nshape) m.shape_costs.push_back(std::make_unique<ShapeCostFunction>());
       ShapeCostFunction& c = *m.shape_costs[m.nshape++];
       c.p_T = corr[i].p_T.head<2>();
@@ -685,6 +684,10 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
       c.cy = camera.cy;
     }
   }
+  // Residual degrees of freedom: 2 per point and 2 per disc shape (3 residuals on a
+  // unit-determinant shape) less the pose's 6.
+  const int dof = static_cast<int>(2 * n + 2 * m.nshape) - 6;
+
   // IPPE on normalized coordinates: both solutions; drop any that puts a point behind.
   // (SQPnP where the points do not determine a homography.)
   Candidate cand[2];
@@ -709,7 +712,17 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
         if (m.options.refine && !m.Refine(n, &c)) continue;
         c.chi2 = m.Chi2(corr, c.X, nullptr);
         if (!std::isfinite(c.chi2)) continue;
-        if (nc < 2) {
+        // Starts converge to the same solutions several times: keep two different ones.
+        Candidate* same = nullptr;
+        for (int k = 0; k < nc; ++k) {
+          if (RotationDistance(cand[k].X, c.X) < 1e-4 &&
+              (cand[k].X.translation() - c.X.translation()).norm() < 1e-6) {
+            same = &cand[k];
+          }
+        }
+        if (same != nullptr) {
+          if (c.chi2 < same->chi2) *same = c;
+        } else if (nc < 2) {
           cand[nc++] = c;
         } else {
           Candidate& worst = cand[0].chi2 > cand[1].chi2 ? cand[0] : cand[1];
@@ -771,7 +784,7 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
         }
       }
     }
-    if (prior != nullptr && nc < 2 && cand[0].chi2 > 9.0 * static_cast<double>(2 * n) + 25.0) {
+    if (prior != nullptr && nc < 2 && cand[0].chi2 > 9.0 * static_cast<double>(dof + 6) + 25.0) {
       // The closed-form start converged to a poor fit: try the prior as a start too.
       Candidate c{*prior, m.Chi2(corr, *prior, nullptr), 0};
       if (std::isfinite(c.chi2) && m.Refine(n, &c)) {
@@ -816,8 +829,8 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
     Eigen::LDLT<Matrix6d> ldlt(info);
     if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
       out.covariance = ldlt.solve(Matrix6d::Identity());
-      if (m.options.covariance_from_residuals && n > 3) {
-        out.covariance *= out.chi2 / static_cast<double>(2 * n - 6);
+      if (m.options.covariance_from_residuals && dof > 0) {
+        out.covariance *= out.chi2 / static_cast<double>(dof);
       }
     } else {
       out.message += out.message.empty() ? "" : "; ";

@@ -5,12 +5,13 @@
 //
 // Point sets that determine no homography (no 4 points without 3 collinear: paper-dots
 // with a corner disc hidden next to the edge that carries the orientation dot) start from
-// every P3P root of the widest triangle and from SQPnP instead of IPPE. Two poses then fit
-// the points exactly (the plane turned about the collinear points' line, 23° apart at the
-// desired pose, merging near fronto-parallel views where the turn is observed to second
-// order only), so the refinement adds each disc's imaged-ellipse shape (its measured second
-// moments, Correspondence::moments) as a residual, and χ² counts it. The covariance
-// stays that of the points alone (conservative in that direction).
+// every P3P root of the widest triangle and from SQPnP instead of IPPE. Such sets fix the
+// turn of the plane about the collinear points' line poorly: with the camera centre in the
+// plane through the fourth point perpendicular to that line, two poses fit the points
+// exactly, and near it (as at the desired pose, fronto-parallel and centred) the turn is
+// observed to second order only. So the refinement adds each disc's imaged-ellipse shape
+// (its measured second moments, Correspondence::moments) as a residual, and χ² counts it.
+// The covariance stays that of the points alone (conservative in that direction).
 //
 // Parametrisation (used for the covariance, the Cramér–Rao bound and the error metrics):
 // X_CT = (R_CT, p_CoTo_C) is perturbed as
