@@ -29,14 +29,23 @@ std::string PinholeCamera::Validate() const {
   return os.str();
 }
 
-Eigen::Matrix3d PlaneToPixelHomography(const Pose& X_CT, const PinholeCamera& camera) {
+Eigen::Matrix3d IntrinsicMatrix(const PinholeCamera& camera) {
   Eigen::Matrix3d K;
   K << camera.fx, 0.0, camera.cx, 0.0, camera.fy, camera.cy, 0.0, 0.0, 1.0;
+  return K;
+}
+
+Eigen::Matrix3d PlaneToPixelHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_CT,
+                                       const Eigen::Vector3d& p_CoTo_C) {
   Eigen::Matrix3d M;
-  M.col(0) = X_CT.rotation().col(0);
-  M.col(1) = X_CT.rotation().col(1);
-  M.col(2) = X_CT.translation();
+  M.col(0) = R_CT.col(0);
+  M.col(1) = R_CT.col(1);
+  M.col(2) = p_CoTo_C;
   return K * M;
+}
+
+Eigen::Matrix3d PlaneToPixelHomography(const Pose& X_CT, const PinholeCamera& camera) {
+  return PlaneToPixelHomography(IntrinsicMatrix(camera), X_CT.rotation(), X_CT.translation());
 }
 
 Eigen::Matrix2d HomographyJacobian(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {

@@ -42,6 +42,12 @@ struct PinholeCamera {
 // Homography from the target plane (x, y) of T (z = 0) to pixels for the camera at X_CT:
 // H = K [r1 r2 p] with r1, r2 the first two columns of R_CT and p = p_CoTo_C.
 Eigen::Matrix3d PlaneToPixelHomography(const Pose& X_CT, const PinholeCamera& camera);
+// The same from the intrinsic matrix K and (R_CT, p_CoTo_C) as they are (for cost functions
+// that hold a pose being optimised).
+Eigen::Matrix3d PlaneToPixelHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_CT,
+                                       const Eigen::Vector3d& p_CoTo_C);
+// K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]].
+Eigen::Matrix3d IntrinsicMatrix(const PinholeCamera& camera);
 
 // Jacobian ∂u/∂(x, y) at plane point p of the map u = H(x, y, 1) dehomogenised (pixels per
 // plane unit): the local affine approximation of H. A small disc of radius r there images

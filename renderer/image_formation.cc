@@ -180,12 +180,8 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
   // span grown by the kernel radius, the blur of a constant is that constant's blur,
   // computed once with the very same float operations (so the result is bit-identical to
   // blurring every pixel).
-  const auto hflat = [&](int value) {
-    float acc = kernel_[0] * value;
-    for (int k = 1; k <= r; ++k) acc += kernel_[k] * (value + value);
-    return acc;
-  };
-  const auto vflat = [&](float value) {
+  // The blur of a constant row (int gray) or column (float), in the pass's own operations.
+  const auto flat = [&](auto value) {
     float acc = kernel_[0] * value;
     for (int k = 1; k <= r; ++k) acc += kernel_[k] * (value + value);
     return acc;
@@ -205,9 +201,9 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
       row_a_[y] = a;
       row_b_[y] = b;  // b < a: the whole row is bg
       const int x0 = b < a ? w : std::max(0, a - r), x1 = b < a ? -1 : std::min(w - 1, b + r);
-      const float flat = hflat(bg);
-      for (int x = 0; x < x0; ++x) out[x] = flat;
-      for (int x = x1 + 1; x < w; ++x) out[x] = flat;
+      const float bg_blur = flat(bg);
+      for (int x = 0; x < x0; ++x) out[x] = bg_blur;
+      for (int x = x1 + 1; x < w; ++x) out[x] = bg_blur;
       // Interior [i0, i1] tap by tap over the pixels (vectorises), the borders with clamped
       // indices; each pixel sums its taps in the same order either way.
       const int i0 = std::max(x0, r), i1 = std::min(x1, w - 1 - r);
@@ -265,9 +261,9 @@ void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
       }
       u0 = std::max(u0, 0);
       u1 = std::min(u1, w - 1);
-      const float flat = vflat(hflat(row_z_[y]));
-      for (int x = 0; x < std::min(u0, w); ++x) v[x] = flat;
-      for (int x = std::max(u1 + 1, 0); x < w; ++x) v[x] = flat;
+      const float bg_blur = flat(flat(row_z_[y]));
+      for (int x = 0; x < std::min(u0, w); ++x) v[x] = bg_blur;
+      for (int x = std::max(u1 + 1, 0); x < w; ++x) v[x] = bg_blur;
       const float* c = tmp_.data() + static_cast<size_t>(y) * w;
       for (int x = u0; x <= u1; ++x) v[x] = kernel_[0] * c[x];
       for (int k = 1; k <= r; ++k) {

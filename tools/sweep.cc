@@ -230,8 +230,7 @@ static_assert(sizeof(WorkQueue) % alignof(WorkQueue::Timing) == 0);
 double ProcessCpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
-         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return Seconds(u.ru_utime) + Seconds(u.ru_stime);
 }
 
 double ThreadCpuSeconds() {

@@ -96,7 +96,7 @@ class ShapeCostFunction final : public ceres::SizedCostFunction<3, 7> {
   Eigen::Vector2d p_T = Eigen::Vector2d::Zero();  // disc centre on the plane of T
   Eigen::Matrix2d W = Eigen::Matrix2d::Identity();
   double inv_sigma = 1.0;
-  double fx = 1, fy = 1, cx = 0, cy = 0;
+  Eigen::Matrix3d K = Eigen::Matrix3d::Identity();
 
   void SetMeasured(const Eigen::Matrix2d& S) {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S / std::sqrt(S.determinant()));
@@ -104,12 +104,7 @@ class ShapeCostFunction final : public ceres::SizedCostFunction<3, 7> {
         es.eigenvectors().transpose();
   }
   bool Residual(const Eigen::Matrix3d& R, const Eigen::Vector3d& t, double* r) const {
-    Eigen::Matrix3d H;
-    H.col(0) = R.col(0);
-    H.col(1) = R.col(1);
-    H.col(2) = t;
-    H.row(0) = fx * H.row(0) + cx * H.row(2);
-    H.row(1) = fy * H.row(1) + cy * H.row(2);
+    const Eigen::Matrix3d H = PlaneToPixelHomography(K, R, t);
     if (!((H * Eigen::Vector3d(p_T.x(), p_T.y(), 1.0)).z() > kMinDepth)) return false;
     const Eigen::Matrix2d J = HomographyJacobian(H, p_T);
     const Eigen::Matrix2d P = J * J.transpose();
@@ -678,10 +673,7 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
       c.p_T = corr[i].p_T.head<2>();
       c.SetMeasured(S);
       c.inv_sigma = 1.0 / ShapeSigma(corr[i].sigma_px, 2.0 * std::pow(S.determinant(), 0.25));
-      c.fx = camera.fx;
-      c.fy = camera.fy;
-      c.cx = camera.cx;
-      c.cy = camera.cy;
+      c.K = IntrinsicMatrix(camera);
     }
   }
   // Residual degrees of freedom: 2 per point and 2 per disc shape (3 residuals on a
