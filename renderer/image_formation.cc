@@ -69,11 +69,11 @@ std::uint64_t SplitMix64(std::uint64_t x) {
 // SplitMix64(frame_seed + (base + 4 g) C), so one hash serves 4 pixels. Loops of
 // independent integer and table operations, which vectorise (and run on AVX2 or AVX-512
 // lanes where the CPU has them: the same values on every machine).
-PULSEVS_VECTOR_CLONES void NoiseIndices(
-    std::uint64_t frame_seed, std::uint64_t base, int groups, std::uint16_t* __restrict idx) {
+PULSEVS_VECTOR_CLONES void NoiseIndices(std::uint64_t frame_seed, std::uint64_t base, int groups,
+                                        std::uint16_t* __restrict idx) {
   for (int g = 0; g < groups; ++g) {
-    const std::uint64_t h = SplitMix64(
-        frame_seed + (base + 4 * static_cast<std::uint64_t>(g)) * 0x9e3779b97f4a7c15ULL);
+    const std::uint64_t h =
+        SplitMix64(frame_seed + (base + 4 * static_cast<std::uint64_t>(g)) * 0x9e3779b97f4a7c15ULL);
     for (int j = 0; j < 4; ++j) {
       idx[4 * g + j] = static_cast<std::uint16_t>((h >> (16 * j)) & (kNormalTableSize - 1));
     }
@@ -81,9 +81,9 @@ PULSEVS_VECTOR_CLONES void NoiseIndices(
 }
 
 // px[x] = clamp(px[x] + table[idx[x]], 0, 255): the noise of the no-blur path.
-PULSEVS_VECTOR_CLONES void AddNoiseInt(
-    const std::uint16_t* __restrict idx, const std::int32_t* __restrict table, int w,
-    std::uint8_t* __restrict px) {
+PULSEVS_VECTOR_CLONES void AddNoiseInt(const std::uint16_t* __restrict idx,
+                                       const std::int32_t* __restrict table, int w,
+                                       std::uint8_t* __restrict px) {
   for (int x = 0; x < w; ++x) {
     int g = px[x] + table[idx[x]];
     g = g < 0 ? 0 : g;
@@ -92,17 +92,17 @@ PULSEVS_VECTOR_CLONES void AddNoiseInt(
 }
 
 // v[x] += table[idx[x]]; the same float addition per pixel on every code path.
-PULSEVS_VECTOR_CLONES void AddNoiseFloat(
-    const std::uint16_t* __restrict idx, const float* __restrict table, int w,
-    float* __restrict v) {
+PULSEVS_VECTOR_CLONES void AddNoiseFloat(const std::uint16_t* __restrict idx,
+                                         const float* __restrict table, int w,
+                                         float* __restrict v) {
   for (int x = 0; x < w; ++x) v[x] += table[idx[x]];
 }
 
 // out[x] = clamp(round(v[x]), 0, 255). Values are within a few hundred gray levels:
 // truncating v + 0.5 rounds the non-negative ones, and the clamp catches the rest
 // (branch-free: noisy paper sits at the clamp, where branches mispredict).
-PULSEVS_VECTOR_CLONES void RoundToGray(
-    const float* __restrict v, int w, std::uint8_t* __restrict out) {
+PULSEVS_VECTOR_CLONES void RoundToGray(const float* __restrict v, int w,
+                                       std::uint8_t* __restrict out) {
   for (int x = 0; x < w; ++x) {
     int q = static_cast<int>(v[x] + 0.5f);
     q = q < 0 ? 0 : q;

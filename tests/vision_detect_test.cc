@@ -178,8 +178,8 @@ void Occlude(const PlanarTarget& t, const PinholeCamera& cam, const Pose& X, int
              Image8* img) {
   cv::Mat m(img->height, img->width, CV_8UC1, img->data.data());
   const Eigen::Vector2d uv = cam.ToPixel(ProjectNormalized(X * t.features[hidden].p_TF_T));
-  cv::circle(m, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())), 22,
-             cv::Scalar(235), cv::FILLED);
+  cv::circle(m, cv::Point(static_cast<int>(uv.x()), static_cast<int>(uv.y())), 22, cv::Scalar(235),
+             cv::FILLED);
 }
 
 // One occluded disc: reported as missing; the 3 discs + the orientation dot give the pose,
@@ -196,8 +196,8 @@ TEST_F(Rendered, OneOccludedDisc) {
       SCOPED_TRACE("pose " + std::to_string(pi) + " hidden " + std::to_string(hidden));
       renderer_->Render(X, cam_, &img_);
       Occlude(t, cam_, X, hidden, &img_);
-      const Pose prior = Pose::FromTranslationThetaU(
-          X.translation() + Eigen::Vector3d(0.002, 0, 0), X.ThetaU() + Eigen::Vector3d(0.01, 0, 0));
+      const Pose prior = Pose::FromTranslationThetaU(X.translation() + Eigen::Vector3d(0.002, 0, 0),
+                                                     X.ThetaU() + Eigen::Vector3d(0.01, 0, 0));
       for (const Pose* pr : {&prior, static_cast<const Pose*>(nullptr)}) {
         SCOPED_TRACE(pr ? "with prior" : "cold");
         const VisionResult r = vp.Estimate(img_, cam_, pr);

@@ -112,7 +112,8 @@ TEST(PoseEstimatorTest, PriorDecidesAmbiguousCandidates) {
 // imaged-ellipse moments picks the true one, prior or not.
 TEST(PoseEstimatorTest, CollinearTripleHasTwoSolutionsThatDiscShapesDecide) {
   const PinholeCamera cam;
-  const Eigen::Matrix3d R = Pose::FromTranslationThetaU({0, 0, 0}, Eigen::Vector3d(12, -8, 5) * kDeg).rotation();
+  const Eigen::Matrix3d R =
+      Pose::FromTranslationThetaU({0, 0, 0}, Eigen::Vector3d(12, -8, 5) * kDeg).rotation();
   const Eigen::Vector3d c_T(0.05, 0.01, -0.5);  // the camera centre in T
   const Pose X(R, -R * c_T);
   const std::vector<Eigen::Vector3d> p = {

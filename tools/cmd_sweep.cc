@@ -106,7 +106,8 @@ void RegisterSweepCommand(CLI::App& app) {
   cmd->add_option("study", args->study, "Study YAML (see assets/studies/noise.yaml)")->required();
   cmd->add_option("--out", args->out_dir, "Output directory (new or empty, or --resume)")
       ->required();
-  cmd->add_option("--jobs", args->jobs, "Workers: processes of one core and one EGL context each (default 1)");
+  cmd->add_option("--jobs", args->jobs,
+                  "Workers: processes of one core and one EGL context each (default 1)");
   cmd->add_option("--shard", args->shard,
                   "Run only grid points with index % N == K-1 (K/N, 1-based); join the "
                   "shards' results.csv with `pulsevs merge`");

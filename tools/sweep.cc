@@ -13,17 +13,16 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
-#include <cstdlib>
-
-#include <nlohmann/json.hpp>
 
 #include "control/pbvs.h"
 #include "core/error.h"
@@ -201,7 +200,7 @@ struct WorkQueue {
   std::atomic<int> done{0};
   std::atomic<int> failed{kNone};  // the kind of the first failure
   std::size_t bytes = 0;
-  char message[4096] = {};         // its message; read once every worker has ended
+  char message[4096] = {};  // its message; read once every worker has ended
 
   static WorkQueue* Create(std::size_t runs, bool shared) {
     const std::size_t bytes = sizeof(WorkQueue) + runs * sizeof(Timing);
@@ -637,9 +636,8 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
       if (WIFSIGNALED(status)) {
         q->Fail(WorkQueue::kOtherError,
                 "sweep: worker process " + std::to_string(pid) + " was killed by signal " +
-                    std::to_string(WTERMSIG(status)) +
-                    "; the finished runs are kept in " + parts.string() +
-                    ", --resume continues");
+                    std::to_string(WTERMSIG(status)) + "; the finished runs are kept in " +
+                    parts.string() + ", --resume continues");
       } else if (WEXITSTATUS(status) != 0 && q->failed.load() == 0) {
         q->Fail(WorkQueue::kOtherError, "sweep: worker process " + std::to_string(pid) +
                                             " exited with status " +
@@ -657,8 +655,8 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
   }
   const int failure = q->failed.load();
   // (Empty if the failing worker died between claiming the failure and writing it.)
-  const std::string message = q->message[0] != '\0' ? std::string(q->message)
-                                                     : "sweep: a worker failed without a message";
+  const std::string message =
+      q->message[0] != '\0' ? std::string(q->message) : "sweep: a worker failed without a message";
   WorkQueue::Destroy(q);
   if (failure == WorkQueue::kInputError) throw InputError(message);
   if (failure != 0) throw std::runtime_error(message);

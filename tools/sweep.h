@@ -64,7 +64,7 @@ std::string SweepCsvHeader();
 
 struct SweepOptions {
   std::string out_dir;
-  int jobs = 1;  // workers: this process if 1, else that many forked processes
+  int jobs = 1;                  // workers: this process if 1, else that many forked processes
   int shard_k = 1, shard_n = 1;  // 1-based K of N
   bool resume = false;
   bool progress = false;  // a progress line on stderr
@@ -74,8 +74,8 @@ struct SweepReport {
   int grid_points = 0, shard_points = 0, skipped = 0, ran = 0;
   int rows = 0;
   double wall_s = 0.0;
-  double cpu_s = 0.0;           // CPU time of this process and its workers, user + system
-  double cpu_s_per_run = 0.0;   // cpu_s / ran
+  double cpu_s = 0.0;          // CPU time of this process and its workers, user + system
+  double cpu_s_per_run = 0.0;  // cpu_s / ran
   double runs_per_minute = 0.0;
   long peak_rss_kib = 0;  // of the largest worker (or of this process, if larger)
   int workers = 0;        // processes that ran (1: this process)

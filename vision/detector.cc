@@ -97,7 +97,6 @@ double SignedArea(const std::array<Eigen::Vector2d, 4>& q) {
   return 0.5 * s;
 }
 
-
 // A three-corner hypothesis needs its best rival's shape mismatch above factor × its own +
 // margin (a wrong corner at 45° tilt already costs about 0.5 over four blobs).
 constexpr double kShapeRivalFactor = 3.0;
@@ -614,7 +613,8 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
           for (int c = b + 1; c < np; ++c) {
             std::array<int, 3> t3 = {pool[a], pool[b], pool[c]};
             if (Cross(bl[t3[1]].centre - bl[t3[0]].centre, bl[t3[2]].centre - bl[t3[0]].centre) *
-                    corner_orientation < 0) {
+                    corner_orientation <
+                0) {
               std::swap(t3[1], t3[2]);
             }
             for (int hidden = 0; hidden < 4; ++hidden) {
@@ -626,9 +626,9 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
                 Eigen::Matrix3d H;
                 if (!Affine3(tc, ic, &H)) continue;
                 const double sc = std::sqrt(AreaScale(H, Eigen::Vector2d::Zero()));
-                Hyp hq = match([&](const Eigen::Vector3d& p) { return Apply(H, p.head<2>()); },
-                               [&](const Eigen::Vector3d& p) { return AreaScale(H, p.head<2>()); },
-                               sc);
+                Hyp hq =
+                    match([&](const Eigen::Vector3d& p) { return Apply(H, p.head<2>()); },
+                          [&](const Eigen::Vector3d& p) { return AreaScale(H, p.head<2>()); }, sc);
                 if (hq.nfeat < 3) continue;
                 const Eigen::Matrix2d J = H.topLeftCorner<2, 2>();
                 hq.shape = 0.0;

@@ -1,15 +1,15 @@
 #include "vision/pose_estimator.h"
 
+#include <ceres/ceres.h>
+#include <ceres/manifold.h>
+
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <sstream>
-
-#include <Eigen/Eigenvalues>
-#include <ceres/ceres.h>
-#include <ceres/manifold.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
+#include <sstream>
 
 namespace pulsevs::vision {
 
@@ -130,9 +130,10 @@ class ShapeCostFunction final : public ceres::SizedCostFunction<3, 7> {
         double rp[3], rm[3];
         Eigen::Vector3d e = Eigen::Vector3d::Zero();
         e[k % 3] = h;
-        const bool ok = k < 3 ? Residual(R, t + e, rp) && Residual(R, t - e, rm)
-                              : Residual(QuaternionFromThetaU(e).toRotationMatrix() * R, t, rp) &&
-                                    Residual(QuaternionFromThetaU(-e).toRotationMatrix() * R, t, rm);
+        const bool ok = k < 3
+                            ? Residual(R, t + e, rp) && Residual(R, t - e, rm)
+                            : Residual(QuaternionFromThetaU(e).toRotationMatrix() * R, t, rp) &&
+                                  Residual(QuaternionFromThetaU(-e).toRotationMatrix() * R, t, rm);
         if (!ok) return false;
         for (int i = 0; i < 3; ++i) Jac(i, k) = (rp[i] - rm[i]) / (2.0 * h);
       }
@@ -488,7 +489,7 @@ struct PoseEstimator::Impl {
   std::vector<Eigen::Vector2d> ideal;  // undistorted pixels
   std::vector<Eigen::Vector2d> flat;
   std::vector<Eigen::Vector2d> qs;
-  std::vector<Pose> starts;  // starts for point sets without a homography
+  std::vector<Pose> starts;            // starts for point sets without a homography
   const Pose* forced_start = nullptr;  // RefineFrom: this start instead of IPPE
 
   double Chi2(const std::vector<Correspondence>& corr, const Pose& X, double* sum_sq_px) const;
@@ -555,7 +556,8 @@ bool PoseEstimator::Impl::Refine(std::size_t n, Candidate* c) {
   ceres::Problem problem(problem_options);
   problem.AddParameterBlock(x, 7, &manifold);
   for (std::size_t i = 0; i < n; ++i) problem.AddResidualBlock(costs[i].get(), loss.get(), x);
-  for (std::size_t k = 0; k < nshape; ++k) problem.AddResidualBlock(shape_costs[k].get(), nullptr, x);
+  for (std::size_t k = 0; k < nshape; ++k)
+    problem.AddResidualBlock(shape_costs[k].get(), nullptr, x);
   ceres::Solver::Summary summary;
   ceres::Solve(solver_options, &problem, &summary);
   // Keep the start if the solver failed or did not lower its (possibly robust) cost.
@@ -668,7 +670,8 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
     for (std::size_t i = 0; i < n; ++i) {
       const Eigen::Matrix2d& S = corr[i].moments;  // positive definite, or not a disc
       if (!S.allFinite() || !(S.determinant() > 0.0) || !(S.trace() > 0.0)) continue;
-      if (m.shape_costs.size() <= m.nshape) m.shape_costs.push_back(std::make_unique<ShapeCostFunction>());
+      if (m.shape_costs.size() <= m.nshape)
+        m.shape_costs.push_back(std::make_unique<ShapeCostFunction>());
       ShapeCostFunction& c = *m.shape_costs[m.nshape++];
       c.p_T = corr[i].p_T.head<2>();
       c.SetMeasured(S);
