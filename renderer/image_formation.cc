@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/random.h"
+
 namespace pulsevs::renderer::internal {
 namespace {
 
@@ -51,13 +53,6 @@ double NormalQuantile(double p) {
   return q < 0 ? -v : v;
 }
 
-std::uint64_t SplitMix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 // Loops that vectorise get AVX-512 and AVX2 variants picked at load time on x86-64.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 #define PULSEVS_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
@@ -73,7 +68,7 @@ PULSEVS_VECTOR_CLONES void NoiseIndices(std::uint64_t frame_seed, std::uint64_t 
                                         std::uint16_t* __restrict idx) {
   for (int g = 0; g < groups; ++g) {
     const std::uint64_t h =
-        SplitMix64(frame_seed + (base + 4 * static_cast<std::uint64_t>(g)) * 0x9e3779b97f4a7c15ULL);
+        SplitMix64(frame_seed + (base + 4 * static_cast<std::uint64_t>(g)) * kGoldenGamma);
     for (int j = 0; j < 4; ++j) {
       idx[4 * g + j] = static_cast<std::uint16_t>((h >> (16 * j)) & (kNormalTableSize - 1));
     }

@@ -11,6 +11,7 @@
 
 #include "control/servo.h"
 #include "core/error.h"
+#include "core/random.h"
 #include "renderer/projection.h"
 #include "tools/io/yaml_util.h"
 
@@ -49,12 +50,9 @@ double Seconds(std::chrono::steady_clock::time_point a) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
 }
 
-// SplitMix64: decorrelated sub-seeds from one user seed.
+// Decorrelated sub-seeds from one user seed: SplitMix64 output number `stream` + 1.
 std::uint64_t SubSeed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
+  return SplitMix64(seed + kGoldenGamma * stream);
 }
 
 FrameStatus FromVision(vision::Status s) {
@@ -84,27 +82,25 @@ VisionLoop::VisionLoop(const PlanarTarget& target, const std::string& mesh_path,
         return r;
       }()),
       pipeline_(target) {
-  const std::string problem = options.Validate();
-  if (!problem.empty()) throw InputError("vision loop: " + problem);
-  if (options.occlude_feature >= static_cast<int>(target.features.size())) {
-    throw InputError("vision loop: occlude.feature " + std::to_string(options.occlude_feature) +
-                     " is not a feature of target '" + target.name + "' (it has " +
-                     std::to_string(target.features.size()) + ")");
-  }
+  CheckOptions(options);  // before the (slow) texture load
   renderer_.LoadTarget(mesh_path, texture_path, lod_bias);
-  for (const Eigen::Vector3d& p : target_.Points()) points_Cs_.push_back(X_CsT_ * p);
-  Reset(options.seed, "run");
+  Configure(options, X_CsT);
 }
 
 VisionLoop::~VisionLoop() = default;
 
-void VisionLoop::Configure(const VisionLoopOptions& options, const Pose& X_CsT) {
+void VisionLoop::CheckOptions(const VisionLoopOptions& options) const {
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("vision loop: " + problem);
   if (options.occlude_feature >= static_cast<int>(target_.features.size())) {
     throw InputError("vision loop: occlude.feature " + std::to_string(options.occlude_feature) +
-                     " is not a feature of target '" + target_.name + "'");
+                     " is not a feature of target '" + target_.name + "' (it has " +
+                     std::to_string(target_.features.size()) + ")");
   }
+}
+
+void VisionLoop::Configure(const VisionLoopOptions& options, const Pose& X_CsT) {
+  CheckOptions(options);
   options_ = options;
   X_CsT_ = X_CsT;
   points_Cs_.clear();

@@ -80,6 +80,8 @@ class VisionLoop final : public control::PoseSource {
   double vision_seconds() const { return vision_s_; }
 
  private:
+  // Throws InputError on invalid options (Validate) or an occluded feature out of range.
+  void CheckOptions(const VisionLoopOptions& options) const;
   void Dump(const FrameRecord& f, const vision::VisionResult& vr);
   void Occlude(const Pose& X_CT);
 
