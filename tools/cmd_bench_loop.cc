@@ -2,6 +2,7 @@
 // control ticks of one period), on one worker.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <memory>
 #include <vector>
@@ -67,17 +68,23 @@ void Run(const Args& a) {
                                 : sc.initial_pose.value_or(control::PaperInitialPose({10, 10, 180}, o.depth_m));
   o.modes = {mode};
   TimedSource timed(loop);
+  // Runs through the loop: the timed mode and, unless it is gain, the gain-tuning
+  // reference with the same noise (the ideal gain run does not render).
+  int loop_runs = 0;
+  std::size_t loop_frames = 0;
   control::ExperimentHooks hooks;
   hooks.source = [&](control::Modulation m) -> control::PoseSource* {
+    loop_frames += loop->frames().size();
+    ++loop_runs;
     loop->Reset(sc.vision->seed, control::ToString(m));
     return m == mode ? static_cast<control::PoseSource*>(&timed) : loop;
   };
-  const auto t0 = std::chrono::steady_clock::now();
   const double render0 = loop->render_seconds(), vision0 = loop->vision_seconds();
-  const control::ExperimentResult r = control::RunExperiment(o, X0, hooks);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const control::ModeRun* m = r.Find(mode);
-  const int frames = m ? m->result.frames : 0;
+  const std::clock_t cpu0 = std::clock();
+  control::RunExperiment(o, X0, hooks);
+  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  loop_frames += loop->frames().size();
+  const double per_frame = 1e3 / static_cast<double>(std::max<std::size_t>(1, loop_frames));
   const double median = Percentile(timed.intervals_ms, 0.5);
   nlohmann::ordered_json j;
   j["scenario"] = sc.path;
@@ -86,9 +93,11 @@ void Run(const Args& a) {
   j["median_ms_per_frame"] = median;
   j["p90_ms_per_frame"] = Percentile(timed.intervals_ms, 0.9);
   j["real_time_factor"] = median > 0 ? o.time.tbar * 1e3 / median : 0.0;
-  j["render_ms_per_frame"] = 1e3 * (loop->render_seconds() - render0) / std::max(1, 2 * frames);
-  j["vision_ms_per_frame"] = 1e3 * (loop->vision_seconds() - vision0) / std::max(1, 2 * frames);
-  j["cpu_s_per_run"] = wall / 2.0;  // the experiment ran the gain reference and the mode
+  // Means over every frame of the runs through the loop (the median above is per frame of
+  // the timed mode).
+  j["render_ms_per_frame_mean"] = (loop->render_seconds() - render0) * per_frame;
+  j["vision_ms_per_frame_mean"] = (loop->vision_seconds() - vision0) * per_frame;
+  j["cpu_s_per_run"] = cpu / std::max(1, loop_runs);  // process CPU time per loop run
   j["gl_renderer"] = loop->gl_info().gl_renderer;
   std::printf("%s\n", j.dump(2).c_str());
 }
