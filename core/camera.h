@@ -26,6 +26,7 @@ struct PinholeCamera {
   // Empty string when valid, otherwise what is wrong (field, value, expectation).
   std::string Validate() const;
   bool HasDistortion() const;
+  bool operator==(const PinholeCamera&) const = default;
 
   Eigen::Vector2d ToPixel(const Eigen::Vector2d& xy) const {
     return {fx * xy.x() + cx, fy * xy.y() + cy};

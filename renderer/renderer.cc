@@ -476,12 +476,7 @@ void Renderer::Impl::ApplyFormation() {
 }
 
 void Renderer::Impl::CheckCamera(const PinholeCamera& c) {
-  if (camera_valid && c.width == camera_ok.width && c.height == camera_ok.height &&
-      c.fx == camera_ok.fx && c.fy == camera_ok.fy && c.cx == camera_ok.cx &&
-      c.cy == camera_ok.cy && c.distortion_model == camera_ok.distortion_model &&
-      c.distortion == camera_ok.distortion) {
-    return;
-  }
+  if (camera_valid && c == camera_ok) return;
   camera_valid = false;
   const std::string problem = c.Validate();
   if (!problem.empty()) throw InputError("camera: " + problem);

@@ -155,6 +155,34 @@ TEST(PoseEstimatorTest, CollinearTripleHasTwoSolutionsThatDiscShapesDecide) {
   }
 }
 
+// Options are checked once, the camera whenever it changes: a bad camera after a good one
+// (and a good one after it) is still seen.
+TEST(PoseEstimatorTest, InvalidOptionsAndCamerasAreReportedEveryCall) {
+  const PlanarTarget t = PlanarTarget::PaperSquare();
+  const PinholeCamera good;
+  const Pose X = Pose::FromTranslationThetaU({0, 0, 0.5}, Eigen::Vector3d(10, 5, 0) * kDeg);
+  const auto c = Project(t, good, X);
+  PoseEstimator est;
+  EXPECT_EQ(est.Estimate(c, good).status, Status::kOk);
+  PinholeCamera bad = good;
+  bad.fx = -1.0;
+  for (int k = 0; k < 2; ++k) {
+    const PoseEstimate e = est.Estimate(c, bad);
+    EXPECT_EQ(e.status, Status::kFailed);
+    EXPECT_NE(e.message.find("invalid camera"), std::string::npos) << e.message;
+  }
+  EXPECT_EQ(est.Estimate(c, good).status, Status::kOk);
+  PoseEstimatorOptions o;
+  o.max_iterations = -1;
+  ASSERT_FALSE(o.Validate().empty());
+  PoseEstimator bad_options(o);
+  for (int k = 0; k < 2; ++k) {
+    const PoseEstimate e = bad_options.Estimate(c, good);
+    EXPECT_EQ(e.status, Status::kFailed);
+    EXPECT_NE(e.message.find("invalid options"), std::string::npos) << e.message;
+  }
+}
+
 TEST(PoseEstimatorTest, DegenerateInputsReturnStatus) {
   const PinholeCamera cam;
   PoseEstimator est;

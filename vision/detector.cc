@@ -138,6 +138,7 @@ std::string DetectorOptions::Validate() const {
 struct TargetDetector::Impl {
   PlanarTarget target;
   DetectorOptions options;
+  std::string options_problem;            // options.Validate(), once
   bool corners = false;                   // checkerboard
   std::array<int, 4> corner_index{};      // features at the outer corners (−,−)(+,−)(+,+)(−,+)
   double corner_orientation = 1.0;        // sign of the corner quad's area in T
@@ -172,6 +173,7 @@ TargetDetector::TargetDetector(const PlanarTarget& target, const DetectorOptions
   Impl& m = *impl_;
   m.target = target;
   m.options = options;
+  m.options_problem = options.Validate();
   m.corners = !target.features.empty() && target.features[0].kind == FeatureKind::kCorner;
   if (!target.features.empty()) {
     const auto pick = [&](auto score) {
@@ -830,9 +832,9 @@ Detection TargetDetector::Detect(const Image8& image, const PinholeCamera& camer
                                  const Pose* prior) {
   Impl& m = *impl_;
   Detection d;
-  if (const std::string e = m.options.Validate(); !e.empty()) {
+  if (!m.options_problem.empty()) {
     d.status = Status::kFailed;
-    d.message = "invalid detector options: " + e;
+    d.message = "invalid detector options: " + m.options_problem;
     return d;
   }
   if (image.width != camera.width || image.height != camera.height || image.width <= 0 ||

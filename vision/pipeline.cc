@@ -20,8 +20,13 @@ struct VisionPipeline::Impl {
   PoseEstimator estimator;
   std::vector<Correspondence> measured;
   std::vector<double> radius;
+  std::string options_problem;  // Validate(), once: the options do not change
   Impl(const PlanarTarget& t, const VisionOptions& o)
-      : target(t), options(o), detector(t, o.detector), estimator(o.pose) {}
+      : target(t),
+        options(o),
+        detector(t, o.detector),
+        estimator(o.pose),
+        options_problem(o.Validate()) {}
 };
 
 VisionPipeline::VisionPipeline(const PlanarTarget& target, const VisionOptions& options)
@@ -32,8 +37,8 @@ VisionResult VisionPipeline::Estimate(const Image8& image, const PinholeCamera& 
                                       const Pose* prior) {
   Impl& m = *impl_;
   VisionResult r;
-  if (const std::string e = m.options.Validate(); !e.empty()) {
-    r.message = "invalid vision options: " + e;
+  if (!m.options_problem.empty()) {
+    r.message = "invalid vision options: " + m.options_problem;
     return r;
   }
   r.detection = m.detector.Detect(image, camera, prior);

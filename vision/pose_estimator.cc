@@ -475,6 +475,9 @@ double RotationDistance(const Pose& a, const Pose& b) {
 
 struct PoseEstimator::Impl {
   PoseEstimatorOptions options;
+  std::string options_problem;  // options.Validate(), once: the options do not change
+  PinholeCamera camera_ok;      // the last camera that passed Validate()
+  bool camera_valid = false;
   SE3LeftManifold manifold;
   std::vector<std::unique_ptr<PointCost>> costs;
   // Disc-shape residuals, the first nshape in use (point sets without a homography).
@@ -571,6 +574,7 @@ bool PoseEstimator::Impl::Refine(std::size_t n, Candidate* c) {
 PoseEstimator::PoseEstimator(const PoseEstimatorOptions& options)
     : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
+  impl_->options_problem = options.Validate();
   impl_->problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   impl_->problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   impl_->problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -602,13 +606,18 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
   Impl& m = *impl_;
   const std::size_t n = corr.size();
   out.num_points = static_cast<int>(n);
-  if (const std::string err = m.options.Validate(); !err.empty()) {
-    out.message = "invalid options: " + err;
+  if (!m.options_problem.empty()) {
+    out.message = "invalid options: " + m.options_problem;
     return out;
   }
-  if (const std::string err = camera.Validate(); !err.empty()) {
-    out.message = "invalid camera: " + err;
-    return out;
+  if (!(m.camera_valid && camera == m.camera_ok)) {  // validated when it changes
+    m.camera_valid = false;
+    if (const std::string err = camera.Validate(); !err.empty()) {
+      out.message = "invalid camera: " + err;
+      return out;
+    }
+    m.camera_ok = camera;
+    m.camera_valid = true;
   }
   if (n < 4) {
     out.status = Status::kTooFewFeatures;
