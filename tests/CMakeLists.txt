@@ -54,7 +54,7 @@ pulsevs_add_test(vision_detect_test vision_detect_test.cc LIBS pulsevs_vision pu
                  pulsevs_io opencv_core opencv_imgproc)
 
 # Sweeps: --jobs determinism, resume, shards through GNU parallel + merge, bad studies.
-pulsevs_add_test(sweep_test sweep_test.cc)
+pulsevs_add_test(sweep_test sweep_test.cc LIBS pulsevs_core)
 add_dependencies(sweep_test pulsevs)
 pulsevs_add_test(image_formation_test image_formation_test.cc LIBS pulsevs_renderer)
 add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh

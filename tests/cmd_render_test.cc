@@ -14,13 +14,12 @@
 #include <nlohmann/json.hpp>
 
 #include "tools/io/png_io.h"
+#include "tests/test_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-// Per process: ctest runs the tests of this file in parallel processes.
-const fs::path kTmp =
-    fs::temp_directory_path() / ("pulsevs_cmd_render_test_" + std::to_string(::getpid()));
+const fs::path kTmp = pulsevs::test::TempDir("cmd_render_test");
 
 struct Result {
   int status = -1;
@@ -28,15 +27,12 @@ struct Result {
 };
 
 Result RunPulsevs(const std::string& args) {
-  fs::create_directories(kTmp);
-  const std::string log = (kTmp / "stdout.txt").string();
-  const std::string cmd = std::string(PULSEVS_BINARY) + " " + args + " > " + log + " 2> " +
-                          (kTmp / "stderr.txt").string();
-  const int rc = std::system(cmd.c_str());
+  std::string line = PULSEVS_BINARY;
+  line += ' ';
+  line += args;
   Result r;
-  r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  std::ifstream in(log);
-  r.out.assign(std::istreambuf_iterator<char>(in), {});
+  std::string err;
+  r.status = pulsevs::test::Shell(line, kTmp, &r.out, &err);  // stdout only in r.out
   return r;
 }
 

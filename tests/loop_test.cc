@@ -16,17 +16,14 @@
 #include "control/pbvs.h"
 #include "core/error.h"
 #include "tools/io/target_io.h"
+#include "tests/test_util.h"
 
 namespace pulsevs::tools {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TempDir() {
-  const fs::path d = fs::temp_directory_path() / ("pulsevs_loop_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path TempDir() { return test::TempDir("loop_test"); }
 
 ScenarioFile VisionScenario(control::PaperCase c, std::vector<control::Modulation> modes) {
   ScenarioFile sc = PaperScenario();
@@ -53,6 +50,20 @@ void ExpectFiniteOutputs(const RunOutcome& r) {
     EXPECT_TRUE(std::isfinite(m.ripple_table_estimated.epsilon));
     EXPECT_TRUE(std::isfinite(m.ripple_table_vs_ideal.epsilon));
   }
+  // What the run writes (trace_<mode>.csv with traces, frames_<mode>.csv) holds no NaN or
+  // infinity: a frame without a pose leaves its estimate fields empty.
+  static int calls = 0;
+  const fs::path dir = TempDir() / ("written_" + std::to_string(++calls));
+  fs::create_directories(dir);
+  r.WriteFiles(dir.string());
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string text = test::ReadFile(e.path().string());
+    EXPECT_EQ(text.find("nan"), std::string::npos) << e.path();
+    EXPECT_EQ(text.find("inf"), std::string::npos) << e.path();
+    ++files;
+  }
+  EXPECT_EQ(files == 0, r.frames.empty() && !r.traces) << dir;
 }
 
 TEST(Loop, ShortPaperCaseConvergesWithVisionInTheLoop) {

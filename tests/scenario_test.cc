@@ -20,32 +20,19 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TempDir() {
-  const fs::path d = fs::temp_directory_path() / ("pulsevs_scenario_test_" +
-                                                  std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
+fs::path TempDir() { return test::TempDir("scenario_test"); }
 
 std::string Write(const std::string& name, const std::string& text) {
-  const fs::path p = TempDir() / name;
-  std::ofstream(p) << text;
-  return p.string();
+  return test::WriteFile(TempDir(), name, text);
 }
 
 using test::ErrorOf;
 
 int Cli(const std::string& args, std::string* output = nullptr) {
-  const fs::path log = TempDir() / "cli.log";
-  const int rc = std::system((std::string(PULSEVS_BINARY) + " " + args + " > " + log.string() +
-                              " 2>&1").c_str());
-  if (output) {
-    std::ifstream in(log);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *output = ss.str();
-  }
-  return WEXITSTATUS(rc);
+  std::string line = PULSEVS_BINARY;
+  line += ' ';
+  line += args;
+  return test::Shell(line, TempDir(), output);
 }
 
 TEST(Scenario, PaperFileEqualsBuiltInDefaults) {

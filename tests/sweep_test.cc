@@ -12,10 +12,12 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include "tests/test_util.h"
 
 namespace {
 
 namespace fs = std::filesystem;
+namespace test = pulsevs::test;
 
 const std::string kSource = PULSEVS_SOURCE_DIR;
 const std::string kSmoke = kSource + "/assets/studies/smoke.yaml";
@@ -27,41 +29,17 @@ std::string Cat(const std::string& a, const std::string& b) {
   return s;
 }
 
-fs::path TempDir() {
-  static const fs::path d = [] {
-    const fs::path p = fs::temp_directory_path() /
-                       Cat("pulsevs_sweep_test_", std::to_string(::getpid()));
-    fs::remove_all(p);
-    fs::create_directories(p);
-    return p;
-  }();
-  return d;
-}
+fs::path TempDir() { return test::TempDir("sweep_test"); }
 
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string ReadFile(const fs::path& p) { return test::ReadFile(p.string()); }
 
 std::string Write(const std::string& name, const std::string& text) {
-  const fs::path p = TempDir() / name;
-  std::ofstream(p) << text;
-  return p.string();
+  return test::WriteFile(TempDir(), name, text);
 }
 
 // Runs a shell command line; returns the exit status, output (stdout + stderr) in *out.
 int Shell(const std::string& line, std::string* out = nullptr) {
-  static int n = 0;
-  const fs::path log = TempDir() / Cat(Cat("cmd", std::to_string(++n)), ".log");
-  std::string cmd = line;
-  cmd += " > ";
-  cmd += log.string();
-  cmd += " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (out) *out = ReadFile(log);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
+  return test::Shell(line, TempDir(), out);
 }
 
 int Cli(const std::string& args, std::string* out = nullptr) {

@@ -1,5 +1,10 @@
 #pragma once
 // Small helpers shared by the test suites.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -25,6 +30,52 @@ inline std::string ReadFile(const std::string& path) {
   std::ostringstream os;
   os << in.rdbuf();
   return os.str();
+}
+
+// This process's scratch folder for `suite`, created on first use. Per process because
+// ctest runs the tests of one file as parallel processes.
+inline std::filesystem::path TempDir(const std::string& suite) {
+  std::string name = "pulsevs_";
+  name += suite;
+  name += '_';
+  name += std::to_string(::getpid());
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / name;
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+// Writes `text` to dir/name; returns the path.
+inline std::string WriteFile(const std::filesystem::path& dir, const std::string& name,
+                             const std::string& text) {
+  const std::filesystem::path p = dir / name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+// Runs a shell command line with stdout (and stderr, unless `err` takes it) redirected to
+// files in `dir`; returns the exit status (128 if it did not exit) and the texts in *out
+// and *err.
+inline int Shell(const std::string& line, const std::filesystem::path& dir,
+                 std::string* out = nullptr, std::string* err = nullptr) {
+  static int n = 0;
+  std::string name = "cmd";
+  name += std::to_string(++n);
+  const std::string base = (dir / name).string();
+  std::string cmd = line;
+  cmd += " > ";
+  cmd += base;
+  cmd += ".out";
+  if (err != nullptr) {
+    cmd += " 2> ";
+    cmd += base;
+    cmd += ".err";
+  } else {
+    cmd += " 2>&1";
+  }
+  const int rc = std::system(cmd.c_str());
+  if (out) *out = ReadFile(base + ".out");
+  if (err) *err = ReadFile(base + ".err");
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : 128;
 }
 
 }  // namespace pulsevs::test

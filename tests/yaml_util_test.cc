@@ -16,12 +16,7 @@ namespace pulsevs::io {
 namespace {
 
 std::string WriteTemp(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("pulsevs_yaml_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const auto path = dir / name;
-  std::ofstream(path) << text;
-  return path.string();
+  return test::WriteFile(test::TempDir("yaml_test"), name, text);
 }
 
 using test::ErrorOf;
