@@ -16,6 +16,7 @@
 #include "tools/io/target_io.h"
 #include "tools/run_scenario.h"
 #include "tools/scenario.h"
+#include "tools/stats.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -39,13 +40,6 @@ class TimedSource final : public control::PoseSource {
   bool started_ = false;
   std::chrono::steady_clock::time_point last_;
 };
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
-  return v[i];
-}
 
 struct Args {
   std::string scenario;

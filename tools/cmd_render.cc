@@ -18,6 +18,7 @@
 #include "tools/io/camera_io.h"
 #include "tools/io/png_io.h"
 #include "tools/io/target_io.h"
+#include "tools/stats.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -199,14 +200,6 @@ void RunRender(const RenderArgs& a) {
   j["platform"] = r.info().platform;
   j["gl_renderer"] = r.info().gl_renderer;
   std::printf("%s\n", j.dump().c_str());
-}
-
-double Percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t i = static_cast<size_t>(std::floor(pos));
-  const size_t k = std::min(i + 1, v.size() - 1);
-  return v[i] + (pos - i) * (v[k] - v[i]);
 }
 
 void RunBenchRender(const RenderArgs& a) {

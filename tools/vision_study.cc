@@ -12,6 +12,7 @@
 #include "tools/commands.h"
 #include "tools/io/camera_io.h"
 #include "tools/io/target_io.h"
+#include "tools/stats.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
 
@@ -151,10 +152,9 @@ void RegisterBenchVisionCommand(CLI::App& app) {
         if (k >= args->warmup) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
         st = r.status;
       }
-      std::sort(ms.begin(), ms.end());
       const std::string key = tracking ? "tracking" : "cold";
-      j[key] = {{"median_ms", ms[ms.size() / 2]},
-                {"p90_ms", ms[ms.size() * 9 / 10]},
+      j[key] = {{"median_ms", Percentile(ms, 0.5)},
+                {"p90_ms", Percentile(ms, 0.9)},
                 {"status", vision::ToString(st)}};
     }
     // The loop always has a prior (the previous estimate): its per-frame cost is median_ms.
