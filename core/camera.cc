@@ -29,6 +29,17 @@ std::string PinholeCamera::Validate() const {
   return os.str();
 }
 
+std::optional<Eigen::Vector2d> ImagedCircleCentre(const Eigen::Matrix3d& H,
+                                                  const Eigen::Vector2d& centre, double radius) {
+  const double x0 = centre.x(), y0 = centre.y(), r2 = radius * radius;
+  // Dual conic of the circle (x − c)² = r²: adj(Cc) = −r² Cc⁻¹ (any scale gives the centre).
+  Eigen::Matrix3d Dc;
+  Dc << x0 * x0 - r2, x0 * y0, x0, x0 * y0, y0 * y0 - r2, y0, x0, y0, 1.0;
+  const Eigen::Matrix3d D = H * Dc * H.transpose();
+  if (!(std::abs(D(2, 2)) > 0.0) || !std::isfinite(D(2, 2))) return std::nullopt;
+  return Eigen::Vector2d(D(0, 2) / D(2, 2), D(1, 2) / D(2, 2));
+}
+
 Eigen::Matrix3d IntrinsicMatrix(const PinholeCamera& camera) {
   Eigen::Matrix3d K;
   K << camera.fx, 0.0, camera.cx, 0.0, camera.fy, camera.cy, 0.0, 0.0, 1.0;

@@ -2,6 +2,7 @@
 // Pinhole camera intrinsics, in OpenCV's pixel convention: pixel (0, 0)'s centre is at
 // (0, 0), u = fx x + cx, v = fy y + cy for a point (x, y) of the normalized image plane
 // (x = X/Z, y = Y/Z in the camera frame C, +z forward, +x right, +y down).
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,12 @@ Eigen::Matrix3d PlaneToPixelHomography(const Pose& X_CT, const PinholeCamera& ca
 // that hold a pose being optimised).
 Eigen::Matrix3d PlaneToPixelHomography(const Eigen::Matrix3d& K, const Eigen::Matrix3d& R_CT,
                                        const Eigen::Vector3d& p_CoTo_C);
+// Centre (pixels) of the ellipse that the circle of the target plane with this centre and
+// radius images to under the plane-to-pixel homography H: the pole of the line at
+// infinity, (C*(0,2), C*(1,2)) / C*(2,2) with the dual conic C* = H Cc⁻¹ Hᵀ. Under
+// perspective it is not the image of the circle's centre. nullopt if it is at infinity.
+std::optional<Eigen::Vector2d> ImagedCircleCentre(const Eigen::Matrix3d& H,
+                                                  const Eigen::Vector2d& centre, double radius);
 // K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]].
 Eigen::Matrix3d IntrinsicMatrix(const PinholeCamera& camera);
 

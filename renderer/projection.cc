@@ -38,14 +38,11 @@ ImageEllipse ImageOfCircle(const Pose& X_CT, const PinholeCamera& camera,
   const double x0 = centre_T.x(), y0 = centre_T.y(), r2 = radius_m * radius_m;
   Eigen::Matrix3d Cc;
   Cc << 1.0, 0.0, -x0, 0.0, 1.0, -y0, -x0, -y0, x0 * x0 + y0 * y0 - r2;
-  // Dual conic of the circle: adj(Cc) = −r² Cc⁻¹ (any scale gives the same centre).
-  Eigen::Matrix3d Dc;
-  Dc << x0 * x0 - r2, x0 * y0, x0, x0 * y0, y0 * y0 - r2, y0, x0, y0, 1.0;
-  const Eigen::Matrix3d Ds = H * Dc * H.transpose();
   const Eigen::Matrix3d Hinv = H.inverse();
   e.conic = Hinv.transpose() * Cc * Hinv;
-  if (!(std::abs(Ds(2, 2)) > 0.0) || !std::isfinite(Ds(2, 2))) return e;
-  e.centre = Eigen::Vector2d(Ds(0, 2) / Ds(2, 2), Ds(1, 2) / Ds(2, 2));
+  const std::optional<Eigen::Vector2d> c = ImagedCircleCentre(H, centre_T.head<2>(), radius_m);
+  if (!c) return e;
+  e.centre = *c;
   const Eigen::Vector3d ch(e.centre.x(), e.centre.y(), 1.0);
   const double k = ch.dot(e.conic * ch);
   if (!(k < 0.0)) return e;

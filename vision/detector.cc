@@ -107,14 +107,10 @@ constexpr double kShapeRivalMargin = 0.2;
 Eigen::Vector2d ImagedDiscCentreOffset(const Pose& X_CT, const PinholeCamera& camera,
                                        const Eigen::Vector3d& centre_T, double radius_m) {
   const Eigen::Matrix3d H = PlaneToPixelHomography(X_CT, camera);
-  // Dual conic of the circle (x − c)² = r² in plane coordinates: Cc⁻¹.
-  const double cx = centre_T.x(), cy = centre_T.y(), r2 = radius_m * radius_m;
-  Eigen::Matrix3d Cd;  // inverse of [[1,0,-cx],[0,1,-cy],[-cx,-cy,cx²+cy²-r²]] times -r²
-  Cd << cx * cx - r2, cx * cy, cx, cx * cy, cy * cy - r2, cy, cx, cy, 1.0;
-  const Eigen::Matrix3d D = H * Cd * H.transpose();
-  const Eigen::Vector3d pc = H * Eigen::Vector3d(cx, cy, 1.0);
-  if (!(std::abs(D(2, 2)) > 0.0) || !(pc.z() > 0.0)) return Eigen::Vector2d::Zero();
-  return Eigen::Vector2d(D(0, 2) / D(2, 2), D(1, 2) / D(2, 2)) - pc.head<2>() / pc.z();
+  const std::optional<Eigen::Vector2d> c = ImagedCircleCentre(H, centre_T.head<2>(), radius_m);
+  const Eigen::Vector3d pc = H * Eigen::Vector3d(centre_T.x(), centre_T.y(), 1.0);
+  if (!c || !(pc.z() > 0.0)) return Eigen::Vector2d::Zero();
+  return *c - pc.head<2>() / pc.z();
 }
 
 std::string DetectorOptions::Validate() const {

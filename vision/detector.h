@@ -10,7 +10,7 @@
 // The per-centre σ is propagated from the gray noise measured on the window's rim, with a
 // floor (sigma_floor_px) for rendering/quantisation error.
 // The measured centre is the ellipse centre, not the projected disc centre: the pipeline
-// (vision.h) corrects it at the current pose estimate (ImagedDiscCentreOffset).
+// (pipeline.h) corrects it at the current pose estimate (ImagedDiscCentreOffset).
 //
 // Assignment:
 //  - with a prior pose: each feature/marker takes the nearest unused blob of plausible size
@@ -107,8 +107,8 @@ class TargetDetector {
 };
 
 // Offset (imaged ellipse centre − projected disc centre) in pixels of a disc of `radius_m`
-// centred at `centre_T` on the target plane seen at X_CT (dual conic: the ellipse centre is
-// (C*(0,2), C*(1,2))/C*(2,2) with C* = H Cc⁻¹ Hᵀ). Subtract it from a measured centre.
+// centred at `centre_T` on the target plane seen at X_CT (the ellipse centre is core's
+// ImagedCircleCentre). Subtract it from a measured centre.
 Eigen::Vector2d ImagedDiscCentreOffset(const Pose& X_CT, const PinholeCamera& camera,
                                        const Eigen::Vector3d& centre_T, double radius_m);
 
