@@ -620,8 +620,14 @@ void Renderer::Render(const Pose& X_CT, const PinholeCamera& camera, Image8* out
 void Renderer::SetFormation(const ImageFormation& formation) {
   const std::string problem = formation.Validate();
   if (!problem.empty()) throw InputError("image formation: " + problem);
+  ImageFormation reseeded = impl_->options.formation;
+  reseeded.seed = formation.seed;
   impl_->options.formation = formation;
-  impl_->ApplyFormation();
+  if (formation == reseeded) {
+    impl_->rng.seed(formation.seed);  // only the seed changed: keep the pass and its tables
+  } else {
+    impl_->ApplyFormation();
+  }
 }
 
 const RendererOptions& Renderer::options() const { return impl_->options; }

@@ -61,6 +61,7 @@ struct ImageFormation {
     return blur_sigma_px > 0.0 || exposure != 1.0 || contrast != 1.0 || noise_sigma > 0.0;
   }
   std::string Validate() const;
+  bool operator==(const ImageFormation&) const = default;
 };
 
 struct RendererOptions {

@@ -275,6 +275,21 @@ TEST_F(RendererTest, NoiseIsSeededAndHasTheRequestedSigma) {
   EXPECT_EQ(n1.data, n2.data);  // same seed, same frame index: same noise
   a.Render(X, cam, &m1);
   EXPECT_NE(n1.data, m1.data);  // the next frame draws new noise
+  // Changing only the seed reseeds (the pass is kept): the first frame of seed 7 again,
+  // then that of a renderer made with seed 8.
+  a.SetFormation(o.formation);
+  a.Render(X, cam, &m1);
+  EXPECT_EQ(n1.data, m1.data);
+  RendererOptions o8 = o;
+  o8.formation.seed = 8;
+  Renderer c(o8);
+  c.LoadTarget(t.mesh_path, t.texture_path, t.lod_bias);
+  Image8 c1;
+  c.Render(X, cam, &c1);
+  a.SetFormation(o8.formation);
+  a.Render(X, cam, &m1);
+  EXPECT_EQ(c1.data, m1.data);
+  EXPECT_NE(c1.data, n1.data);
   // Statistics over a mid-gray-free region: white paper at 255 clips, so use a region of
   // the plate rendered at gray 128 via exposure 0.5.
   o.formation.exposure = 128.0 / 255.0;
