@@ -97,11 +97,4 @@ VisionResult VisionPipeline::Estimate(const Image8& image, const PinholeCamera& 
   return r;
 }
 
-VisionResult EstimateFromImage(const Image8& image, const PinholeCamera& camera,
-                               const PlanarTarget& target, const Pose* prior,
-                               const VisionOptions& options) {
-  VisionPipeline p(target, options);
-  return p.Estimate(image, camera, prior);
-}
-
 }  // namespace pulsevs::vision

@@ -54,9 +54,4 @@ class VisionPipeline {
   std::unique_ptr<Impl> impl_;
 };
 
-// One-shot convenience (builds a pipeline per call: use VisionPipeline in loops).
-VisionResult EstimateFromImage(const Image8& image, const PinholeCamera& camera,
-                               const PlanarTarget& target, const Pose* prior = nullptr,
-                               const VisionOptions& options = {});
-
 }  // namespace pulsevs::vision
