@@ -20,6 +20,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -547,9 +548,10 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
   // instead of spawning a rasteriser thread per core of the machine (which, in N workers
   // on an N-core node, oversubscribes the cores). Mesa reads LP_NUM_THREADS when the
   // display is initialised, in the worker. The user's setting wins; the images do not
-  // depend on it (tests/sweep_test.cc compares a sweep with `pulsevs run`).
+  // depend on it (tests/sweep_test.cc compares a sweep run with LP_NUM_THREADS=2).
   ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
-  WorkQueue* q = WorkQueue::Create(todo.size(), /*shared=*/nworkers > 1);
+  const std::unique_ptr<WorkQueue, void (*)(WorkQueue*)> q(
+      WorkQueue::Create(todo.size(), /*shared=*/nworkers > 1), &WorkQueue::Destroy);
   const double cpu0 = ProcessCpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   const auto work = [&] {
@@ -657,7 +659,6 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
   // (Empty if the failing worker died between claiming the failure and writing it.)
   const std::string message =
       q->message[0] != '\0' ? std::string(q->message) : "sweep: a worker failed without a message";
-  WorkQueue::Destroy(q);
   if (failure == WorkQueue::kInputError) throw InputError(message);
   if (failure != 0) throw std::runtime_error(message);
 
