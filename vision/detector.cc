@@ -670,36 +670,32 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     if (b < 0 || better(hyps[k], hyps[b])) b = k;
   }
   if (bi < 0 || (b3 >= 0 && more(hyps[b3], hyps[bi]))) bi = b3;
-  // Ties: symmetric hypotheses with the same counts and similar residuals.
+  // Ties: another assignment with the same counts that explains the blobs about as well,
+  // by residual (quadrilaterals: symmetric targets) or by shape (three corners: mirror).
   if (prior == nullptr) {
+    const Hyp& b = hyps[bi];
+    const bool three = b.shape >= 0.0;
+    const auto close = [&](const Hyp& k) {
+      return three ? k.shape >= 0.0 && k.shape < kShapeRivalFactor * b.shape + kShapeRivalMargin
+                   : k.ss <= 4.0 * b.ss + 4.0 * nf;
+    };
     int rival = -1;
     for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
-      if (k == bi || hyps[k].nfeat != hyps[bi].nfeat || hyps[k].nmark != hyps[bi].nmark) continue;
-      if (hyps[k].f == hyps[bi].f) continue;
-      if (hyps[k].ss <= 4.0 * hyps[bi].ss + 4.0 * nf) rival = k;
+      if (k == bi || hyps[k].nfeat != b.nfeat || hyps[k].nmark != b.nmark) continue;
+      if (hyps[k].f != b.f && close(hyps[k])) rival = k;
     }
-    if (hyps[bi].shape >= 0.0) {
-      // Three corners: the mirror assignment must be clearly worse in shape.
-      rival = -1;
-      for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
-        const Hyp& hk = hyps[k];
-        if (k == bi || hk.shape < 0.0 || hk.f == hyps[bi].f) continue;
-        if (hk.nfeat != hyps[bi].nfeat || hk.nmark != hyps[bi].nmark) continue;
-        if (hk.shape < kShapeRivalFactor * hyps[bi].shape + kShapeRivalMargin) rival = k;
-      }
-      if (rival >= 0 || hyps[bi].nmark == 0) {
+    if (three) {
+      if (rival >= 0 || b.nmark == 0) {
         best.status = Status::kAmbiguous;
         best.message = "one outer corner hidden: the assignment of the other three is ambiguous";
       }
-      rival = -1;
-    }
-    if (rival >= 0) {
-      if (nm > 0 && hyps[bi].nmark == 0) {
+    } else if (rival >= 0) {
+      if (nm > 0 && b.nmark == 0) {
         best.status = Status::kAmbiguous;
         best.message = "the orientation marker was not found: assignment ambiguous";
       } else if (nm == 0) {
         best.by_convention = true;
-        if (hyps[rival].x_dir_u > hyps[bi].x_dir_u) bi = rival;
+        if (hyps[rival].x_dir_u > b.x_dir_u) bi = rival;
       }
     }
   }
