@@ -267,6 +267,10 @@ bool NearestRotation(const Eigen::Matrix3d& M, Eigen::Matrix3d* R) {
 // points `x`. Returns the number of solutions (0 on degenerate data), X_CT for each.
 // A homography, hence IPPE, needs 4 plane points of which no 3 are collinear (3 discs and
 // a marker on the edge between two of them have none such).
+double Cross2(const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
+  return u.x() * v.y() - u.y() * v.x();
+}
+
 bool HomographyDetermined(const std::vector<Eigen::Vector2d>& q) {
   const std::size_t n = q.size();
   if (n > 8) return true;  // the shipped grids; small sets are searched exhaustively
@@ -275,8 +279,7 @@ bool HomographyDetermined(const std::vector<Eigen::Vector2d>& q) {
     for (const auto& b : q) s2 = std::max(s2, (a - b).squaredNorm());
   }
   const auto apart = [&](std::size_t i, std::size_t j, std::size_t k) {
-    const Eigen::Vector2d u = q[j] - q[i], v = q[k] - q[i];
-    return std::abs(u.x() * v.y() - u.y() * v.x()) > 1e-6 * s2;
+    return std::abs(Cross2(q[j] - q[i], q[k] - q[i])) > 1e-6 * s2;
   };
   for (std::size_t a = 0; a < n; ++a) {
     for (std::size_t b = a + 1; b < n; ++b) {
@@ -293,9 +296,9 @@ bool HomographyDetermined(const std::vector<Eigen::Vector2d>& q) {
 
 // Starts where the points do not determine a homography: the up to 4 P3P solutions
 // (OpenCV's AP3P) on the 3 points spanning the largest triangle, and SQPnP's on all; on
-// normalized image coordinates; returns how many.
-int DegenerateStarts(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
-                     std::vector<Pose>* out) {
+// normalized image coordinates, into *out.
+void DegenerateStarts(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
+                      std::vector<Pose>* out) {
   out->clear();
   const std::size_t n = q.size();
   std::array<std::size_t, 3> tri{0, 1, 2};
@@ -303,8 +306,7 @@ int DegenerateStarts(const std::vector<Eigen::Vector2d>& q, const std::vector<Ei
   for (std::size_t a = 0; a < n; ++a) {
     for (std::size_t b = a + 1; b < n; ++b) {
       for (std::size_t c = b + 1; c < n; ++c) {
-        const Eigen::Vector2d u = q[b] - q[a], v = q[c] - q[a];
-        const double area = std::abs(u.x() * v.y() - u.y() * v.x());
+        const double area = std::abs(Cross2(q[b] - q[a], q[c] - q[a]));
         if (area > best) {
           best = area;
           tri = {a, b, c};
@@ -344,7 +346,6 @@ int DegenerateStarts(const std::vector<Eigen::Vector2d>& q, const std::vector<Ei
     img.emplace_back(x[i].x(), x[i].y());
   }
   collect(obj, img, cv::SOLVEPNP_SQPNP);
-  return static_cast<int>(out->size());
 }
 
 int Ippe(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
