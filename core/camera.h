@@ -2,11 +2,10 @@
 // Pinhole camera intrinsics, in OpenCV's pixel convention: pixel (0, 0)'s centre is at
 // (0, 0), u = fx x + cx, v = fy y + cy for a point (x, y) of the normalized image plane
 // (x = X/Z, y = Y/Z in the camera frame C, +z forward, +x right, +y down).
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/pose.h"
 

@@ -1,20 +1,18 @@
 // `pulsevs render` and `pulsevs bench render` end to end: outputs, JSON, exit status 2 on
 // bad input with nothing written.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include "tools/io/png_io.h"
 #include "tests/test_util.h"
+#include "tools/io/png_io.h"
 
 namespace {
 

@@ -1,22 +1,21 @@
 // The closed loop through rendered images (tools/run_scenario.h, tools/vision_loop.h).
-#include "tools/run_scenario.h"
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "control/pbvs.h"
 #include "core/error.h"
-#include "tools/io/target_io.h"
 #include "tests/test_util.h"
+#include "tools/io/target_io.h"
+#include "tools/run_scenario.h"
 
 namespace pulsevs::tools {
 namespace {

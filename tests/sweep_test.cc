@@ -1,6 +1,7 @@
 // `pulsevs sweep` and `pulsevs merge`: determinism across --jobs, resume, shards through
 // GNU parallel, malformed study files. Runs the binary on assets/studies/smoke.yaml (4 grid
 // points x 3 modes, 1 s simulated each).
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,7 +12,6 @@
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
 #include "tests/test_util.h"
 
 namespace {

@@ -2,12 +2,11 @@
 // control ticks of one period), on one worker.
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <memory>
-#include <vector>
-
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "control/experiment.h"
 #include "control/pbvs.h"

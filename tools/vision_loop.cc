@@ -4,10 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "control/servo.h"
 #include "core/error.h"
