@@ -143,8 +143,9 @@ ExperimentResult RunExperiment(const ExperimentOptions& o, const Pose& X_CsC0,
     mr.duty_w = g.duty_w;
     PoseSource* src = use_hooks && hooks.source ? hooks.source(mode) : nullptr;
     TickObserver* obs = use_hooks && hooks.observer ? hooks.observer(mode) : nullptr;
+    Plant* plant = hooks.plant ? hooks.plant(mode) : nullptr;
     mr.result = RunServo(X_CsC0, ScheduleFor(mode, g.pulses_v, o), ScheduleFor(mode, g.pulses_w, o),
-                         points_Cs, so, src ? src : &ideal, obs);
+                         points_Cs, so, src ? src : &ideal, obs, plant);
     return mr;
   };
 

@@ -84,11 +84,14 @@ struct ExperimentResult {
   const ModeRun* Find(Modulation m) const;
 };
 
-// Hooks for the closed loop through images: a pose source and an observer per mode
-// (null hooks: the ideal pose and no observer).
+// Hooks: a pose source (the loop through images) and an observer per mode, and the plant
+// that carries the camera (null hooks: the ideal pose, no observer, the free-flying
+// camera). The plant hook serves every run of the experiment, the noise-free reference
+// gain run included; the plant is Reset at the start of each run.
 struct ExperimentHooks {
   std::function<PoseSource*(Modulation)> source;
   std::function<TickObserver*(Modulation)> observer;
+  std::function<Plant*(Modulation)> plant;
 };
 
 // Gain tuning uses the initial error of X_CsC0. The gain-tuning run is made (and used as

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "control/pbvs.h"
+#include "control/plant.h"
 #include "core/error.h"
 
 namespace pulsevs::control {
@@ -55,6 +56,8 @@ const char* ToString(RunStatus s) {
     case RunStatus::kTimeLimit: return "time_limit";
     case RunStatus::kDiverged: return "diverged";
     case RunStatus::kFeaturesLost: return "features_lost";
+    case RunStatus::kJointLimit: return "joint_limit";
+    case RunStatus::kSingular: return "singular";
   }
   return "?";
 }
@@ -188,11 +191,254 @@ struct Pending {
   Pose odometry_at_capture;  // commanded motion integrated from t = 0 to the capture
 };
 
+// One run of the loop. The steps, per vision period: capture (at the period start, or
+// every tick), receive what the latency lets through, refresh the command, then advance
+// the plant piece by piece, recording the centre at tick ends and sample instants.
+class ServoLoop {
+ public:
+  ServoLoop(const PeriodPlan& plan, const std::vector<Eigen::Vector3d>& points_Cs,
+            const ServoOptions& o, PoseSource* source, Plant* plant, TickObserver* observer)
+      : plan_(plan), points_Cs_(points_Cs), o_(o), source_(source), plant_(plant),
+        observer_(observer), class_exp_(plan.classes.size()) {}
+
+  RunResult Run(const Pose& X_CsC0);
+
+ private:
+  const Pose& X() const { return plant_->X_CsC(); }
+  bool NeedsOdometry() const {
+    return o_.refresh == PoseRefresh::kPredict || o_.lost == LostPolicy::kPredict;
+  }
+  bool CurrentInvalidWhilePredicting() const {
+    return o_.lost == LostPolicy::kPredict && have_current_ && !current_.valid;
+  }
+  void Capture(double t);
+  bool Receive(double t);
+  void UpdateCommand(bool tick_instant);
+  bool StopLost(double t);
+  bool RunPeriod(long j);
+  void StartTick();
+  bool AdvanceSegment(const Segment& s, double t0, bool use_cache);
+  bool EndTick();
+  void Finish();
+  bool ErrorsOk(const Pose& X) const {
+    const ErrorNorms e = ErrorNormsOf(X);
+    return e.translation_m <= o_.converge_threshold && e.rotation_rad <= o_.converge_threshold;
+  }
+  Eigen::Vector2d EstimatedCentre() const {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return has_estimate_ ? FeatureCentre(estimate_, points_Cs_) : Eigen::Vector2d(nan, nan);
+  }
+
+  const PeriodPlan& plan_;
+  const std::vector<Eigen::Vector3d>& points_Cs_;
+  const ServoOptions& o_;
+  PoseSource* source_;
+  Plant* plant_;
+  TickObserver* observer_;
+
+  RunResult r_;
+  Pose odometry_;  // product of all commanded exponentials (kPredict)
+  std::deque<Pending> pending_;
+  bool have_current_ = false, have_valid_ = false;
+  Measurement current_;  // latest measurement received (valid or not)
+  Pending last_valid_;   // latest valid one, with its odometry
+  UnitCommand cmd_;      // zero until a valid measurement arrives
+  Pose estimate_;        // what cmd_ was computed from
+  bool has_estimate_ = false;
+  std::vector<Pose> class_exp_;  // commanded exponential of each piece class (odometry)
+
+  // Per-tick accumulation for the observer.
+  TickRecord rec_;
+  Eigen::Vector3d sum_v_ = Eigen::Vector3d::Zero(), sum_w_ = Eigen::Vector3d::Zero();
+  double sum_gv_ = 0.0, sum_gw_ = 0.0;
+  int tick_ = 0;
+};
+
+void ServoLoop::Capture(double t) {
+  Pending p;
+  p.m = source_->Measure(t, X());
+  p.available = t + o_.latency_frames * o_.time.tbar;
+  p.odometry_at_capture = odometry_;
+  ++r_.frames;
+  if (!p.m.valid) ++r_.frames_invalid;
+  pending_.push_back(p);
+}
+
+// Takes the measurements available at t; returns false when the loop must stop.
+bool ServoLoop::Receive(double t) {
+  const double eps = 1e-9 * o_.time.ts;
+  while (!pending_.empty() && pending_.front().available <= t + eps) {
+    current_ = pending_.front().m;
+    have_current_ = true;
+    if (current_.valid) {
+      last_valid_ = pending_.front();
+      have_valid_ = true;
+    }
+    pending_.pop_front();
+    if (!current_.valid && o_.lost == LostPolicy::kStop) return false;
+  }
+  return true;
+}
+
+void ServoLoop::UpdateCommand(bool tick_instant) {
+  if (!have_valid_) return;
+  if (o_.refresh == PoseRefresh::kPredict || CurrentInvalidWhilePredicting()) {
+    estimate_ = last_valid_.m.X_CsC * (last_valid_.odometry_at_capture.inverse() * odometry_);
+  } else {
+    if (!tick_instant && o_.refresh == PoseRefresh::kHold) return;
+    estimate_ = last_valid_.m.X_CsC;
+  }
+  cmd_ = DecoupledPbvs(estimate_);
+  has_estimate_ = true;
+}
+
+// Records the lost-policy stop at t; always returns false (the loop stops).
+bool ServoLoop::StopLost(double t) {
+  r_.status = RunStatus::kFeaturesLost;
+  r_.message = "measurement invalid at t=" + std::to_string(t) + " s (lost policy: stop)";
+  return false;
+}
+
+// One vision period j; returns false when the run ends.
+bool ServoLoop::RunPeriod(long j) {
+  const double t0 = static_cast<double>(j) * o_.time.tbar;
+  const bool refresh_each_tick = o_.refresh != PoseRefresh::kHold;
+  if (!refresh_each_tick || o_.refresh == PoseRefresh::kPredict) Capture(t0);
+  if (!Receive(t0)) return StopLost(t0);
+  UpdateCommand(true);
+  // Held command: every piece of a class has the same exponential this period.
+  const bool use_cache = o_.refresh == PoseRefresh::kHold && !CurrentInvalidWhilePredicting();
+  if (use_cache && NeedsOdometry()) {
+    for (std::size_t c = 0; c < plan_.classes.size(); ++c) {
+      const SegmentClass& sc = plan_.classes[c];
+      class_exp_[c] = Pose::Exp(sc.gain_v * cmd_.v_hat, sc.gain_w * cmd_.w_hat, sc.dur);
+    }
+  }
+  for (const Segment& s : plan_.segments) {
+    if (s.starts_tick) {
+      const double t_start = t0 + (s.end - s.dur);
+      if (o_.refresh == PoseRefresh::kEveryTick) Capture(t_start);
+      if (refresh_each_tick || !use_cache) {
+        if (!Receive(t_start)) return StopLost(t_start);
+        UpdateCommand(false);
+      }
+      StartTick();
+    }
+    if (!AdvanceSegment(s, t0, use_cache)) return false;
+  }
+  return true;
+}
+
+void ServoLoop::StartTick() {
+  if (!observer_) return;
+  rec_.index = tick_;
+  rec_.t = tick_ * o_.time.ts;
+  rec_.X_CsC = X();
+  rec_.has_estimate = has_estimate_;
+  rec_.X_CsC_estimate = estimate_;
+  rec_.measurement = have_current_ ? &current_ : nullptr;
+  rec_.plant_values.clear();
+  plant_->AppendTraceValues(&rec_.plant_values);
+}
+
+// Moves the plant over one piece; returns false when the run ends.
+bool ServoLoop::AdvanceSegment(const Segment& s, double t0, bool use_cache) {
+  const Eigen::Vector3d v = s.gain_v * cmd_.v_hat, w = s.gain_w * cmd_.w_hat;
+  // With the held command a piece takes its class's duration (equal to 1e-15 s), so that
+  // equal pieces integrate to bit-identical motions.
+  const double tau = use_cache ? plan_.classes[s.cls].dur : s.dur;
+  const PlantFault fault = plant_->Advance(v, w, tau);
+  if (NeedsOdometry()) odometry_ = odometry_ * (use_cache ? class_exp_[s.cls] : Pose::Exp(v, w, tau));
+  if (fault != PlantFault::kNone) {
+    r_.status = fault == PlantFault::kJointLimit ? RunStatus::kJointLimit
+                : fault == PlantFault::kSingular ? RunStatus::kSingular
+                                                 : RunStatus::kDiverged;
+    r_.message = plant_->FaultMessage();
+    if (r_.message.empty()) r_.message = std::string("plant fault: ") + ToString(fault);
+    return false;
+  }
+  if (observer_) {
+    sum_v_ += v * s.dur;
+    sum_w_ += w * s.dur;
+    sum_gv_ += s.gain_v * s.dur;
+    sum_gw_ += s.gain_w * s.dur;
+  }
+  if (s.ends_sample) {
+    const double t_end = t0 + s.end;
+    if (t_end <= o_.max_ticks * o_.time.ts + 1e-9 * o_.time.ts) {
+      r_.p_samples.push_back(FeatureCentre(X(), points_Cs_));
+      r_.t_samples.push_back(t_end);
+      if (o_.record_estimates) r_.p_samples_estimated.push_back(EstimatedCentre());
+    }
+  }
+  return s.ends_tick ? EndTick() : true;
+}
+
+// The end of a control tick: records, convergence, divergence, run length.
+bool ServoLoop::EndTick() {
+  const double ts = o_.time.ts;
+  ++tick_;
+  r_.p_ticks.push_back(FeatureCentre(X(), points_Cs_));
+  if (o_.record_estimates) r_.p_ticks_estimated.push_back(EstimatedCentre());
+  if (observer_) {
+    rec_.v = sum_v_ / ts;
+    rec_.w = sum_w_ / ts;
+    rec_.gain_v = sum_gv_ / ts;
+    rec_.gain_w = sum_gw_ / ts;
+    observer_->OnTick(rec_);
+    sum_v_.setZero();
+    sum_w_.setZero();
+    sum_gv_ = sum_gw_ = 0.0;
+  }
+  const bool ok = ErrorsOk(X());
+  if (ok && r_.convergence_time_s < 0.0) r_.convergence_time_s = tick_ * ts;
+  if (!ok) r_.convergence_time_s = -1.0;  // must stay converged
+  const double et = X().translation().norm();
+  if (!std::isfinite(et) || !X().rotation().allFinite() || et > o_.diverge_translation_m) {
+    r_.status = RunStatus::kDiverged;
+    r_.message = "translation error " + std::to_string(et) + " m exceeds the limit";
+    return false;
+  }
+  return !(tick_ >= o_.max_ticks || (o_.stop_on_converge && ok));
+}
+
+void ServoLoop::Finish() {
+  r_.ticks = tick_;
+  r_.X_CsC_final = X();
+  if (r_.message.empty()) {
+    r_.status = ErrorsOk(X()) ? RunStatus::kConverged : RunStatus::kTimeLimit;
+  }
+  r_.plant_summary = plant_->SummaryFields();
+  if (observer_) {
+    TickRecord last;
+    last.index = tick_;
+    last.t = tick_ * o_.time.ts;
+    last.X_CsC = X();
+    last.has_estimate = has_estimate_;
+    last.X_CsC_estimate = estimate_;
+    last.measurement = have_current_ ? &current_ : nullptr;
+    plant_->AppendTraceValues(&last.plant_values);
+    observer_->OnTick(last);
+  }
+}
+
+RunResult ServoLoop::Run(const Pose& X_CsC0) {
+  plant_->Reset(X_CsC0);
+  r_.p_ticks.reserve(o_.max_ticks);
+  if (ErrorsOk(X())) r_.convergence_time_s = 0.0;
+  if (o_.max_ticks > 0) {
+    for (long j = 0; RunPeriod(j); ++j) {
+    }
+  }
+  Finish();
+  return std::move(r_);
+}
+
 }  // namespace
 
 RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelSchedule& sw,
                    const std::vector<Eigen::Vector3d>& points_Cs, const ServoOptions& o,
-                   PoseSource* source, TickObserver* observer) {
+                   PoseSource* source, TickObserver* observer, Plant* plant) {
   const std::string problem = o.Validate();
   if (!problem.empty()) throw InputError("servo options: " + problem);
   const int M = o.time.TicksPerPeriod();
@@ -202,184 +448,9 @@ RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelS
   }
   PULSEVS_CHECK(source != nullptr && !points_Cs.empty());
   const PeriodPlan plan = MakePlan(sv, sw, o);
-  const double ts = o.time.ts, tbar = o.time.tbar;
-  const double eps = 1e-9 * ts;
-
-  RunResult r;
-  r.p_ticks.reserve(o.max_ticks);
-  Pose X = X_CsC0;
-  Pose odometry;  // product of all applied exponentials (kPredict)
-  std::deque<Pending> pending;
-  bool have_current = false, have_valid = false;
-  Measurement current;       // latest measurement received (valid or not)
-  Pending last_valid;        // latest valid one, with its odometry
-  UnitCommand cmd;           // zero until a valid measurement arrives
-  Pose estimate;             // what cmd was computed from
-  bool has_estimate = false;
-  std::vector<Pose> class_exp(plan.classes.size());
-
-  auto capture = [&](double t) {
-    Pending p;
-    p.m = source->Measure(t, X);
-    p.available = t + o.latency_frames * tbar;
-    p.odometry_at_capture = odometry;
-    ++r.frames;
-    if (!p.m.valid) ++r.frames_invalid;
-    pending.push_back(p);
-  };
-  // Takes the measurements available at t; returns false when the loop must stop.
-  auto receive = [&](double t) {
-    while (!pending.empty() && pending.front().available <= t + eps) {
-      current = pending.front().m;
-      have_current = true;
-      if (current.valid) {
-        last_valid = pending.front();
-        have_valid = true;
-      }
-      pending.pop_front();
-      if (!current.valid && o.lost == LostPolicy::kStop) return false;
-    }
-    return true;
-  };
-  const bool refresh_each_tick = o.refresh != PoseRefresh::kHold;
-  auto update_command = [&](bool tick_instant) {
-    if (!have_valid) return;
-    const bool predict = o.refresh == PoseRefresh::kPredict ||
-                         (o.lost == LostPolicy::kPredict && have_current && !current.valid);
-    if (predict) {
-      estimate = last_valid.m.X_CsC * (last_valid.odometry_at_capture.inverse() * odometry);
-    } else {
-      if (!tick_instant && o.refresh == PoseRefresh::kHold) return;
-      estimate = last_valid.m.X_CsC;
-    }
-    cmd = DecoupledPbvs(estimate);
-    has_estimate = true;
-  };
-
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  auto estimated_centre = [&]() -> Eigen::Vector2d {
-    return has_estimate ? FeatureCentre(estimate, points_Cs) : Eigen::Vector2d(nan, nan);
-  };
-  auto errors_ok = [&](const Pose& Xc) {
-    const ErrorNorms e = ErrorNormsOf(Xc);
-    return e.translation_m <= o.converge_threshold && e.rotation_rad <= o.converge_threshold;
-  };
-  if (errors_ok(X)) r.convergence_time_s = 0.0;
-
-  // Per-tick accumulation for the observer.
-  TickRecord rec;
-  Eigen::Vector3d sum_v = Eigen::Vector3d::Zero(), sum_w = Eigen::Vector3d::Zero();
-  double sum_gv = 0.0, sum_gw = 0.0;
-  int tick = 0;
-  bool stop = o.max_ticks == 0;
-  for (long j = 0; !stop; ++j) {
-    const double t0 = static_cast<double>(j) * tbar;
-    if (!refresh_each_tick || o.refresh == PoseRefresh::kPredict) capture(t0);
-    if (!receive(t0)) {
-      r.status = RunStatus::kFeaturesLost;
-      r.message = "measurement invalid at t=" + std::to_string(t0) + " s (lost policy: stop)";
-      break;
-    }
-    update_command(true);
-    if (o.refresh == PoseRefresh::kHold && !(o.lost == LostPolicy::kPredict && have_current &&
-                                              !current.valid)) {
-      for (std::size_t c = 0; c < plan.classes.size(); ++c) {
-        const SegmentClass& sc = plan.classes[c];
-        class_exp[c] = Pose::Exp(sc.gain_v * cmd.v_hat, sc.gain_w * cmd.w_hat, sc.dur);
-      }
-    }
-    const bool use_cache = o.refresh == PoseRefresh::kHold &&
-                           !(o.lost == LostPolicy::kPredict && have_current && !current.valid);
-    for (const Segment& s : plan.segments) {
-      const double t_start = t0 + (s.end - s.dur);
-      if (s.starts_tick) {
-        if (o.refresh == PoseRefresh::kEveryTick) capture(t_start);
-        if (refresh_each_tick || !use_cache) {
-          if (!receive(t_start)) {
-            r.status = RunStatus::kFeaturesLost;
-            r.message = "measurement invalid at t=" + std::to_string(t_start) +
-                        " s (lost policy: stop)";
-            stop = true;
-            break;
-          }
-          update_command(false);
-        }
-        if (observer) {
-          rec.index = tick;
-          rec.t = tick * ts;
-          rec.X_CsC = X;
-          rec.has_estimate = has_estimate;
-          rec.X_CsC_estimate = estimate;
-          rec.measurement = have_current ? &current : nullptr;
-        }
-      }
-      const Eigen::Vector3d v = s.gain_v * cmd.v_hat, w = s.gain_w * cmd.w_hat;
-      const Pose E = use_cache ? class_exp[s.cls] : Pose::Exp(v, w, s.dur);
-      X = X * E;
-      if (o.refresh == PoseRefresh::kPredict || o.lost == LostPolicy::kPredict) {
-        odometry = odometry * E;
-      }
-      if (observer) {
-        sum_v += v * s.dur;
-        sum_w += w * s.dur;
-        sum_gv += s.gain_v * s.dur;
-        sum_gw += s.gain_w * s.dur;
-      }
-      if (s.ends_sample) {
-        const double t_end = t0 + s.end;
-        if (t_end <= o.max_ticks * ts + eps) {
-          r.p_samples.push_back(FeatureCentre(X, points_Cs));
-          r.t_samples.push_back(t_end);
-          if (o.record_estimates) r.p_samples_estimated.push_back(estimated_centre());
-        }
-      }
-      if (s.ends_tick) {
-        ++tick;
-        r.p_ticks.push_back(FeatureCentre(X, points_Cs));
-        if (o.record_estimates) r.p_ticks_estimated.push_back(estimated_centre());
-        if (observer) {
-          rec.v = sum_v / ts;
-          rec.w = sum_w / ts;
-          rec.gain_v = sum_gv / ts;
-          rec.gain_w = sum_gw / ts;
-          observer->OnTick(rec);
-          sum_v.setZero();
-          sum_w.setZero();
-          sum_gv = sum_gw = 0.0;
-        }
-        const bool ok = errors_ok(X);
-        if (ok && r.convergence_time_s < 0.0) r.convergence_time_s = tick * ts;
-        if (!ok) r.convergence_time_s = -1.0;  // must stay converged
-        const double et = X.translation().norm();
-        if (!std::isfinite(et) || !X.rotation().allFinite() || et > o.diverge_translation_m) {
-          r.status = RunStatus::kDiverged;
-          r.message = "translation error " + std::to_string(et) + " m exceeds the limit";
-          stop = true;
-          break;
-        }
-        if (tick >= o.max_ticks || (o.stop_on_converge && ok)) {
-          stop = true;
-          break;
-        }
-      }
-    }
-  }
-  r.ticks = tick;
-  r.X_CsC_final = X;
-  if (r.message.empty()) {
-    r.status = errors_ok(X) ? RunStatus::kConverged : RunStatus::kTimeLimit;
-  }
-  if (observer) {
-    TickRecord last;
-    last.index = tick;
-    last.t = tick * ts;
-    last.X_CsC = X;
-    last.has_estimate = has_estimate;
-    last.X_CsC_estimate = estimate;
-    last.measurement = have_current ? &current : nullptr;
-    observer->OnTick(last);
-  }
-  return r;
+  FreeFlyingCamera free_flying;
+  ServoLoop loop(plan, points_Cs, o, source, plant ? plant : &free_flying, observer);
+  return loop.Run(X_CsC0);
 }
 
 }  // namespace pulsevs::control

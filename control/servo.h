@@ -1,13 +1,13 @@
 #pragma once
-// The closed loop at the control period: pose measurements in, exact free-flying camera
-// motion out.
+// The closed loop at the control period: pose measurements in, a commanded camera twist
+// out to the plant (plant.h; by default the exact free-flying camera).
 //
 // Time base: control period Ts, vision period T̄ = M·Ts. Within each period the gains of
 // the two channels follow their ChannelSchedule; the camera's body twist
 //     ξ(t) = (g_v(t) v̂, g_ω(t) ω̂),   (v̂, ω̂) = DecoupledPbvs(estimate of X_C*C)
-// is piecewise constant, and the true pose is integrated exactly,
-//     X_C*C ← X_C*C · Exp(ξ_k, τ_k),
-// over pieces split at every pulse edge, tick boundary and sample instant.
+// is piecewise constant over pieces split at every pulse edge, tick boundary and sample
+// instant; the plant advances the true pose over each piece (the free-flying camera
+// integrates it exactly, X_C*C ← X_C*C · Exp(ξ_k, τ_k)).
 //
 // Pose refresh (when the command (v̂, ω̂) is recomputed):
 //  - kHold (the paper): a measurement is captured at the start of each vision period and
@@ -19,10 +19,12 @@
 // A measurement captured at t is used from t + latency_frames·T̄ on. Before the first one
 // arrives the camera is held still.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "control/plant.h"
 #include "control/schedule.h"
 #include "control/time_base.h"
 #include "core/pose.h"
@@ -75,6 +77,8 @@ struct TickRecord {
   Pose X_CsC_estimate;
   // The latest measurement received by t (valid or not), if any.
   const Measurement* measurement = nullptr;
+  // The plant's own trace values at t (Plant::TraceColumns order).
+  std::vector<double> plant_values;
 };
 
 class TickObserver {
@@ -106,8 +110,11 @@ struct ServoOptions {
   std::string Validate() const;
 };
 
-enum class RunStatus { kConverged, kTimeLimit, kDiverged, kFeaturesLost };
-const char* ToString(RunStatus s);  // converged|time_limit|diverged|features_lost
+// How a run ended. kJointLimit and kSingular are plant faults (a robot that reached a joint
+// limit, or a singular configuration where it cannot follow the command).
+enum class RunStatus { kConverged, kTimeLimit, kDiverged, kFeaturesLost, kJointLimit, kSingular };
+// converged|time_limit|diverged|features_lost|joint_limit|singular
+const char* ToString(RunStatus s);
 
 struct RunResult {
   RunStatus status = RunStatus::kTimeLimit;
@@ -126,6 +133,8 @@ struct RunResult {
   double convergence_time_s = -1.0;  // < 0: never converged
   int frames = 0;                    // measurements captured
   int frames_invalid = 0;            // of which invalid
+  // The plant's summary fields at the end of the run (Plant::SummaryFields).
+  std::vector<std::pair<std::string, double>> plant_summary;
 };
 
 // Centre of the visual features: mean over points of the normalized projection of
@@ -133,10 +142,11 @@ struct RunResult {
 Eigen::Vector2d FeatureCentre(const Pose& X_CsC, const std::vector<Eigen::Vector3d>& points_Cs);
 
 // Runs the loop from X_C*C0. `points_Cs` are the target's feature points in C* (for the
-// centre p). `observer` may be null. Throws InputError on invalid options.
+// centre p). `observer` may be null; `plant` null means the free-flying camera (plant.h).
+// Throws InputError on invalid options.
 RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& schedule_v,
                    const ChannelSchedule& schedule_w,
                    const std::vector<Eigen::Vector3d>& points_Cs, const ServoOptions& options,
-                   PoseSource* source, TickObserver* observer = nullptr);
+                   PoseSource* source, TickObserver* observer = nullptr, Plant* plant = nullptr);
 
 }  // namespace pulsevs::control

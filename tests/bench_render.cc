@@ -8,8 +8,8 @@
 #include <string>
 
 #include "renderer/renderer.h"
-#include "tools/io/camera_io.h"
-#include "tools/io/target_io.h"
+#include "io/camera_io.h"
+#include "io/target_io.h"
 
 namespace {
 

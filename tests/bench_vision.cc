@@ -8,7 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "renderer/renderer.h"
-#include "tools/io/target_io.h"
+#include "io/target_io.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
 #include "vision/pose_study.h"

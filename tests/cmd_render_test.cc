@@ -12,7 +12,7 @@
 #include <string>
 
 #include "tests/test_util.h"
-#include "tools/io/png_io.h"
+#include "io/png_io.h"
 
 namespace {
 

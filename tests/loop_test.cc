@@ -1,4 +1,4 @@
-// The closed loop through rendered images (tools/run_scenario.h, tools/vision_loop.h).
+// The closed loop through rendered images (sim/run_scenario.h, sim/vision_loop.h).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,10 +14,10 @@
 #include "control/pbvs.h"
 #include "core/error.h"
 #include "tests/test_util.h"
-#include "tools/io/target_io.h"
-#include "tools/run_scenario.h"
+#include "io/target_io.h"
+#include "sim/run_scenario.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 namespace {
 
 namespace fs = std::filesystem;
@@ -240,4 +240,4 @@ TEST(Loop, OneOccludedDiscStillConverges) {
 }
 
 }  // namespace
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

@@ -14,8 +14,8 @@
 
 #include "core/error.h"
 #include "renderer/projection.h"
-#include "tools/io/png_io.h"
-#include "tools/io/target_io.h"
+#include "io/png_io.h"
+#include "io/target_io.h"
 
 namespace pulsevs::renderer {
 namespace {

@@ -1,5 +1,5 @@
 // Scenario files and the `pulsevs table` / `pulsevs run` command line.
-#include "tools/scenario.h"
+#include "sim/scenario.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -15,7 +15,7 @@
 
 #include "core/error.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 namespace {
 
 namespace fs = std::filesystem;
@@ -144,4 +144,4 @@ TEST(Cli, RunWritesTracesAndSummary) {
 }
 
 }  // namespace
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

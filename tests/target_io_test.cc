@@ -1,6 +1,6 @@
 // Target assets: the shipped targets load and agree with their texture and generator; bad
 // asset files give InputError naming the file.
-#include "tools/io/target_io.h"
+#include "io/target_io.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -17,7 +17,7 @@
 #include "tests/test_util.h"
 
 #include "core/error.h"
-#include "tools/io/png_io.h"
+#include "io/png_io.h"
 
 namespace pulsevs::io {
 namespace {

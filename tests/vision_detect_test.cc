@@ -9,7 +9,7 @@
 
 #include "core/target.h"
 #include "renderer/renderer.h"
-#include "tools/io/target_io.h"
+#include "io/target_io.h"
 #include "vision/detector.h"
 #include "vision/pipeline.h"
 #include "vision/pose_study.h"

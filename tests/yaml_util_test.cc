@@ -1,4 +1,5 @@
-#include "tools/io/yaml_util.h"
+#include "io/file.h"
+#include "io/yaml_util.h"
 
 #include <filesystem>
 #include <fstream>
@@ -10,7 +11,7 @@
 
 #include "tests/test_util.h"
 
-#include "tools/io/camera_io.h"
+#include "io/camera_io.h"
 
 namespace pulsevs::io {
 namespace {

@@ -12,10 +12,10 @@
 #include "control/pbvs.h"
 #include "core/error.h"
 #include "tools/commands.h"
-#include "tools/io/target_io.h"
-#include "tools/run_scenario.h"
-#include "tools/scenario.h"
-#include "tools/stats.h"
+#include "io/target_io.h"
+#include "sim/run_scenario.h"
+#include "sim/scenario.h"
+#include "sim/stats.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -23,7 +23,7 @@ namespace {
 // Times the interval between successive captures: one frame of the loop.
 class TimedSource final : public control::PoseSource {
  public:
-  explicit TimedSource(VisionLoop* loop) : loop_(loop) {}
+  explicit TimedSource(sim::VisionLoop* loop) : loop_(loop) {}
   control::Measurement Measure(double t, const Pose& X) override {
     const auto now = std::chrono::steady_clock::now();
     if (started_) intervals_ms.push_back(std::chrono::duration<double, std::milli>(now - last_).count());
@@ -35,7 +35,7 @@ class TimedSource final : public control::PoseSource {
   std::vector<double> intervals_ms;
 
  private:
-  VisionLoop* loop_;
+  sim::VisionLoop* loop_;
   bool started_ = false;
   std::chrono::steady_clock::time_point last_;
 };
@@ -46,7 +46,7 @@ struct Args {
 };
 
 void Run(const Args& a) {
-  ScenarioFile sc = LoadScenario(a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml"
+  sim::ScenarioFile sc = sim::LoadScenario(a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml"
                                                     : a.scenario);
   if (!sc.vision) throw InputError(sc.path + ": vision: bench loop needs a vision section");
   sc.vision->dump_images_every = 0;
@@ -55,8 +55,8 @@ void Run(const Args& a) {
     throw InputError("--mode: expected gain, pwm, pfm or pfm-grid, got '" + a.mode + "'");
   }
   control::ExperimentOptions o = sc.options;
-  std::unique_ptr<VisionLoop> owned;
-  VisionLoop* loop = MakeVisionLoop(sc, "", &o, nullptr, &owned);
+  std::unique_ptr<sim::VisionLoop> owned;
+  sim::VisionLoop* loop = sim::MakeVisionLoop(sc, "", &o, nullptr, &owned);
   const Pose X0 = sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m)
                                 : sc.initial_pose.value_or(control::PaperInitialPose({10, 10, 180}, o.depth_m));
   o.modes = {mode};
@@ -78,13 +78,13 @@ void Run(const Args& a) {
   const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
   loop_frames += loop->frames().size();
   const double per_frame = 1e3 / static_cast<double>(std::max<std::size_t>(1, loop_frames));
-  const double median = Percentile(timed.intervals_ms, 0.5);
+  const double median = sim::Percentile(timed.intervals_ms, 0.5);
   nlohmann::ordered_json j;
   j["scenario"] = sc.path;
   j["mode"] = a.mode;
   j["frames"] = static_cast<int>(timed.intervals_ms.size());
   j["median_ms_per_frame"] = median;
-  j["p90_ms_per_frame"] = Percentile(timed.intervals_ms, 0.9);
+  j["p90_ms_per_frame"] = sim::Percentile(timed.intervals_ms, 0.9);
   j["real_time_factor"] = median > 0 ? o.time.tbar * 1e3 / median : 0.0;
   // Means over every frame of the runs through the loop (the median above is per frame of
   // the timed mode).

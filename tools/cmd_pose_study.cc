@@ -7,9 +7,10 @@
 
 #include "core/error.h"
 #include "tools/commands.h"
-#include "tools/io/camera_io.h"
-#include "tools/io/yaml_util.h"
-#include "tools/vision_study.h"
+#include "io/file.h"
+#include "io/camera_io.h"
+#include "io/yaml_util.h"
+#include "sim/vision_study.h"
 #include "vision/pose_study.h"
 
 namespace pulsevs::tools {
@@ -85,7 +86,7 @@ void RegisterPoseStudyCommand(CLI::App& app) {
       throw InputError("--format '" + args->format + "': expected markdown or csv");
     }
     vision::PoseStudyOptions o;
-    o.target = LoadStudyTarget(args->target);
+    o.target = sim::LoadStudyTarget(args->target);
     if (!args->camera.empty()) o.camera = io::LoadCamera(args->camera);
     if (args->poses.empty()) args->poses = {"tilted", "fronto"};
     for (const auto& p : args->poses) o.poses.push_back(ParsePose(p));
@@ -95,7 +96,7 @@ void RegisterPoseStudyCommand(CLI::App& app) {
     o.estimator = args->estimator;
     std::string text;
     if (args->rendered) {
-      text = RunRenderedPoseStudy(o, args->target, args->format);
+      text = sim::RunRenderedPoseStudy(o, args->target, args->format);
     } else {
       const auto rows = vision::RunPoseStudy(o);
       text = args->format == "csv" ? vision::PoseStudyCsv(rows) : vision::PoseStudyMarkdown(rows);

@@ -16,11 +16,12 @@
 #include "control/pbvs.h"
 #include "core/error.h"
 #include "tools/commands.h"
-#include "tools/io/yaml_util.h"
-#include "tools/run_output.h"
-#include "tools/run_scenario.h"
-#include "tools/scenario.h"
-#include "tools/text.h"
+#include "io/file.h"
+#include "io/yaml_util.h"
+#include "sim/run_output.h"
+#include "sim/run_scenario.h"
+#include "sim/scenario.h"
+#include "io/text.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -35,7 +36,7 @@ struct RunArgs {
   bool no_timing = false;
 };
 
-void PrintSummary(const RunOutcome& r, const std::string& out_dir) {
+void PrintSummary(const sim::RunOutcome& r, const std::string& out_dir) {
   const bool vis = r.experiment.has_estimates;
   std::printf("\n%-6s %5s %5s  %-23s %-23s %9s %9s %8s  %s\n", "mode", "d_v", "d_w",
               vis ? "eps_table true/est" : "eps_table", vis ? "delta_table true/est" : "delta_table",
@@ -81,10 +82,10 @@ void RunRun(const RunArgs& a) {
     throw InputError("run: give the scenario once (positional or --scenario), not both");
   }
   const std::string scenario_path = a.scenario_pos.empty() ? a.scenario_opt : a.scenario_pos;
-  ScenarioFile sc = scenario_path.empty() ? PaperScenario() : LoadScenario(scenario_path);
+  sim::ScenarioFile sc = scenario_path.empty() ? sim::PaperScenario() : sim::LoadScenario(scenario_path);
   control::ExperimentOptions& o = sc.options;
   if (!a.case_text.empty()) {
-    const std::vector<double> v = ParseNumberList(a.case_text, 3, "--case PHI_XF,PHI_YF,PHI_Z");
+    const std::vector<double> v = sim::ParseNumberList(a.case_text, 3, "--case PHI_XF,PHI_YF,PHI_Z");
     sc.paper_case = control::PaperCase{v[0], v[1], v[2]};
     sc.initial_pose.reset();
   }
@@ -109,18 +110,18 @@ void RunRun(const RunArgs& a) {
     if (!sc.vision) throw InputError("--dump-images needs a scenario with a vision section");
     sc.vision->dump_images_every = a.dump_images;
   }
-  RunRequest req;
+  sim::RunRequest req;
   req.scenario = sc;
   req.out_dir = a.out_dir;
   req.progress = ::isatty(2);
-  const RunOutcome r = RunScenario(req);  // validates everything before writing
+  const sim::RunOutcome r = sim::RunScenario(req);  // validates everything before writing
 
-  nlohmann::ordered_json j = SummaryInputs(sc, r.X0);
-  if (sc.vision) j["inputs"]["vision"] = VisionJson(*sc.vision, r.gl_renderer);
-  j["tuning"] = TuningJson(r.experiment.tuning);
+  nlohmann::ordered_json j = sim::SummaryInputs(sc, r.X0);
+  if (sc.vision) j["inputs"]["vision"] = sim::VisionJson(*sc.vision, r.gl_renderer);
+  j["tuning"] = sim::TuningJson(r.experiment.tuning);
   j["modes"] = nlohmann::ordered_json::object();
   for (const control::ModeRun& m : r.experiment.runs) {
-    j["modes"][control::ToString(m.mode)] = ModeJson(m, r.experiment.has_estimates);
+    j["modes"][control::ToString(m.mode)] = sim::ModeJson(m, r.experiment.has_estimates);
   }
   if (r.field_of_view_note.size()) j["field_of_view"] = r.field_of_view_note;
   if (!a.no_timing) {

@@ -14,8 +14,8 @@
 
 #include "core/error.h"
 #include "tools/commands.h"
-#include "tools/io/target_io.h"
-#include "tools/sweep.h"
+#include "io/target_io.h"
+#include "sim/sweep.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -49,7 +49,7 @@ void ParseShard(const std::string& text, int* k, int* n) {
 }
 
 void RunSweepCommand(const SweepArgs& a) {
-  SweepOptions o;
+  sim::SweepOptions o;
   o.out_dir = a.out_dir;
   o.jobs = a.jobs;
   o.resume = a.resume;
@@ -58,8 +58,8 @@ void RunSweepCommand(const SweepArgs& a) {
   if (o.jobs < 1 || o.jobs > 256) {
     throw InputError("sweep: --jobs: expected 1 to 256 workers, got " + std::to_string(o.jobs));
   }
-  const Study s = LoadStudy(a.study);  // validates everything before anything is created
-  const SweepReport r = RunSweep(s, o);
+  const sim::Study s = sim::LoadStudy(a.study);  // validates everything before anything is created
+  const sim::SweepReport r = sim::RunSweep(s, o);
   nlohmann::ordered_json j;
   j["study"] = a.study;
   j["out"] = a.out_dir;
@@ -123,7 +123,7 @@ void RegisterSweepCommand(CLI::App& app) {
   merge->add_option("parts", margs->inputs, "results.csv files of the shards")->required();
   merge->add_option("--out", margs->out, "Merged CSV file")->required();
   merge->callback([margs] {
-    const int rows = MergeSweepCsv(margs->inputs, margs->out);
+    const int rows = sim::MergeSweepCsv(margs->inputs, margs->out);
     std::printf("%s: %d rows from %zu files\n", margs->out.c_str(), rows, margs->inputs.size());
   });
 }

@@ -8,9 +8,10 @@
 #include "control/experiment.h"
 #include "core/error.h"
 #include "tools/commands.h"
-#include "tools/io/yaml_util.h"
-#include "tools/scenario.h"
-#include "tools/text.h"
+#include "io/file.h"
+#include "io/yaml_util.h"
+#include "sim/scenario.h"
+#include "io/text.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -49,7 +50,7 @@ std::string Fixed(double v, int digits) {
 }
 
 void RunTable(const TableArgs& a) {
-  const ScenarioFile sc = a.scenario.empty() ? PaperScenario() : LoadScenario(a.scenario);
+  const sim::ScenarioFile sc = a.scenario.empty() ? sim::PaperScenario() : sim::LoadScenario(a.scenario);
   control::ExperimentOptions o = sc.options;
   o.modes = {control::Modulation::kPwm, control::Modulation::kPfm};
   const bool literal = a.index == "literal";
@@ -67,11 +68,11 @@ void RunTable(const TableArgs& a) {
     const control::ModeRun* pfm = r.Find(control::Modulation::kPfm);
     const control::RippleIndices& ipwm = literal ? pwm->ripple_literal : pwm->ripple_table;
     const control::RippleIndices& ipfm = literal ? pfm->ripple_literal : pfm->ripple_table;
-    const std::string angles = Num(c.phi_xf_deg) + "," + Num(c.phi_yf_deg) + "," +
-                               Num(c.phi_z_deg) + "," + Num(r.tuning.ratio());
-    csv += angles + ",pwm," + Num(ipwm.epsilon) + "," + Num(ipwm.delta) + "," +
+    const std::string angles = io::Num(c.phi_xf_deg) + "," + io::Num(c.phi_yf_deg) + "," +
+                               io::Num(c.phi_z_deg) + "," + io::Num(r.tuning.ratio());
+    csv += angles + ",pwm," + io::Num(ipwm.epsilon) + "," + io::Num(ipwm.delta) + "," +
            std::to_string(r.run_ticks) + "\n";
-    csv += angles + ",pfm," + Num(ipfm.epsilon) + "," + Num(ipfm.delta) + "," +
+    csv += angles + ",pfm," + io::Num(ipfm.epsilon) + "," + io::Num(ipfm.delta) + "," +
            std::to_string(r.run_ticks) + "\n";
     const Published* p = literal ? nullptr : FindPublished(c);
     auto cell = [&](double ours, double scale, int digits, double published) {
@@ -79,7 +80,7 @@ void RunTable(const TableArgs& a) {
       if (p) s += " (" + Fixed(published, digits) + ")";
       return s;
     };
-    md += "| " + Num(c.phi_xf_deg) + " | " + Num(c.phi_yf_deg) + " | " + Num(c.phi_z_deg) +
+    md += "| " + io::Num(c.phi_xf_deg) + " | " + io::Num(c.phi_yf_deg) + " | " + io::Num(c.phi_z_deg) +
           " | " + Fixed(r.tuning.ratio(), 2) + (p ? " (" + Fixed(p->ratio, 2) + ")" : "") +
           " | " + cell(ipwm.epsilon, 1e-3, 2, p ? p->eps_pwm : 0) + " | " +
           cell(ipwm.delta, 1e-3, 2, p ? p->del_pwm : 0) + " | " +

@@ -24,8 +24,9 @@
 
 #include "core/error.h"
 #include "core/image.h"
-#include "tools/io/png_io.h"
-#include "tools/io/yaml_util.h"
+#include "io/file.h"
+#include "io/png_io.h"
+#include "io/yaml_util.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "tools/vision_study.h"
+#include "sim/vision_study.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,14 +8,13 @@
 
 #include "core/error.h"
 #include "renderer/renderer.h"
-#include "tools/commands.h"
-#include "tools/io/camera_io.h"
-#include "tools/io/target_io.h"
-#include "tools/stats.h"
+#include "io/camera_io.h"
+#include "io/target_io.h"
+#include "sim/stats.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
@@ -111,56 +110,42 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
          vision::PoseStudyMarkdown(rows);
 }
 
-void RegisterBenchVisionCommand(CLI::App& app) {
-  struct Args {
-    std::string target = "paper-dots";
-    std::string camera;
-    int frames = 500, warmup = 20;
-  };
-  auto args = std::make_shared<Args>();
-  CLI::App* c = BenchCommand(app)->add_subcommand(
-      "vision", "Detection + pose + covariance per rendered frame (JSON with median_ms)");
-  c->add_option("--target", args->target, "Target name under assets/targets")->capture_default_str();
-  c->add_option("--camera", args->camera, "Camera YAML; default: the built-in 640x480");
-  c->add_option("--frames", args->frames, "Timed frames")->capture_default_str();
-  c->add_option("--warmup", args->warmup, "Untimed frames first")->capture_default_str();
-  c->callback([args]() {
-    if (args->frames < 1 || args->warmup < 0) throw InputError("--frames >= 1 and --warmup >= 0");
-    const io::TargetAsset asset = LoadAsset(args->target);
-    PinholeCamera cam;
-    if (!args->camera.empty()) cam = io::LoadCamera(args->camera);
-    renderer::Renderer rend;
-    rend.LoadTarget(asset.mesh_path, asset.texture_path, asset.lod_bias);
-    const Pose X = vision::NamedStudyPose("tilted").X_CT;
-    Image8 img;
-    rend.Render(X, cam, &img);
-    vision::VisionPipeline pipe(asset.target);
-    nlohmann::json j;
-    j["target"] = asset.target.name;
-    j["width"] = cam.width;
-    j["height"] = cam.height;
-    j["frames"] = args->frames;
-    j["pose"] = "tilted";
-    for (const bool tracking : {false, true}) {
-      std::vector<double> ms;
-      vision::Status st = vision::Status::kOk;
-      for (int k = 0; k < args->warmup + args->frames; ++k) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const vision::VisionResult r = pipe.Estimate(img, cam, tracking ? &X : nullptr);
-        const auto t1 = std::chrono::steady_clock::now();
-        if (k >= args->warmup) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-        st = r.status;
-      }
-      const std::string key = tracking ? "tracking" : "cold";
-      j[key] = {{"median_ms", Percentile(ms, 0.5)},
-                {"p90_ms", Percentile(ms, 0.9)},
-                {"status", vision::ToString(st)}};
+std::string BenchVision(const BenchVisionOptions& o) {
+  if (o.frames < 1 || o.warmup < 0) throw InputError("--frames >= 1 and --warmup >= 0");
+  const io::TargetAsset asset = LoadAsset(o.target);
+  PinholeCamera cam;
+  if (!o.camera.empty()) cam = io::LoadCamera(o.camera);
+  renderer::Renderer rend;
+  rend.LoadTarget(asset.mesh_path, asset.texture_path, asset.lod_bias);
+  const Pose X = vision::NamedStudyPose("tilted").X_CT;
+  Image8 img;
+  rend.Render(X, cam, &img);
+  vision::VisionPipeline pipe(asset.target);
+  nlohmann::json j;
+  j["target"] = asset.target.name;
+  j["width"] = cam.width;
+  j["height"] = cam.height;
+  j["frames"] = o.frames;
+  j["pose"] = "tilted";
+  for (const bool tracking : {false, true}) {
+    std::vector<double> ms;
+    vision::Status st = vision::Status::kOk;
+    for (int k = 0; k < o.warmup + o.frames; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const vision::VisionResult r = pipe.Estimate(img, cam, tracking ? &X : nullptr);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (k >= o.warmup) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      st = r.status;
     }
-    // The loop always has a prior (the previous estimate): its per-frame cost is median_ms.
-    j["median_ms"] = j["tracking"]["median_ms"];
-    j["note"] = "median_ms = tracking (prior given, as in the closed loop); cold = no prior";
-    std::printf("%s\n", j.dump(2).c_str());
-  });
+    const std::string key = tracking ? "tracking" : "cold";
+    j[key] = {{"median_ms", Percentile(ms, 0.5)},
+              {"p90_ms", Percentile(ms, 0.9)},
+              {"status", vision::ToString(st)}};
+  }
+  // The loop always has a prior (the previous estimate): its per-frame cost is median_ms.
+  j["median_ms"] = j["tracking"]["median_ms"];
+  j["note"] = "median_ms = tracking (prior given, as in the closed loop); cold = no prior";
+  return j.dump(2);
 }
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-namespace pulsevs::tools {
+namespace pulsevs::io {
 
 inline std::string Num(double v) {
   if (!std::isfinite(v)) return "null";  // never NaN/inf in our outputs
@@ -14,4 +14,4 @@ inline std::string Num(double v) {
   return std::string(buf, r.ptr);
 }
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::io

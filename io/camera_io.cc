@@ -1,8 +1,8 @@
-#include "tools/io/camera_io.h"
+#include "io/camera_io.h"
 
 #include <sstream>
 
-#include "tools/io/yaml_util.h"
+#include "io/yaml_util.h"
 
 namespace pulsevs::io {
 namespace {

@@ -1,4 +1,4 @@
-#include "tools/sweep.h"
+#include "sim/sweep.h"
 
 #include <sys/mman.h>
 #include <sys/prctl.h>
@@ -28,13 +28,14 @@
 #include "control/pbvs.h"
 #include "core/error.h"
 #include "renderer/renderer.h"
-#include "tools/io/camera_io.h"
-#include "tools/io/target_io.h"
-#include "tools/io/yaml_util.h"
-#include "tools/run_scenario.h"
-#include "tools/text.h"
+#include "io/file.h"
+#include "io/camera_io.h"
+#include "io/target_io.h"
+#include "io/yaml_util.h"
+#include "sim/run_scenario.h"
+#include "io/text.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 namespace {
 
 namespace fs = std::filesystem;
@@ -60,9 +61,9 @@ std::string Fnv1a(const std::string& s) {
 }
 
 // An empty CSV field for values that do not exist (never "nan" or "null").
-std::string Field(double v) { return std::isfinite(v) ? Num(v) : std::string(); }
+std::string Field(double v) { return std::isfinite(v) ? io::Num(v) : std::string(); }
 
-std::string ShowNumber(double v) { return Num(v); }
+std::string ShowNumber(double v) { return io::Num(v); }
 
 // A list of numbers under grid.<key>, each within [lo, hi], without duplicates.
 std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, double lo,
@@ -105,11 +106,11 @@ std::uint64_t ToSeed(const io::YamlMap& g, const std::string& key, double x) {
 
 std::string CaseText(const control::PaperCase& c) {
   std::string s = "[";
-  s += Num(c.phi_xf_deg);
+  s += io::Num(c.phi_xf_deg);
   s += ", ";
-  s += Num(c.phi_yf_deg);
+  s += io::Num(c.phi_yf_deg);
   s += ", ";
-  s += Num(c.phi_z_deg);
+  s += io::Num(c.phi_z_deg);
   s += "]";
   return s;
 }
@@ -117,21 +118,21 @@ std::string CaseText(const control::PaperCase& c) {
 // The grid point's fields: the case (3 fields, empty for an explicit pose) and the rest.
 std::string CaseFields(const GridPoint& p) {
   if (!p.paper_case) return ",,";
-  std::string s = Num(p.paper_case->phi_xf_deg);
+  std::string s = io::Num(p.paper_case->phi_xf_deg);
   s += ',';
-  s += Num(p.paper_case->phi_yf_deg);
+  s += io::Num(p.paper_case->phi_yf_deg);
   s += ',';
-  s += Num(p.paper_case->phi_z_deg);
+  s += io::Num(p.paper_case->phi_z_deg);
   return s;
 }
 std::string ImageFields(const GridPoint& p) {
-  std::string s = Num(p.noise_sigma);
+  std::string s = io::Num(p.noise_sigma);
   s += ',';
-  s += Num(p.blur_sigma_px);
+  s += io::Num(p.blur_sigma_px);
   s += ',';
   s += std::to_string(p.latency_frames);
   s += ',';
-  s += Num(p.drop_probability);
+  s += io::Num(p.drop_probability);
   s += ',';
   s += std::to_string(p.seed);
   return s;
@@ -674,9 +675,9 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
   for (const auto& [index, t] : timings) {
     tcsv += RunId(index);
     tcsv += ',';
-    tcsv += Num(t.wall_s);
+    tcsv += io::Num(t.wall_s);
     tcsv += ',';
-    tcsv += Num(t.cpu_s);
+    tcsv += io::Num(t.cpu_s);
     tcsv += '\n';
   }
   io::WriteFileAtomic((dir / "timing.csv").string(), tcsv);
@@ -742,4 +743,4 @@ int MergeSweepCsv(const std::vector<std::string>& inputs, const std::string& out
   return rows;
 }
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

@@ -1,20 +1,19 @@
-#include "tools/vision_loop.h"
+#include "sim/vision_loop.h"
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "control/servo.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "renderer/projection.h"
-#include "tools/io/yaml_util.h"
+#include "io/png_io.h"
+#include "sim/annotate.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 const char* ToString(FrameStatus s) {
   switch (s) {
@@ -195,56 +194,28 @@ void VisionLoop::Occlude(const Pose& X_CT) {
 }
 
 void VisionLoop::Dump(const FrameRecord& f, const vision::VisionResult& vr) {
-  namespace fs = std::filesystem;
-  fs::create_directories(options_.dump_dir);
-  cv::Mat gray(image_.height, image_.width, CV_8UC1, image_.data.data());
-  cv::Mat bgr;
-  cv::cvtColor(gray, bgr, cv::COLOR_GRAY2BGR);
-  auto px = [&](const Eigen::Vector2d& xy) {
-    const Eigen::Vector2d uv = camera_.ToPixel(xy);
-    return cv::Point2d(uv.x(), uv.y());
-  };
-  const int shift = 4;  // sub-pixel drawing
-  auto sp = [&](const cv::Point2d& p) {
-    return cv::Point(static_cast<int>(std::lround(p.x * (1 << shift))),
-                     static_cast<int>(std::lround(p.y * (1 << shift))));
-  };
+  std::filesystem::create_directories(options_.dump_dir);
+  Annotation a(image_);
+  auto px = [&](const Eigen::Vector3d& p_C) { return camera_.ToPixel(ProjectNormalized(p_C)); };
   // Desired positions (green squares): the features at X_C*T.
-  for (const Eigen::Vector3d& p : target_.Points()) {
-    const cv::Point2d q = px(ProjectNormalized(X_CsT_ * p));
-    cv::rectangle(bgr, sp(q - cv::Point2d(5, 5)), sp(q + cv::Point2d(5, 5)),
-                  cv::Scalar(0, 200, 0), 1, cv::LINE_AA, shift);
-  }
+  for (const Eigen::Vector3d& p : target_.Points()) a.Square(px(X_CsT_ * p), 5, {0, 200, 0});
   // Detected features (red crosses).
-  for (const vision::Correspondence& c : vr.detection.features) {
-    const cv::Point2d q(c.uv.x(), c.uv.y());
-    cv::line(bgr, sp(q - cv::Point2d(6, 0)), sp(q + cv::Point2d(6, 0)), cv::Scalar(0, 0, 255),
-             1, cv::LINE_AA, shift);
-    cv::line(bgr, sp(q - cv::Point2d(0, 6)), sp(q + cv::Point2d(0, 6)), cv::Scalar(0, 0, 255),
-             1, cv::LINE_AA, shift);
-  }
+  for (const vision::Correspondence& c : vr.detection.features) a.Cross(c.uv, 6, {255, 0, 0});
   // The estimate reprojected (blue circles).
   if (f.status == FrameStatus::kOk || f.status == FrameStatus::kAmbiguous) {
-    for (const Eigen::Vector3d& p : target_.Points()) {
-      cv::circle(bgr, sp(px(ProjectNormalized(vr.X_CT * p))), 4 << shift,
-                 cv::Scalar(255, 80, 0), 1, cv::LINE_AA, shift);
-    }
+    for (const Eigen::Vector3d& p : target_.Points()) a.Circle(px(vr.X_CT * p), 4, {0, 80, 255});
   }
   // Trail of the estimated centre p (yellow).
   for (std::size_t i = 1; i < trail_.size(); ++i) {
-    cv::line(bgr, sp(px(trail_[i - 1])), sp(px(trail_[i])), cv::Scalar(0, 220, 255), 1,
-             cv::LINE_AA, shift);
+    a.Line(camera_.ToPixel(trail_[i - 1]), camera_.ToPixel(trail_[i]), {255, 220, 0});
   }
   char label[160];
   std::snprintf(label, sizeof label, "%s  frame %d  t=%.2f s  %s", run_name_.c_str(), f.index,
                 f.t, ToString(f.status));
-  cv::putText(bgr, label, cv::Point(8, 18), cv::FONT_HERSHEY_SIMPLEX, 0.5,
-              cv::Scalar(0, 140, 255), 1, cv::LINE_AA);
-  std::vector<unsigned char> png;
-  cv::imencode(".png", bgr, png);
+  a.Text({8, 18}, label, {255, 140, 0});
   char name[128];
   std::snprintf(name, sizeof name, "/%s_%05d.png", run_name_.c_str(), f.index);
-  io::WriteFileAtomic(options_.dump_dir + name, std::string(png.begin(), png.end()));
+  io::WritePng(options_.dump_dir + name, a.image());
 }
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 
 #include "control/experiment.h"
-#include "tools/scenario.h"
+#include "sim/scenario.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 // Collects trace_<mode>.csv rows:
 //   t,tx,ty,tz,rx,ry,rz,vx,vy,vz,wx,wy,wz,gain_v,gain_w,px,py,x0,y0,x1,y1,...
@@ -53,4 +53,4 @@ nlohmann::ordered_json SummaryInputs(const ScenarioFile& sc, const Pose& X0);
 nlohmann::ordered_json TuningJson(const control::GainTuning& g);
 nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates);
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

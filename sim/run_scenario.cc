@@ -1,4 +1,4 @@
-#include "tools/run_scenario.h"
+#include "sim/run_scenario.h"
 
 #include <chrono>
 #include <cstdio>
@@ -6,12 +6,13 @@
 
 #include "control/pbvs.h"
 #include "core/error.h"
-#include "tools/io/camera_io.h"
-#include "tools/io/target_io.h"
-#include "tools/io/yaml_util.h"
-#include "tools/text.h"
+#include "io/file.h"
+#include "io/camera_io.h"
+#include "io/target_io.h"
+#include "io/yaml_util.h"
+#include "io/text.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 namespace {
 
 const char* FrameStatusName(int code) { return ToString(static_cast<FrameStatus>(code)); }
@@ -176,18 +177,18 @@ void RunOutcome::WriteFiles(const std::string& dir) const {
     };
     for (const FrameRecord& f : frames_of_mode) {
       csv += std::to_string(f.index);
-      field(Num(f.t));
+      field(io::Num(f.t));
       field(ToString(f.status));
       field(f.in_view ? "1" : "0");
       field(std::to_string(f.features_detected));
-      field(Num(f.rms_reprojection_px));
+      field(io::Num(f.rms_reprojection_px));
       const Eigen::Vector3d t = f.X_CsC_true.translation(), u = f.X_CsC_true.ThetaU();
-      for (int k = 0; k < 3; ++k) field(Num(t[k]));
-      for (int k = 0; k < 3; ++k) field(Num(u[k]));
+      for (int k = 0; k < 3; ++k) field(io::Num(t[k]));
+      for (int k = 0; k < 3; ++k) field(io::Num(u[k]));
       const bool valid = f.status == FrameStatus::kOk || f.status == FrameStatus::kAmbiguous;
       const Eigen::Vector3d et = f.X_CsC_estimate.translation(), eu = f.X_CsC_estimate.ThetaU();
-      for (int k = 0; k < 3; ++k) field(valid ? Num(et[k]) : "");
-      for (int k = 0; k < 3; ++k) field(valid ? Num(eu[k]) : "");
+      for (int k = 0; k < 3; ++k) field(valid ? io::Num(et[k]) : "");
+      for (int k = 0; k < 3; ++k) field(valid ? io::Num(eu[k]) : "");
       csv += '\n';
     }
     io::WriteFileAtomic(dir + "/frames_" + mode + ".csv", csv);
@@ -214,4 +215,4 @@ nlohmann::ordered_json VisionJson(const VisionSettings& v, const std::string& gl
   return j;
 }
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

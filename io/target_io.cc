@@ -1,4 +1,4 @@
-#include "tools/io/target_io.h"
+#include "io/target_io.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "core/error.h"
-#include "tools/io/png_io.h"
-#include "tools/io/yaml_util.h"
+#include "io/png_io.h"
+#include "io/yaml_util.h"
 
 #ifndef PULSEVS_ASSETS_DIR
 #define PULSEVS_ASSETS_DIR "assets"

@@ -22,7 +22,7 @@
 #include "renderer/renderer.h"
 #include "vision/pipeline.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 // Per-frame outcome codes (Measurement::status).
 enum class FrameStatus { kOk = 0, kAmbiguous, kTooFewFeatures, kLost, kFailed, kDropped };
@@ -102,4 +102,4 @@ class VisionLoop final : public control::PoseSource {
   double render_s_ = 0.0, vision_s_ = 0.0;
 };
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

@@ -50,7 +50,4 @@ class YamlMap {
   mutable std::vector<std::string> read_;
 };
 
-// Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
-void WriteFileAtomic(const std::string& path, const std::string& contents);
-
 }  // namespace pulsevs::io

@@ -1,4 +1,4 @@
-#include "tools/io/yaml_util.h"
+#include "io/yaml_util.h"
 
 #include <algorithm>
 #include <cmath>
@@ -172,30 +172,6 @@ void YamlMap::CheckNoUnknownKeys() const {
     if (std::find(read_.begin(), read_.end(), k) == read_.end()) {
       Fail(k, "unknown key (value " + Show(kv.second) + ")");
     }
-  }
-}
-
-void WriteFileAtomic(const std::string& path, const std::string& contents) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path + ": cannot open for writing");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(path + ": write failed");
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(path + ": cannot rename temporary file into place: " + ec.message());
   }
 }
 

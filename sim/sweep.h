@@ -25,9 +25,9 @@
 
 #include "control/experiment.h"
 #include "control/schedule.h"
-#include "tools/scenario.h"
+#include "sim/scenario.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 struct Study {
   std::string path;       // the study file
@@ -91,4 +91,4 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o);
 // an InputError. Returns the number of rows.
 int MergeSweepCsv(const std::vector<std::string>& inputs, const std::string& out);
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

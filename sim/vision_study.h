@@ -6,7 +6,7 @@
 #include "core/target.h"
 #include "vision/pose_study.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 // Loads a study target: "paper-square" (built in, no assets) or a target asset name/path.
 PlanarTarget LoadStudyTarget(const std::string& name);
@@ -21,4 +21,14 @@ PlanarTarget LoadStudyTarget(const std::string& name);
 std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::string& target_name,
                                  const std::string& format);
 
-}  // namespace pulsevs::tools
+// `pulsevs bench vision`: detection + pose + covariance per rendered frame of `target`
+// (tilted study pose), cold (no prior) and tracking (the true pose as prior). Returns JSON
+// with median_ms (= tracking, as in the closed loop).
+struct BenchVisionOptions {
+  std::string target = "paper-dots";
+  std::string camera;  // camera YAML; empty: the built-in 640x480
+  int frames = 500, warmup = 20;
+};
+std::string BenchVision(const BenchVisionOptions& o);
+
+}  // namespace pulsevs::sim

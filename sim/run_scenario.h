@@ -9,11 +9,11 @@
 #include <nlohmann/json.hpp>
 
 #include "control/experiment.h"
-#include "tools/run_output.h"
-#include "tools/scenario.h"
-#include "tools/vision_loop.h"
+#include "sim/run_output.h"
+#include "sim/scenario.h"
+#include "sim/vision_loop.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 // One worker's vision loop, kept between runs that use the same target, camera and EGL
 // platform (creating a context and loading a texture costs about 0.2 s).
@@ -62,4 +62,4 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
 
 nlohmann::ordered_json VisionJson(const VisionSettings& v, const std::string& gl_renderer);
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

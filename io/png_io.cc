@@ -1,9 +1,9 @@
-#include "tools/io/png_io.h"
+#include "io/png_io.h"
 
 #include <png.h>
 
 #include "core/error.h"
-#include "tools/io/yaml_util.h"
+#include "io/file.h"
 
 namespace pulsevs::io {
 namespace {

@@ -1,11 +1,12 @@
-#include "tools/run_output.h"
+#include "sim/run_output.h"
 
 #include "control/pbvs.h"
 #include "core/camera.h"
-#include "tools/io/yaml_util.h"
-#include "tools/text.h"
+#include "io/file.h"
+#include "io/yaml_util.h"
+#include "io/text.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 std::vector<Eigen::Vector3d> PointsInDesiredFrame(const control::ExperimentOptions& o) {
   std::vector<Eigen::Vector3d> out;
@@ -28,10 +29,10 @@ void TraceWriter::OnTick(const control::TickRecord& r) {
   const Eigen::Vector3d& t = r.X_CsC.translation();
   const Eigen::Vector3d tu = r.X_CsC.ThetaU();
   const Eigen::Vector2d p = control::FeatureCentre(r.X_CsC, points_Cs_);
-  std::string row = Num(r.t);
+  std::string row = io::Num(r.t);
   auto add = [&row](double v) {
     row += ',';
-    row += Num(v);
+    row += io::Num(v);
   };
   for (int k = 0; k < 3; ++k) add(t[k]);
   for (int k = 0; k < 3; ++k) add(tu[k]);
@@ -164,4 +165,4 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
   return j;
 }
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

@@ -1,12 +1,12 @@
-#include "tools/scenario.h"
+#include "sim/scenario.h"
 
 #include <cmath>
 #include <sstream>
 
 #include "core/error.h"
-#include "tools/io/yaml_util.h"
+#include "io/yaml_util.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 ScenarioFile PaperScenario() { return ScenarioFile{}; }
 
@@ -198,4 +198,4 @@ ScenarioFile LoadScenario(const std::string& path) {
   return s;
 }
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

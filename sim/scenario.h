@@ -39,7 +39,7 @@
 #include "control/experiment.h"
 #include "core/pose.h"
 
-namespace pulsevs::tools {
+namespace pulsevs::sim {
 
 struct VisionSettings {
   std::string target = "paper-dots";
@@ -73,4 +73,4 @@ ScenarioFile LoadScenario(const std::string& path);
 std::vector<double> ParseNumberList(const std::string& text, std::size_t count,
                                     const std::string& what);
 
-}  // namespace pulsevs::tools
+}  // namespace pulsevs::sim

@@ -1,0 +1,154 @@
+#include "sim/render.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "control/experiment.h"
+#include "core/error.h"
+#include "io/camera_io.h"
+#include "io/png_io.h"
+#include "io/target_io.h"
+#include "renderer/projection.h"
+#include "sim/annotate.h"
+#include "sim/stats.h"
+
+namespace pulsevs::sim {
+namespace {
+
+std::string CameraPath(const RenderRequest& a) {
+  return a.camera.empty() ? io::AssetsRoot() + "/cameras/default-640x480.yaml" : a.camera;
+}
+
+renderer::RendererOptions ValidOptions(const RenderRequest& a) {
+  const std::string problem = a.renderer.Validate();
+  if (!problem.empty()) throw InputError(problem);
+  return a.renderer;
+}
+
+}  // namespace
+
+Pose PaperCaseX_CT(double phi_xf_deg, double phi_yf_deg, double phi_z_deg, double depth_m) {
+  const Pose X_CsC0 = control::PaperInitialPose({phi_xf_deg, phi_yf_deg, phi_z_deg}, depth_m);
+  return X_CsC0.inverse() * Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, depth_m));
+}
+
+Image8 OverlayProjections(const Image8& gray, const PlanarTarget& t, const Pose& X_CT,
+                          const PinholeCamera& cam) {
+  Annotation a(gray);
+  auto front = [&](const Eigen::Vector3d& p_T) { return (X_CT * p_T).z() > 1e-6; };
+  const double hw = 0.5 * t.plate_width_m, hh = 0.5 * t.plate_height_m;
+  const Eigen::Vector3d corners[4] = {{-hw, -hh, 0}, {hw, -hh, 0}, {hw, hh, 0}, {-hw, hh, 0}};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d& p = corners[k];
+    const Eigen::Vector3d& q = corners[(k + 1) % 4];
+    if (front(p) && front(q)) {
+      a.Line(renderer::ProjectToPixel(X_CT, cam, p), renderer::ProjectToPixel(X_CT, cam, q),
+             {0, 255, 255});
+    }
+  }
+  auto draw = [&](const TargetFeature& f, Rgb ellipse_colour) {
+    if (!front(f.p_TF_T)) return;
+    const Eigen::Vector2d p = renderer::ProjectToPixel(X_CT, cam, f.p_TF_T);
+    if (f.kind == FeatureKind::kDisc) {
+      const renderer::ImageEllipse e = renderer::ImageOfCircle(X_CT, cam, f.p_TF_T, f.radius_m);
+      if (e.valid) {
+        a.Ellipse(e.centre, e.axes, e.angle_rad, ellipse_colour);
+        a.Cross(e.centre, 3, ellipse_colour);
+      }
+      a.XCross(p, 2, {255, 0, 0});
+    } else {
+      a.Cross(p, 4, {255, 0, 0});
+    }
+  };
+  for (const TargetFeature& f : t.features) draw(f, {0, 255, 0});
+  for (const TargetFeature& f : t.markers) draw(f, {255, 255, 0});
+  return a.image();
+}
+
+std::string RenderToPng(const RenderRequest& a, bool overlay, const std::string& out_png) {
+  if (out_png.empty()) throw InputError("--out: expected an output PNG path");
+  const io::TargetAsset asset = io::LoadTarget(a.target);
+  const PinholeCamera cam = io::LoadCamera(CameraPath(a));
+  PULSEVS_CHECK(a.X_CT.has_value());
+  const Pose X_CT = *a.X_CT;
+  renderer::Renderer r(ValidOptions(a));
+  r.LoadTarget(asset.mesh_path, asset.texture_path, a.lod_bias.value_or(asset.lod_bias));
+  Image8 img;
+  r.Render(X_CT, cam, &img);
+  io::WritePng(out_png, overlay ? OverlayProjections(img, asset.target, X_CT, cam) : img);
+  nlohmann::ordered_json j;
+  j["out"] = out_png;
+  j["target"] = asset.target.name;
+  j["width"] = img.width;
+  j["height"] = img.height;
+  j["platform"] = r.info().platform;
+  j["gl_renderer"] = r.info().gl_renderer;
+  return j.dump();
+}
+
+std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
+  if (frames < 1) throw InputError("--frames: expected at least 1");
+  if (warmup < 0) throw InputError("--warmup: expected >= 0");
+  const io::TargetAsset asset = io::LoadTarget(a.target);
+  const PinholeCamera cam = io::LoadCamera(CameraPath(a));
+  Pose X_CT;
+  if (a.X_CT) {
+    X_CT = *a.X_CT;
+  } else {
+    // Default scene: fronto-parallel, at the distance where the plate covers half the frame.
+    const double area = asset.target.plate_width_m * asset.target.plate_height_m;
+    const double z = std::sqrt(cam.fx * cam.fy * area / (0.5 * cam.width * cam.height));
+    X_CT = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, z));
+  }
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  const auto t0 = Clock::now();
+  renderer::Renderer r(ValidOptions(a));
+  const auto t1 = Clock::now();
+  r.LoadTarget(asset.mesh_path, asset.texture_path, a.lod_bias.value_or(asset.lod_bias));
+  const auto t2 = Clock::now();
+  Image8 img;
+  for (int i = 0; i < warmup; ++i) r.Render(X_CT, cam, &img);
+  std::vector<double> times;
+  times.reserve(frames);
+  for (int i = 0; i < frames; ++i) {
+    const auto s = Clock::now();
+    r.Render(X_CT, cam, &img);
+    times.push_back(ms(Clock::now() - s));
+  }
+  // Fraction of the frame covered by the plate (its projected quad, unclipped).
+  const double hw = 0.5 * asset.target.plate_width_m, hh = 0.5 * asset.target.plate_height_m;
+  const Eigen::Vector3d q[4] = {{-hw, -hh, 0}, {hw, -hh, 0}, {hw, hh, 0}, {-hw, hh, 0}};
+  double area2 = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d p = renderer::ProjectToPixel(X_CT, cam, q[k]);
+    const Eigen::Vector2d n = renderer::ProjectToPixel(X_CT, cam, q[(k + 1) % 4]);
+    area2 += p.x() * n.y() - n.x() * p.y();
+  }
+  double sum = 0.0;
+  for (double t : times) sum += t;
+  nlohmann::ordered_json j;
+  j["frames"] = frames;
+  j["median_ms"] = Percentile(times, 0.5);
+  j["p90_ms"] = Percentile(times, 0.9);
+  j["mean_ms"] = sum / times.size();
+  j["min_ms"] = *std::min_element(times.begin(), times.end());
+  j["width"] = cam.width;
+  j["height"] = cam.height;
+  j["target"] = asset.target.name;
+  j["plate_fraction"] = std::abs(0.5 * area2) / (static_cast<double>(cam.width) * cam.height);
+  j["msaa"] = a.renderer.formation.msaa_samples;
+  j["post_process"] = a.renderer.formation.PostProcess();
+  j["context_ms"] = ms(t1 - t0);
+  j["load_ms"] = ms(t2 - t1);
+  j["platform"] = r.info().platform;
+  j["gl_vendor"] = r.info().gl_vendor;
+  j["gl_renderer"] = r.info().gl_renderer;
+  j["gl_version"] = r.info().gl_version;
+  return j.dump();
+}
+
+}  // namespace pulsevs::sim

@@ -1,0 +1,41 @@
+#pragma once
+// One rendered frame of a target, for `pulsevs render` (optionally with the analytic
+// projections drawn over it) and `pulsevs bench render` (the per-frame cost).
+#include <optional>
+#include <string>
+
+#include "core/camera.h"
+#include "core/image.h"
+#include "core/pose.h"
+#include "core/target.h"
+#include "renderer/renderer.h"
+
+namespace pulsevs::sim {
+
+struct RenderRequest {
+  std::string target = "paper-dots";  // a name under assets/targets or a folder
+  std::string camera;                 // camera YAML; empty: assets/cameras/default-640x480
+  // X_CT; absent (bench only): fronto-parallel at the distance where the plate covers half
+  // of the frame.
+  std::optional<Pose> X_CT;
+  renderer::RendererOptions renderer;  // validated here
+  std::optional<double> lod_bias;      // default: the target's own (target.yaml lod_bias)
+};
+
+// X_CT of the paper scenario's initial pose (φ_XF, φ_YF, φ_Z) in degrees:
+// X_C0T = X_C*C0⁻¹ · X_C*T with X_C*T = (I, (0, 0, D)).
+Pose PaperCaseX_CT(double phi_xf_deg, double phi_yf_deg, double phi_z_deg, double depth_m);
+
+// Renders the request to `out_png` (with the overlay if asked); returns a JSON line (out,
+// target, size, platform, gl_renderer). Throws InputError on bad input.
+std::string RenderToPng(const RenderRequest& request, bool overlay, const std::string& out_png);
+
+// Times `frames` renders after `warmup` untimed ones; returns JSON (median_ms, p90_ms, ...).
+std::string BenchRender(const RenderRequest& request, int frames, int warmup);
+
+// The analytic overlay: plate outline (cyan), disc ellipses (green; markers yellow) with
+// their ellipse centres (green +), projected feature points (red x, corners as +).
+Image8 OverlayProjections(const Image8& gray, const PlanarTarget& target, const Pose& X_CT,
+                          const PinholeCamera& camera);
+
+}  // namespace pulsevs::sim
