@@ -513,14 +513,19 @@ Renderer::~Renderer() {
   eglDestroyContext(m.display, m.context);
 }
 
-void Renderer::LoadTarget(const std::string& mesh_path, const std::string& texture_path,
-                          std::optional<double> lod_bias) {
+void Renderer::LoadTarget(const std::string& mesh_path, const Image8& tex,
+                          std::optional<double> lod_bias, const std::string& texture_path) {
   if (lod_bias && !(std::isfinite(*lod_bias) && std::abs(*lod_bias) <= 4.0)) {
     throw InputError(texture_path + ": texture lod bias must be in [-4, 4] mip levels, got " +
                      std::to_string(*lod_bias));
   }
+  if (tex.width <= 0 || tex.height <= 0 || tex.channels != 1 ||
+      tex.data.size() != static_cast<std::size_t>(tex.width) * tex.height) {
+    throw InputError(texture_path + ": expected a non-empty 8-bit gray texture, got " +
+                     std::to_string(tex.width) + "x" + std::to_string(tex.height) + "x" +
+                     std::to_string(tex.channels));
+  }
   const internal::MeshData mesh = internal::LoadMesh(mesh_path);
-  const internal::GrayTexture tex = internal::LoadGrayPng(texture_path);
   Impl& m = *impl_;
   m.MakeCurrent();
   GLint max_tex = 0;
@@ -558,7 +563,7 @@ void Renderer::LoadTarget(const std::string& mesh_path, const std::string& textu
   for (int s = std::max(tex.width, tex.height); s > 1; s >>= 1) ++levels;
   glTexStorage2D(GL_TEXTURE_2D, levels, GL_R8, tex.width, tex.height);
   glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, tex.width, tex.height, GL_RED, GL_UNSIGNED_BYTE,
-                  tex.pixels.data());
+                  tex.data.data());
   glGenerateMipmap(GL_TEXTURE_2D);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);

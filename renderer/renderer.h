@@ -95,12 +95,14 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   // Loads the target mesh (OBJ/glTF via assimp; positions in the target frame T, metres,
-  // with texture coordinates) and its texture (PNG, converted to 8-bit gray). Throws
-  // InputError naming the file for a missing/unreadable/malformed mesh or texture.
+  // with texture coordinates) and its texture (8-bit gray, rows top first: the caller
+  // decodes the file, e.g. io::ReadPngGray; `texture_name` names it in messages). Throws
+  // InputError naming the file for a missing/unreadable/malformed mesh or a bad texture.
   // `lod_bias`, when given, replaces RendererOptions::lod_bias for this target: the right
   // band-limit depends on the print (discs want less texture blur than checker corners).
-  void LoadTarget(const std::string& mesh_path, const std::string& texture_path,
-                  std::optional<double> lod_bias = std::nullopt);
+  void LoadTarget(const std::string& mesh_path, const Image8& texture,
+                  std::optional<double> lod_bias = std::nullopt,
+                  const std::string& texture_name = "texture");
 
   // Renders the target seen from the camera at X_CT (pose of T in the camera frame C) into
   // *out (gray, camera.width × camera.height, rows top first). Storage is reused when the

@@ -1,6 +1,5 @@
 #include "renderer/target_data.h"
 
-#include <png.h>
 
 #include <assimp/cimport.h>
 #include <assimp/postprocess.h>
@@ -64,31 +63,6 @@ MeshData LoadMesh(const std::string& path) {
   AppendNode(scene.get(), scene->mRootNode, aiMatrix4x4(), path, &out);
   if (out.vertex_count == 0) throw InputError(path + ": the target mesh has no triangles");
   return out;
-}
-
-GrayTexture LoadGrayPng(const std::string& path) {
-  png_image image{};
-  image.version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(&image, path.c_str())) {
-    const std::string why = image.message;
-    png_image_free(&image);
-    throw InputError(path + ": cannot read the target texture as PNG (" + why + ")");
-  }
-  image.format = PNG_FORMAT_GRAY;
-  GrayTexture tex;
-  tex.width = static_cast<int>(image.width);
-  tex.height = static_cast<int>(image.height);
-  if (tex.width <= 0 || tex.height <= 0) {
-    png_image_free(&image);
-    throw InputError(path + ": the target texture has a zero size");
-  }
-  tex.pixels.resize(PNG_IMAGE_SIZE(image));
-  if (!png_image_finish_read(&image, nullptr, tex.pixels.data(), 0, nullptr)) {
-    const std::string why = image.message;
-    png_image_free(&image);
-    throw InputError(path + ": cannot decode the target texture PNG (" + why + ")");
-  }
-  return tex;
 }
 
 }  // namespace pulsevs::renderer::internal

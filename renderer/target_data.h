@@ -1,5 +1,5 @@
 #pragma once
-// Internal to the renderer: CPU-side target mesh and texture, loaded with assimp and libpng.
+// Internal to the renderer: the CPU-side target mesh, loaded with assimp.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -13,13 +13,7 @@ struct MeshData {
   int vertex_count = 0;
 };
 
-struct GrayTexture {
-  int width = 0, height = 0;
-  std::vector<std::uint8_t> pixels;  // rows top first
-};
-
-// Throw InputError naming the file on any failure.
+// Throws InputError naming the file on any failure.
 MeshData LoadMesh(const std::string& path);
-GrayTexture LoadGrayPng(const std::string& path);
 
 }  // namespace pulsevs::renderer::internal

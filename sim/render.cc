@@ -30,6 +30,12 @@ renderer::RendererOptions ValidOptions(const RenderRequest& a) {
 
 }  // namespace
 
+void LoadAsset(const io::TargetAsset& asset, renderer::Renderer* renderer,
+               std::optional<double> lod_bias) {
+  renderer->LoadTarget(asset.mesh_path, io::ReadPngGray(asset.texture_path),
+                       lod_bias.value_or(asset.lod_bias), asset.texture_path);
+}
+
 Pose PaperCaseX_CT(double phi_xf_deg, double phi_yf_deg, double phi_z_deg, double depth_m) {
   const Pose X_CsC0 = control::PaperInitialPose({phi_xf_deg, phi_yf_deg, phi_z_deg}, depth_m);
   return X_CsC0.inverse() * Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, depth_m));
@@ -75,7 +81,7 @@ std::string RenderToPng(const RenderRequest& a, bool overlay, const std::string&
   PULSEVS_CHECK(a.X_CT.has_value());
   const Pose X_CT = *a.X_CT;
   renderer::Renderer r(ValidOptions(a));
-  r.LoadTarget(asset.mesh_path, asset.texture_path, a.lod_bias.value_or(asset.lod_bias));
+  LoadAsset(asset, &r, a.lod_bias);
   Image8 img;
   r.Render(X_CT, cam, &img);
   io::WritePng(out_png, overlay ? OverlayProjections(img, asset.target, X_CT, cam) : img);
@@ -108,7 +114,7 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   const auto t0 = Clock::now();
   renderer::Renderer r(ValidOptions(a));
   const auto t1 = Clock::now();
-  r.LoadTarget(asset.mesh_path, asset.texture_path, a.lod_bias.value_or(asset.lod_bias));
+  LoadAsset(asset, &r, a.lod_bias);
   const auto t2 = Clock::now();
   Image8 img;
   for (int i = 0; i < warmup; ++i) r.Render(X_CT, cam, &img);

@@ -8,6 +8,7 @@
 #include "core/image.h"
 #include "core/pose.h"
 #include "core/target.h"
+#include "io/target_io.h"
 #include "renderer/renderer.h"
 
 namespace pulsevs::sim {
@@ -21,6 +22,11 @@ struct RenderRequest {
   renderer::RendererOptions renderer;  // validated here
   std::optional<double> lod_bias;      // default: the target's own (target.yaml lod_bias)
 };
+
+// Loads a target asset into the renderer: its mesh, its texture (decoded by io's PNG
+// codec) and its LOD bias (`lod_bias` overrides the asset's own).
+void LoadAsset(const io::TargetAsset& asset, renderer::Renderer* renderer,
+               std::optional<double> lod_bias = std::nullopt);
 
 // X_CT of the paper scenario's initial pose (φ_XF, φ_YF, φ_Z) in degrees:
 // X_C0T = X_C*C0⁻¹ · X_C*T with X_C*T = (I, (0, 0, D)).

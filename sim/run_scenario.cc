@@ -73,8 +73,7 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
     cache->loop->Configure(lo, o->X_CsT());
     return cache->loop.get();
   }
-  auto loop = std::make_unique<VisionLoop>(ta.target, ta.mesh_path, ta.texture_path,
-                                           ta.lod_bias, cam, o->X_CsT(), lo, ro);
+  auto loop = std::make_unique<VisionLoop>(ta, cam, o->X_CsT(), lo, ro);
   if (cache) {
     cache->key = key;
     cache->loop = std::move(loop);

@@ -12,6 +12,7 @@
 #include "renderer/projection.h"
 #include "io/png_io.h"
 #include "sim/annotate.h"
+#include "sim/render.h"
 
 namespace pulsevs::sim {
 
@@ -66,11 +67,10 @@ FrameStatus FromVision(vision::Status s) {
 
 }  // namespace
 
-VisionLoop::VisionLoop(const PlanarTarget& target, const std::string& mesh_path,
-                       const std::string& texture_path, double lod_bias,
-                       const PinholeCamera& camera, const Pose& X_CsT,
-                       const VisionLoopOptions& options, const renderer::RendererOptions& ropt)
-    : target_(target),
+VisionLoop::VisionLoop(const io::TargetAsset& asset, const PinholeCamera& camera,
+                       const Pose& X_CsT, const VisionLoopOptions& options,
+                       const renderer::RendererOptions& ropt)
+    : target_(asset.target),
       camera_(camera),
       X_CsT_(X_CsT),
       options_(options),
@@ -79,9 +79,9 @@ VisionLoop::VisionLoop(const PlanarTarget& target, const std::string& mesh_path,
         r.formation = options.formation;
         return r;
       }()),
-      pipeline_(target) {
+      pipeline_(asset.target) {
   CheckOptions(options);  // before the (slow) texture load
-  renderer_.LoadTarget(mesh_path, texture_path, lod_bias);
+  LoadAsset(asset, &renderer_);
   Configure(options, X_CsT);
 }
 

@@ -19,6 +19,7 @@
 #include "core/image.h"
 #include "core/pose.h"
 #include "core/target.h"
+#include "io/target_io.h"
 #include "renderer/renderer.h"
 #include "vision/pipeline.h"
 
@@ -57,11 +58,9 @@ struct FrameRecord {
 // controller's pose source. Reset() starts a new run with its own seed.
 class VisionLoop final : public control::PoseSource {
  public:
-  // lod_bias: the target's texture LOD bias (io::TargetAsset::lod_bias).
-  VisionLoop(const PlanarTarget& target, const std::string& mesh_path,
-             const std::string& texture_path, double lod_bias, const PinholeCamera& camera,
-             const Pose& X_CsT, const VisionLoopOptions& options,
-             const renderer::RendererOptions& ropt = {});
+  // Loads the target asset (mesh, texture, its LOD bias) into a new EGL renderer.
+  VisionLoop(const io::TargetAsset& asset, const PinholeCamera& camera, const Pose& X_CsT,
+             const VisionLoopOptions& options, const renderer::RendererOptions& ropt = {});
   ~VisionLoop() override;
 
   // New image-formation, drop, dump and occlusion settings and desired pose for the same

@@ -10,6 +10,7 @@
 #include "renderer/renderer.h"
 #include "io/camera_io.h"
 #include "io/target_io.h"
+#include "sim/render.h"
 #include "sim/stats.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
@@ -37,7 +38,7 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
   if (const std::string e = o.Validate(); !e.empty()) throw InputError(e);
   const io::TargetAsset asset = LoadAsset(target_name);
   renderer::Renderer rend;
-  rend.LoadTarget(asset.mesh_path, asset.texture_path, asset.lod_bias);
+  LoadAsset(asset, &rend);
   vision::VisionPipeline pipe(asset.target);
   vision::TargetDetector detector(asset.target);
   const std::vector<Eigen::Vector3d> pts = asset.target.Points();
@@ -116,7 +117,7 @@ std::string BenchVision(const BenchVisionOptions& o) {
   PinholeCamera cam;
   if (!o.camera.empty()) cam = io::LoadCamera(o.camera);
   renderer::Renderer rend;
-  rend.LoadTarget(asset.mesh_path, asset.texture_path, asset.lod_bias);
+  LoadAsset(asset, &rend);
   const Pose X = vision::NamedStudyPose("tilted").X_CT;
   Image8 img;
   rend.Render(X, cam, &img);

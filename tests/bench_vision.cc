@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include "renderer/renderer.h"
+#include "io/png_io.h"
 #include "io/target_io.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
@@ -53,7 +54,7 @@ const Frame& Rendered(const std::string& name) {
   if (it != frames.end()) return it->second;
   static std::unique_ptr<renderer::Renderer> r = std::make_unique<renderer::Renderer>();
   const io::TargetAsset a = io::LoadTarget(name);
-  r->LoadTarget(a.mesh_path, a.texture_path, a.lod_bias);
+  r->LoadTarget(a.mesh_path, io::ReadPngGray(a.texture_path), a.lod_bias);
   Frame f{a.target, {}, NamedStudyPose("tilted").X_CT};
   r->Render(f.X, PinholeCamera{}, &f.image);
   return frames.emplace(name, std::move(f)).first->second;

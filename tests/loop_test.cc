@@ -7,13 +7,13 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "control/pbvs.h"
 #include "core/error.h"
 #include "tests/test_util.h"
+#include "io/png_io.h"
 #include "io/target_io.h"
 #include "sim/run_scenario.h"
 
@@ -159,13 +159,14 @@ std::string OccludedPaperDots() {
   for (const char* f : {"target.yaml", "plate.obj"}) {
     fs::copy_file(fs::path(src.dir) / f, dir / f, fs::copy_options::overwrite_existing);
   }
-  cv::Mat tex = cv::imread(src.texture_path, cv::IMREAD_GRAYSCALE);
+  Image8 img = io::ReadPngGray(src.texture_path);
+  cv::Mat tex(img.height, img.width, CV_8UC1, img.data.data());
   const TargetFeature& d = src.target.features[2];
   const double s = tex.cols / src.target.plate_width_m;  // texels per metre
   const cv::Point c(static_cast<int>((d.p_TF_T.x() + src.target.plate_width_m / 2) * s),
                     static_cast<int>((d.p_TF_T.y() + src.target.plate_height_m / 2) * s));
   cv::circle(tex, c, static_cast<int>(1.6 * d.radius_m * s), cv::Scalar(255), cv::FILLED);
-  cv::imwrite((dir / "texture.png").string(), tex);
+  io::WritePng((dir / "texture.png").string(), img);
   return dir.string();
 }
 

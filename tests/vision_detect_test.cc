@@ -9,6 +9,7 @@
 
 #include "core/target.h"
 #include "renderer/renderer.h"
+#include "io/png_io.h"
 #include "io/target_io.h"
 #include "vision/detector.h"
 #include "vision/pipeline.h"
@@ -35,7 +36,7 @@ class Rendered : public ::testing::Test {
   }
   PlanarTarget Load(const std::string& name) {
     const io::TargetAsset a = io::LoadTarget(name);
-    renderer_->LoadTarget(a.mesh_path, a.texture_path, a.lod_bias);
+    renderer_->LoadTarget(a.mesh_path, io::ReadPngGray(a.texture_path), a.lod_bias);
     return a.target;
   }
   static renderer::Renderer* renderer_;

@@ -26,6 +26,7 @@
 #include "core/image.h"
 #include "io/file.h"
 #include "io/png_io.h"
+#include "io/text.h"
 #include "io/yaml_util.h"
 
 namespace {
@@ -49,15 +50,6 @@ struct Spec {
   int rows = 0, cols = 0;
 };
 
-// Shortest decimal that reads back as exactly v.
-std::string Num(double v) {
-  char buf[32];
-  for (int prec = 1; prec <= 17; ++prec) {
-    std::snprintf(buf, sizeof(buf), "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
 
 // Area fraction of the texel [x0,x1]x[y0,y1] covered by the disc (integrated over 64 rows,
 // exact chord length in each).
@@ -162,10 +154,10 @@ std::string Obj(const Spec& s) {
   o += "# Target frame T, metres; printed face towards -z; vt: OBJ convention (v = 1 at the\n";
   o += "# texture's top row, which is at y = -H/2).\n";
   o += "o plate\n";
-  o += "v " + Num(-hw) + " " + Num(-hh) + " 0\n";
-  o += "v " + Num(hw) + " " + Num(-hh) + " 0\n";
-  o += "v " + Num(hw) + " " + Num(hh) + " 0\n";
-  o += "v " + Num(-hw) + " " + Num(hh) + " 0\n";
+  o += "v " + pulsevs::io::Num(-hw) + " " + pulsevs::io::Num(-hh) + " 0\n";
+  o += "v " + pulsevs::io::Num(hw) + " " + pulsevs::io::Num(-hh) + " 0\n";
+  o += "v " + pulsevs::io::Num(hw) + " " + pulsevs::io::Num(hh) + " 0\n";
+  o += "v " + pulsevs::io::Num(-hw) + " " + pulsevs::io::Num(hh) + " 0\n";
   o += "vt 0 1\nvt 1 1\nvt 1 0\nvt 0 0\n";
   o += "vn 0 0 -1\n";
   o += "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n";
@@ -180,21 +172,21 @@ std::string Yaml(const Spec& s) {
   y += "description: \"" + s.description + "\"\n";
   y += "mesh: plate.obj\ntexture: texture.png\n";
   y += "texture_size: [" + std::to_string(s.tex_w) + ", " + std::to_string(s.tex_h) + "]\n";
-  y += "lod_bias: " + Num(s.lod_bias) + "\n";
-  y += "plate_size: [" + Num(s.plate_w) + ", " + Num(s.plate_h) + "]\n";
+  y += "lod_bias: " + pulsevs::io::Num(s.lod_bias) + "\n";
+  y += "plate_size: [" + pulsevs::io::Num(s.plate_w) + ", " + pulsevs::io::Num(s.plate_h) + "]\n";
   y += "grid: {rows: " + std::to_string(s.rows) + ", cols: " + std::to_string(s.cols) + "}\n";
   y += "features:\n";
   for (const Disc& d : s.features) {
-    y += "  - {kind: disc, p: [" + Num(d.x) + ", " + Num(d.y) + ", 0], radius: " + Num(d.r) +
+    y += "  - {kind: disc, p: [" + pulsevs::io::Num(d.x) + ", " + pulsevs::io::Num(d.y) + ", 0], radius: " + pulsevs::io::Num(d.r) +
          "}\n";
   }
   for (const auto& c : s.corners) {
-    y += "  - {kind: corner, p: [" + Num(c.first) + ", " + Num(c.second) + ", 0]}\n";
+    y += "  - {kind: corner, p: [" + pulsevs::io::Num(c.first) + ", " + pulsevs::io::Num(c.second) + ", 0]}\n";
   }
   if (!s.markers.empty()) {
     y += "markers:\n";
     for (const Disc& d : s.markers) {
-      y += "  - {kind: disc, p: [" + Num(d.x) + ", " + Num(d.y) + ", 0], radius: " + Num(d.r) +
+      y += "  - {kind: disc, p: [" + pulsevs::io::Num(d.x) + ", " + pulsevs::io::Num(d.y) + ", 0], radius: " + pulsevs::io::Num(d.r) +
            ", role: orientation}\n";
     }
   }
