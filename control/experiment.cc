@@ -84,102 +84,136 @@ ChannelSchedule ScheduleFor(Modulation mode, int pulses, const ExperimentOptions
   return ChannelSchedule(mode, o.lambda, pulses, o.time.TicksPerPeriod(), o.time.ts);
 }
 
+namespace {
+
+// Eq. 13–17 from the initial error, then the hand-set duty cycles if any.
+GainTuning TuneForExperiment(const ExperimentOptions& o, const Pose& X_CsC0) {
+  const int M = o.time.TicksPerPeriod();
+  const ErrorNorms e0 = ErrorNormsOf(X_CsC0);
+  GainTuning g = TuneGains(e0.translation_m, e0.rotation_rad,
+                           GainTuningOptions{o.lambda, o.e_final, o.time.ts, M, o.quantization});
+  if (o.duty_v > 0.0) {
+    g.pulses_v = static_cast<int>(std::lround(o.duty_v * M));
+    g.duty_v = static_cast<double>(g.pulses_v) / M;
+  }
+  if (o.duty_w > 0.0) {
+    g.pulses_w = static_cast<int>(std::lround(o.duty_w * M));
+    g.duty_w = static_cast<double>(g.pulses_w) / M;
+  }
+  return g;
+}
+
+// PFM is sampled once per pulse period of its modulated channel: k·T̄/n, k = 1…n.
+std::vector<double> PfmSampleOffsets(const GainTuning& g, const ExperimentOptions& o) {
+  const int n = g.translation_is_modulated() ? g.pulses_v
+                : g.rotation_is_modulated()  ? g.pulses_w
+                                             : o.time.TicksPerPeriod();
+  std::vector<double> offsets;
+  for (int k = 1; k <= n; ++k) offsets.push_back(k == n ? o.time.tbar : k * o.time.tbar / n);
+  return offsets;
+}
+
+// Runs one mode of the experiment; with_hooks = false gives the ideal, noise-free pose.
+class ModeRunner {
+ public:
+  ModeRunner(const ExperimentOptions& o, const Pose& X_CsC0, const ExperimentHooks& hooks,
+             const ExperimentResult& out)
+      : o_(o), X_CsC0_(X_CsC0), hooks_(hooks), g_(out.tuning), run_ticks_(out.run_ticks),
+        pfm_offsets_(PfmSampleOffsets(out.tuning, o)) {
+    const Pose X_CsT = o.X_CsT();
+    for (const Eigen::Vector3d& p : o.PointsT()) points_Cs_.push_back(X_CsT * p);
+    any_pfm_ = std::any_of(o.modes.begin(), o.modes.end(), [](Modulation m) {
+      return m == Modulation::kPfm || m == Modulation::kPfmGrid;
+    });
+  }
+
+  ModeRun Run(Modulation mode, bool with_hooks) {
+    ServoOptions so;
+    so.time = o_.time;
+    so.refresh = o_.refresh;
+    so.lost = o_.lost;
+    so.latency_frames = o_.latency_frames;
+    so.max_ticks = run_ticks_;
+    so.converge_threshold = o_.ConvergeThreshold();
+    so.stop_on_converge = o_.stop_on_converge && o_.max_time_s > 0.0;
+    so.record_estimates = with_hooks && hooks_.source;
+    if (mode != Modulation::kPwm && (mode != Modulation::kGain || any_pfm_)) {
+      so.sample_offsets = pfm_offsets_;
+    }
+    ModeRun mr;
+    mr.mode = mode;
+    mr.duty_v = g_.duty_v;
+    mr.duty_w = g_.duty_w;
+    PoseSource* src = with_hooks && hooks_.source ? hooks_.source(mode) : nullptr;
+    TickObserver* obs = with_hooks && hooks_.observer ? hooks_.observer(mode) : nullptr;
+    Plant* plant = hooks_.plant ? hooks_.plant(mode) : nullptr;
+    mr.result = RunServo(X_CsC0_, ScheduleFor(mode, g_.pulses_v, o_),
+                         ScheduleFor(mode, g_.pulses_w, o_), points_Cs_, so,
+                         src ? src : &ideal_, obs, plant);
+    return mr;
+  }
+
+ private:
+  const ExperimentOptions& o_;
+  const Pose& X_CsC0_;
+  const ExperimentHooks& hooks_;
+  const GainTuning& g_;
+  int run_ticks_;
+  std::vector<double> pfm_offsets_;
+  std::vector<Eigen::Vector3d> points_Cs_;
+  bool any_pfm_ = false;
+  IdealPoseSource ideal_;
+};
+
+// The ripple indices of mr against the gain-tuning run `gain` (same source) and, with a
+// source, against the ideal noise-free gain run: literal (every tick, ε = Σd/N) and table
+// convention (PWM every tick, PFM per pulse period, ε = Σd/⌊N/M⌋).
+void AddRipple(const ModeRun& gain, const ModeRun* ideal_gain, int periods, ModeRun* mr) {
+  auto literal = [&](const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+                     int ticks) { return Ripple(a, b, std::max(1, ticks)); };
+  const bool per_tick = mr->mode == Modulation::kPwm || mr->mode == Modulation::kGain;
+  const RunResult& a = mr->result;
+  const RunResult& b = gain.result;
+  const int n = std::min(a.ticks, b.ticks);
+  if (mr->mode != Modulation::kGain) {
+    mr->ripple_literal = literal(a.p_ticks, b.p_ticks, n);
+    mr->ripple_table = per_tick ? Ripple(a.p_ticks, b.p_ticks, periods)
+                                : Ripple(a.p_samples, b.p_samples, periods);
+    if (ideal_gain) {
+      mr->ripple_literal_estimated = literal(a.p_ticks_estimated, b.p_ticks_estimated, n);
+      mr->ripple_table_estimated =
+          per_tick ? Ripple(a.p_ticks_estimated, b.p_ticks_estimated, periods)
+                   : Ripple(a.p_samples_estimated, b.p_samples_estimated, periods);
+    }
+  }
+  if (ideal_gain) {
+    const RunResult& c = ideal_gain->result;
+    mr->ripple_literal_vs_ideal = literal(a.p_ticks, c.p_ticks, std::min(a.ticks, c.ticks));
+    mr->ripple_table_vs_ideal = per_tick ? Ripple(a.p_ticks, c.p_ticks, periods)
+                                         : Ripple(a.p_samples, c.p_samples, periods);
+  }
+}
+
+}  // namespace
+
 ExperimentResult RunExperiment(const ExperimentOptions& o, const Pose& X_CsC0,
                                const ExperimentHooks& hooks) {
   const std::string problem = o.Validate();
   if (!problem.empty()) throw InputError("experiment: " + problem);
-  const int M = o.time.TicksPerPeriod();
   ExperimentResult out;
-  const ErrorNorms e0 = ErrorNormsOf(X_CsC0);
-  out.tuning = TuneGains(e0.translation_m, e0.rotation_rad,
-                         GainTuningOptions{o.lambda, o.e_final, o.time.ts, M, o.quantization});
-  if (o.duty_v > 0.0) {
-    out.tuning.pulses_v = static_cast<int>(std::lround(o.duty_v * M));
-    out.tuning.duty_v = static_cast<double>(out.tuning.pulses_v) / M;
-  }
-  if (o.duty_w > 0.0) {
-    out.tuning.pulses_w = static_cast<int>(std::lround(o.duty_w * M));
-    out.tuning.duty_w = static_cast<double>(out.tuning.pulses_w) / M;
-  }
-  const GainTuning& g = out.tuning;
-  out.run_ticks = o.max_time_s > 0.0
-                      ? static_cast<int>(std::llround(o.max_time_s / o.time.ts))
-                      : g.n_ticks;
-
-  std::vector<Eigen::Vector3d> points_Cs;
-  const Pose X_CsT = o.X_CsT();
-  for (const Eigen::Vector3d& p : o.PointsT()) points_Cs.push_back(X_CsT * p);
-
-  // PFM is sampled once per pulse period of its modulated channel: k·T̄/n, k = 1…n.
-  const int n_mod = g.translation_is_modulated() ? g.pulses_v
-                    : g.rotation_is_modulated()  ? g.pulses_w
-                                                 : M;
-  std::vector<double> pfm_offsets;
-  for (int k = 1; k <= n_mod; ++k) pfm_offsets.push_back(k == n_mod ? o.time.tbar
-                                                                    : k * o.time.tbar / n_mod);
-  const bool any_pfm = std::any_of(o.modes.begin(), o.modes.end(), [](Modulation m) {
-    return m == Modulation::kPfm || m == Modulation::kPfmGrid;
-  });
-
-  IdealPoseSource ideal;
+  out.tuning = TuneForExperiment(o, X_CsC0);
+  out.run_ticks = o.max_time_s > 0.0 ? static_cast<int>(std::llround(o.max_time_s / o.time.ts))
+                                     : out.tuning.n_ticks;
   const bool with_source = static_cast<bool>(hooks.source);
   out.has_estimates = with_source;
-  auto run_mode = [&](Modulation mode, bool use_hooks) {
-    ServoOptions so;
-    so.time = o.time;
-    so.refresh = o.refresh;
-    so.lost = o.lost;
-    so.latency_frames = o.latency_frames;
-    so.max_ticks = out.run_ticks;
-    so.converge_threshold = o.ConvergeThreshold();
-    so.stop_on_converge = o.stop_on_converge && o.max_time_s > 0.0;
-    so.record_estimates = use_hooks && with_source;
-    if (mode != Modulation::kPwm && (mode != Modulation::kGain || any_pfm)) {
-      so.sample_offsets = pfm_offsets;
-    }
-    ModeRun mr;
-    mr.mode = mode;
-    mr.duty_v = g.duty_v;
-    mr.duty_w = g.duty_w;
-    PoseSource* src = use_hooks && hooks.source ? hooks.source(mode) : nullptr;
-    TickObserver* obs = use_hooks && hooks.observer ? hooks.observer(mode) : nullptr;
-    Plant* plant = hooks.plant ? hooks.plant(mode) : nullptr;
-    mr.result = RunServo(X_CsC0, ScheduleFor(mode, g.pulses_v, o), ScheduleFor(mode, g.pulses_w, o),
-                         points_Cs, so, src ? src : &ideal, obs, plant);
-    return mr;
-  };
-
-  ModeRun gain = run_mode(Modulation::kGain, true);
+  ModeRunner runner(o, X_CsC0, hooks, out);
+  const ModeRun gain = runner.Run(Modulation::kGain, true);
   ModeRun ideal_gain;
-  if (with_source) ideal_gain = run_mode(Modulation::kGain, false);
-  const double periods = std::max(1, out.run_ticks / M);
-  // Literal (every tick, ε = Σd/N) and table convention (PWM every tick, PFM per pulse
-  // period, ε = Σd/⌊N/M⌋) indices of run a against reference b.
-  auto literal = [&](const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
-                     int ticks) { return Ripple(a, b, std::max(1, ticks)); };
+  if (with_source) ideal_gain = runner.Run(Modulation::kGain, false);
+  const int periods = std::max(1, out.run_ticks / o.time.TicksPerPeriod());
   for (Modulation mode : o.modes) {
-    ModeRun mr = mode == Modulation::kGain ? gain : run_mode(mode, true);
-    const bool per_tick = mode == Modulation::kPwm || mode == Modulation::kGain;
-    const RunResult& a = mr.result;
-    const RunResult& b = gain.result;
-    const int n = std::min(a.ticks, b.ticks);
-    if (mode != Modulation::kGain) {
-      mr.ripple_literal = literal(a.p_ticks, b.p_ticks, n);
-      mr.ripple_table = per_tick ? Ripple(a.p_ticks, b.p_ticks, periods)
-                                 : Ripple(a.p_samples, b.p_samples, periods);
-      if (with_source) {
-        mr.ripple_literal_estimated = literal(a.p_ticks_estimated, b.p_ticks_estimated, n);
-        mr.ripple_table_estimated =
-            per_tick ? Ripple(a.p_ticks_estimated, b.p_ticks_estimated, periods)
-                     : Ripple(a.p_samples_estimated, b.p_samples_estimated, periods);
-      }
-    }
-    if (with_source) {
-      const RunResult& c = ideal_gain.result;
-      mr.ripple_literal_vs_ideal = literal(a.p_ticks, c.p_ticks, std::min(a.ticks, c.ticks));
-      mr.ripple_table_vs_ideal = per_tick ? Ripple(a.p_ticks, c.p_ticks, periods)
-                                          : Ripple(a.p_samples, c.p_samples, periods);
-    }
+    ModeRun mr = mode == Modulation::kGain ? gain : runner.Run(mode, true);
+    AddRipple(gain, with_source ? &ideal_gain : nullptr, periods, &mr);
     out.runs.push_back(std::move(mr));
   }
   return out;

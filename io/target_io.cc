@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/png_io.h"
+#include "io/text.h"
 #include "io/yaml_util.h"
 
 #ifndef PULSEVS_ASSETS_DIR
@@ -21,12 +22,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kPlaneTol = 1e-9;  // m: "z = 0" and "on the plate"
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
 
 struct Box {
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
@@ -96,29 +91,34 @@ std::string AssetsRoot() {
   return PULSEVS_ASSETS_DIR;
 }
 
-TargetAsset LoadTarget(const std::string& name_or_dir, const std::string& assets_root) {
+namespace {
+
+// The target.yaml that a name (under ASSETS/targets), a folder or a YAML path designates.
+fs::path FindTargetYaml(const std::string& name_or_dir, const std::string& assets_root) {
   if (name_or_dir.empty()) throw InputError("target: expected a target name or folder, got ''");
-  fs::path yaml;
   const fs::path given(name_or_dir);
-  if (given.extension() == ".yaml" || given.extension() == ".yml") {
-    yaml = given;
-  } else if (name_or_dir.find('/') != std::string::npos || fs::is_directory(given)) {
-    yaml = given / "target.yaml";
-  } else {
-    const fs::path root(assets_root.empty() ? AssetsRoot() : assets_root);
-    yaml = root / "targets" / name_or_dir / "target.yaml";
-    if (!fs::is_regular_file(yaml)) {
-      std::string known;
-      std::error_code ec;
-      for (const auto& e : fs::directory_iterator(root / "targets", ec)) {
-        if (fs::is_regular_file(e.path() / "target.yaml")) {
-          known += (known.empty() ? "" : ", ") + e.path().filename().string();
-        }
-      }
-      throw InputError("target '" + name_or_dir + "': no " + yaml.string() +
-                       " (known targets: " + (known.empty() ? "none" : known) + ")");
-    }
+  if (given.extension() == ".yaml" || given.extension() == ".yml") return given;
+  if (name_or_dir.find('/') != std::string::npos || fs::is_directory(given)) {
+    return given / "target.yaml";
   }
+  const fs::path root(assets_root.empty() ? AssetsRoot() : assets_root);
+  const fs::path yaml = root / "targets" / name_or_dir / "target.yaml";
+  if (!fs::is_regular_file(yaml)) {
+    std::string known;
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(root / "targets", ec)) {
+      if (fs::is_regular_file(e.path() / "target.yaml")) {
+        known += (known.empty() ? "" : ", ") + e.path().filename().string();
+      }
+    }
+    throw InputError("target '" + name_or_dir + "': no " + yaml.string() +
+                     " (known targets: " + (known.empty() ? "none" : known) + ")");
+  }
+  return yaml;
+}
+
+// The fields of target.yaml; `tex_size` gets the optional texture_size.
+TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
   TargetAsset a;
   a.yaml_path = yaml.string();
   a.dir = yaml.parent_path().string();
@@ -161,16 +161,20 @@ TargetAsset LoadTarget(const std::string& name_or_dir, const std::string& assets
       t.markers.push_back(ReadFeature(f, "markers", &role));
     }
   }
-  std::vector<int> tex_size;
   if (root.Has("texture_size")) {
-    for (double v : root.GetDoubles("texture_size")) tex_size.push_back(static_cast<int>(v));
+    for (double v : root.GetDoubles("texture_size")) tex_size->push_back(static_cast<int>(v));
   }
   root.CheckNoUnknownKeys();
-
-  // The mesh must be the plate: planar in z = 0, covering exactly plate_size, centred.
   if (fs::path(a.mesh_path).extension() != ".obj") {
     root.Fail("mesh", "expected a Wavefront .obj file, got '" + a.mesh_path + "'");
   }
+  return a;
+}
+
+// The mesh must be the plate: planar in z = 0, covering exactly plate_size, centred; every
+// feature (disc by its radius) must lie on it.
+void CheckMeshIsThePlate(const TargetAsset& a) {
+  const PlanarTarget& t = a.target;
   const Box b = ObjPlaneBox(a.mesh_path);
   const double hw = 0.5 * t.plate_width_m, hh = 0.5 * t.plate_height_m;
   if (std::abs(b.xmin + hw) > kPlaneTol || std::abs(b.xmax - hw) > kPlaneTol ||
@@ -195,21 +199,33 @@ TargetAsset LoadTarget(const std::string& name_or_dir, const std::string& assets
   };
   check_on_plate(t.features, "features");
   check_on_plate(t.markers, "markers");
+}
 
-  if (!fs::is_regular_file(a.texture_path)) {
-    throw InputError(a.yaml_path + ": texture: no such file '" + a.texture_path + "'");
+// The texture must be a PNG of non-zero size, matching texture_size when given.
+void ReadTextureSize(const std::vector<int>& tex_size, TargetAsset* a) {
+  if (!fs::is_regular_file(a->texture_path)) {
+    throw InputError(a->yaml_path + ": texture: no such file '" + a->texture_path + "'");
   }
-  const PngSize s = ReadPngSize(a.texture_path);
+  const PngSize s = ReadPngSize(a->texture_path);
   if (s.width <= 0 || s.height <= 0) {
-    throw InputError(a.texture_path + ": texture has a zero image size");
+    throw InputError(a->texture_path + ": texture has a zero image size");
   }
   if (!tex_size.empty() && (tex_size.size() != 2 || tex_size[0] != s.width ||
                             tex_size[1] != s.height)) {
-    throw InputError(a.yaml_path + ": texture_size does not match " + a.texture_path + " (" +
+    throw InputError(a->yaml_path + ": texture_size does not match " + a->texture_path + " (" +
                      std::to_string(s.width) + "x" + std::to_string(s.height) + ")");
   }
-  a.texture_width = s.width;
-  a.texture_height = s.height;
+  a->texture_width = s.width;
+  a->texture_height = s.height;
+}
+
+}  // namespace
+
+TargetAsset LoadTarget(const std::string& name_or_dir, const std::string& assets_root) {
+  std::vector<int> tex_size;
+  TargetAsset a = ReadTargetYaml(FindTargetYaml(name_or_dir, assets_root), &tex_size);
+  CheckMeshIsThePlate(a);
+  ReadTextureSize(tex_size, &a);
   return a;
 }
 

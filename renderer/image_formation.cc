@@ -165,108 +165,124 @@ ImageFormationPass::ImageFormationPass(const ImageFormation& f) : f_(f) {
   }
 }
 
-void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
-  const int w = img->width, h = img->height;
-  const size_t n = static_cast<size_t>(w) * h;
+// The blur of a constant row (int gray) or column (float), in the pass's own operations:
+// outside a row's target span the result is this value, bit-identical to blurring each
+// pixel.
+float ImageFormationPass::FlatBlur(float value) const {
   const int r = static_cast<int>(kernel_.size()) - 1;
-  row_.resize(w);
-  noise_idx_.resize(static_cast<size_t>((w + 3) / 4) * 4);
-  // Rows are mostly a uniform background with the target in a span [a, b]: outside the
-  // span grown by the kernel radius, the blur of a constant is that constant's blur,
-  // computed once with the very same float operations (so the result is bit-identical to
-  // blurring every pixel).
-  // The blur of a constant row (int gray) or column (float), in the pass's own operations.
-  const auto flat = [&](auto value) {
-    float acc = kernel_[0] * value;
-    for (int k = 1; k <= r; ++k) acc += kernel_[k] * (value + value);
-    return acc;
-  };
-  if (r > 0) {
-    tmp_.resize(n);
-    row_b_.resize(h);
-    row_a_.resize(h);
-    row_z_.resize(h);
-    for (int y = 0; y < h; ++y) {  // horizontal
-      const std::uint8_t* in = img->row(y);
-      float* out = tmp_.data() + static_cast<size_t>(y) * w;
-      const int bg = in[0];
-      const int a = FirstOther(in, w, in[0]);
-      const int b = a == w ? a - 1 : LastOther(in, a, w, in[0]);
-      row_z_[y] = bg;
-      row_a_[y] = a;
-      row_b_[y] = b;  // b < a: the whole row is bg
-      const int x0 = b < a ? w : std::max(0, a - r), x1 = b < a ? -1 : std::min(w - 1, b + r);
-      const float bg_blur = flat(bg);
-      for (int x = 0; x < x0; ++x) out[x] = bg_blur;
-      for (int x = x1 + 1; x < w; ++x) out[x] = bg_blur;
-      // Interior [i0, i1] tap by tap over the pixels (vectorises), the borders with clamped
-      // indices; each pixel sums its taps in the same order either way.
-      const int i0 = std::max(x0, r), i1 = std::min(x1, w - 1 - r);
-      for (int x = x0; x <= x1; ++x) {
-        if (x == i0 && i0 <= i1) x = i1 + 1;
-        if (x > x1) break;
-        float acc = kernel_[0] * in[x];
-        for (int k = 1; k <= r; ++k) {
-          acc += kernel_[k] * (in[std::max(x - k, 0)] + in[std::min(x + k, w - 1)]);
-        }
-        out[x] = acc;
+  float acc = kernel_[0] * value;
+  for (int k = 1; k <= r; ++k) acc += kernel_[k] * (value + value);
+  return acc;
+}
+
+// Horizontal pass over every row into tmp_. Rows are mostly a uniform background with the
+// target in a span [a, b]: outside the span grown by the kernel radius the output is the
+// background's flat blur.
+void ImageFormationPass::BlurRows(const Image8& img) {
+  const int w = img.width, h = img.height;
+  const int r = static_cast<int>(kernel_.size()) - 1;
+  tmp_.resize(static_cast<size_t>(w) * h);
+  row_b_.resize(h);
+  row_a_.resize(h);
+  row_z_.resize(h);
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* in = img.row(y);
+    float* out = tmp_.data() + static_cast<size_t>(y) * w;
+    const int bg = in[0];
+    const int a = FirstOther(in, w, in[0]);
+    const int b = a == w ? a - 1 : LastOther(in, a, w, in[0]);
+    row_z_[y] = bg;
+    row_a_[y] = a;
+    row_b_[y] = b;  // b < a: the whole row is bg
+    const int x0 = b < a ? w : std::max(0, a - r), x1 = b < a ? -1 : std::min(w - 1, b + r);
+    const float bg_blur = FlatBlur(static_cast<float>(bg));
+    for (int x = 0; x < x0; ++x) out[x] = bg_blur;
+    for (int x = x1 + 1; x < w; ++x) out[x] = bg_blur;
+    // Interior [i0, i1] tap by tap over the pixels (vectorises), the borders with clamped
+    // indices; each pixel sums its taps in the same order either way.
+    const int i0 = std::max(x0, r), i1 = std::min(x1, w - 1 - r);
+    for (int x = x0; x <= x1; ++x) {
+      if (x == i0 && i0 <= i1) x = i1 + 1;
+      if (x > x1) break;
+      float acc = kernel_[0] * in[x];
+      for (int k = 1; k <= r; ++k) {
+        acc += kernel_[k] * (in[std::max(x - k, 0)] + in[std::min(x + k, w - 1)]);
       }
-      if (i0 <= i1) {
-        const float k0 = kernel_[0];
-        for (int x = i0; x <= i1; ++x) out[x] = k0 * in[x];
-        for (int k = 1; k <= r; ++k) {
-          const float wk = kernel_[k];
-          for (int x = i0; x <= i1; ++x) out[x] += wk * static_cast<float>(in[x - k] + in[x + k]);
-        }
+      out[x] = acc;
+    }
+    if (i0 <= i1) {
+      const float k0 = kernel_[0];
+      for (int x = i0; x <= i1; ++x) out[x] = k0 * in[x];
+      for (int k = 1; k <= r; ++k) {
+        const float wk = kernel_[k];
+        for (int x = i0; x <= i1; ++x) out[x] += wk * static_cast<float>(in[x - k] + in[x + k]);
       }
     }
   }
+}
+
+// Vertical pass for output row y into v (rows clamped at the borders). Columns outside
+// every contributing row's grown span hold those rows' common flat value (if they share
+// one): their vertical blur is a constant too.
+void ImageFormationPass::BlurColumns(int y, int w, int h, float* v) const {
+  const int r = static_cast<int>(kernel_.size()) - 1;
+  int u0 = w, u1 = -1;
+  bool same_bg = true;
+  for (int k = -r; k <= r; ++k) {
+    const int yy = std::clamp(y + k, 0, h - 1);
+    same_bg = same_bg && row_z_[yy] == row_z_[y];
+    if (row_b_[yy] >= row_a_[yy]) {
+      u0 = std::min(u0, row_a_[yy] - r);
+      u1 = std::max(u1, row_b_[yy] + r);
+    }
+  }
+  if (!same_bg) {
+    u0 = 0;
+    u1 = w - 1;
+  }
+  u0 = std::max(u0, 0);
+  u1 = std::min(u1, w - 1);
+  const float bg_blur = FlatBlur(FlatBlur(static_cast<float>(row_z_[y])));
+  for (int x = 0; x < std::min(u0, w); ++x) v[x] = bg_blur;
+  for (int x = std::max(u1 + 1, 0); x < w; ++x) v[x] = bg_blur;
+  const float* c = tmp_.data() + static_cast<size_t>(y) * w;
+  for (int x = u0; x <= u1; ++x) v[x] = kernel_[0] * c[x];
+  for (int k = 1; k <= r; ++k) {
+    const float* a = tmp_.data() + static_cast<size_t>(std::max(y - k, 0)) * w;
+    const float* b = tmp_.data() + static_cast<size_t>(std::min(y + k, h - 1)) * w;
+    const float wk = kernel_[k];
+    for (int x = u0; x <= u1; ++x) v[x] += wk * (a[x] + b[x]);
+  }
+}
+
+// Noise only, on integer gray levels: round(g + n) = g + round(n) (ties have probability
+// zero), so the pass is integer adds and one clamp per pixel.
+void ImageFormationPass::AddIntegerNoise(std::uint64_t frame_seed, Image8* img) {
+  const int w = img->width;
+  for (int y = 0; y < img->height; ++y) {
+    const std::uint64_t base = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w);
+    NoiseIndices(frame_seed, base, (w + 3) / 4, noise_idx_.data());
+    AddNoiseInt(noise_idx_.data(), normal_int_.data(), w, img->row(y));
+  }
+}
+
+void ImageFormationPass::Apply(std::uint64_t frame_seed, Image8* img) {
+  const int w = img->width, h = img->height;
+  const int r = static_cast<int>(kernel_.size()) - 1;
+  row_.resize(w);
+  noise_idx_.resize(static_cast<size_t>((w + 3) / 4) * 4);
+  if (r > 0) BlurRows(*img);
   const float gain = static_cast<float>(f_.exposure * f_.contrast);
   const float offset = static_cast<float>(127.5 * (1.0 - f_.contrast));
   const bool noise = !normal_.empty();
   if (r <= 0 && gain == 1.0f && offset == 0.0f && noise) {
-    // Noise only, on integer gray levels: round(g + n) = g + round(n) (ties have probability
-    // zero), so the pass is integer adds and one clamp per pixel.
-    for (int y = 0; y < h; ++y) {
-      std::uint8_t* px = img->row(y);
-      const std::uint64_t base = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(w);
-      NoiseIndices(frame_seed, base, (w + 3) / 4, noise_idx_.data());
-      AddNoiseInt(noise_idx_.data(), normal_int_.data(), w, px);
-    }
+    AddIntegerNoise(frame_seed, img);
     return;
   }
   for (int y = 0; y < h; ++y) {
     float* v = row_.data();
-    if (r > 0) {  // vertical, rows clamped at the borders
-      // Columns outside every contributing row's grown span hold that rows' common flat
-      // value (if they share one): their vertical blur is a constant too.
-      int u0 = w, u1 = -1;
-      bool same_bg = true;
-      for (int k = -r; k <= r; ++k) {
-        const int yy = std::clamp(y + k, 0, h - 1);
-        same_bg = same_bg && row_z_[yy] == row_z_[y];
-        if (row_b_[yy] >= row_a_[yy]) {
-          u0 = std::min(u0, row_a_[yy] - r);
-          u1 = std::max(u1, row_b_[yy] + r);
-        }
-      }
-      if (!same_bg) {
-        u0 = 0;
-        u1 = w - 1;
-      }
-      u0 = std::max(u0, 0);
-      u1 = std::min(u1, w - 1);
-      const float bg_blur = flat(flat(row_z_[y]));
-      for (int x = 0; x < std::min(u0, w); ++x) v[x] = bg_blur;
-      for (int x = std::max(u1 + 1, 0); x < w; ++x) v[x] = bg_blur;
-      const float* c = tmp_.data() + static_cast<size_t>(y) * w;
-      for (int x = u0; x <= u1; ++x) v[x] = kernel_[0] * c[x];
-      for (int k = 1; k <= r; ++k) {
-        const float* a = tmp_.data() + static_cast<size_t>(std::max(y - k, 0)) * w;
-        const float* b = tmp_.data() + static_cast<size_t>(std::min(y + k, h - 1)) * w;
-        const float wk = kernel_[k];
-        for (int x = u0; x <= u1; ++x) v[x] += wk * (a[x] + b[x]);
-      }
+    if (r > 0) {
+      BlurColumns(y, w, h, v);
     } else {
       const std::uint8_t* in = img->row(y);
       for (int x = 0; x < w; ++x) v[x] = in[x];

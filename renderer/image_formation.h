@@ -20,6 +20,11 @@ class ImageFormationPass {
   void Apply(std::uint64_t frame_seed, Image8* img);
 
  private:
+  float FlatBlur(float value) const;
+  void BlurRows(const Image8& img);
+  void BlurColumns(int y, int w, int h, float* v) const;
+  void AddIntegerNoise(std::uint64_t frame_seed, Image8* img);
+
   ImageFormation f_;
   std::vector<float> kernel_;  // w[0..r], symmetric
   std::vector<float> normal_;  // 4096 standard-normal quantiles (× σ), (k + 0.5) / 4096

@@ -291,105 +291,140 @@ bool Renderer::Impl::TryDisplay(EGLDisplay d, const std::string& what,
   return true;
 }
 
-void Renderer::Impl::CreateContext() {
-  std::vector<std::string> failures;
+namespace {
+
+// What the EGL client library offers before any display exists.
+struct EglClient {
+  PFNEGLGETPLATFORMDISPLAYEXTPROC get_platform_display = nullptr;
+  PFNEGLQUERYDEVICESEXTPROC query_devices = nullptr;
+  PFNEGLQUERYDEVICESTRINGEXTPROC query_device_string = nullptr;
+  bool has_base = false, has_surfaceless = false, has_device = false;
+};
+
+EglClient QueryEglClient(std::vector<std::string>* failures) {
   const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   if (client == nullptr) {
-    failures.push_back(EglFailure("eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS)"));
+    failures->push_back(EglFailure("eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS)"));
   }
-  auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
+  EglClient c;
+  c.get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
       eglGetProcAddress("eglGetPlatformDisplayEXT"));
-  auto query_devices =
+  c.query_devices =
       reinterpret_cast<PFNEGLQUERYDEVICESEXTPROC>(eglGetProcAddress("eglQueryDevicesEXT"));
-  auto query_device_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
+  c.query_device_string = reinterpret_cast<PFNEGLQUERYDEVICESTRINGEXTPROC>(
       eglGetProcAddress("eglQueryDeviceStringEXT"));
-  const bool has_base = get_platform_display && HasExtension(client, "EGL_EXT_platform_base");
-  const bool has_surfaceless = has_base && HasExtension(client, "EGL_MESA_platform_surfaceless");
-  const bool has_device = has_base && query_devices &&
-                          HasExtension(client, "EGL_EXT_platform_device");
-  if (client && !has_base) failures.push_back("eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS) lacks EGL_EXT_platform_base");
-
-  std::vector<EGLDeviceEXT> devices;
-  std::vector<bool> software;
-  if (has_device) {
-    EGLDeviceEXT list[16];
-    EGLint n = 0;
-    if (!query_devices(16, list, &n)) {
-      failures.push_back(EglFailure("eglQueryDevicesEXT"));
-      n = 0;
-    } else if (n == 0) {
-      failures.push_back("eglQueryDevicesEXT found no EGL device");
-    }
-    for (EGLint i = 0; i < n; ++i) {
-      devices.push_back(list[i]);
-      const char* dext = query_device_string ? query_device_string(list[i], EGL_EXTENSIONS)
-                                             : nullptr;
-      software.push_back(HasExtension(dext, "EGL_MESA_device_software"));
-    }
-  } else if (options.platform != EglPlatform::kSurfaceless) {
-    failures.push_back("eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS) lacks EGL_EXT_platform_device");
+  c.has_base = c.get_platform_display && HasExtension(client, "EGL_EXT_platform_base");
+  c.has_surfaceless = c.has_base && HasExtension(client, "EGL_MESA_platform_surfaceless");
+  c.has_device = c.has_base && c.query_devices && HasExtension(client, "EGL_EXT_platform_device");
+  if (client && !c.has_base) {
+    failures->push_back(
+        "eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS) lacks EGL_EXT_platform_base");
   }
+  return c;
+}
+
+struct EglDevices {
+  std::vector<EGLDeviceEXT> list;
+  std::vector<bool> software;  // EGL_MESA_device_software (llvmpipe)
+};
+
+EglDevices ListEglDevices(const EglClient& c, EglPlatform platform,
+                          std::vector<std::string>* failures) {
+  EglDevices d;
+  if (!c.has_device) {
+    if (platform != EglPlatform::kSurfaceless) {
+      failures->push_back(
+          "eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS) lacks EGL_EXT_platform_device");
+    }
+    return d;
+  }
+  EGLDeviceEXT list[16];
+  EGLint n = 0;
+  if (!c.query_devices(16, list, &n)) {
+    failures->push_back(EglFailure("eglQueryDevicesEXT"));
+    n = 0;
+  } else if (n == 0) {
+    failures->push_back("eglQueryDevicesEXT found no EGL device");
+  }
+  for (EGLint i = 0; i < n; ++i) {
+    d.list.push_back(list[i]);
+    const char* dext =
+        c.query_device_string ? c.query_device_string(list[i], EGL_EXTENSIONS) : nullptr;
+    d.software.push_back(HasExtension(dext, "EGL_MESA_device_software"));
+  }
+  return d;
+}
+
+[[noreturn]] void ThrowNoDisplay(EglPlatform platform, const std::vector<std::string>& failures) {
+  std::string msg = std::string("no EGL display for headless rendering (platform ") +
+                    EglPlatformName(platform) + "): ";
+  for (size_t i = 0; i < failures.size(); ++i) msg += (i ? "; " : "") + failures[i];
+  msg +=
+      ". Install Mesa's EGL and its software rasteriser (Debian: libegl1 libegl-mesa0 "
+      "libgl1-mesa-dri libgles2) or the GPU vendor's EGL driver (NVIDIA: libnvidia-egl / "
+      "the driver's EGL ICD); no X or Wayland display is needed.";
+  throw RendererError(msg);
+}
+
+}  // namespace
+
+// Tries the displays the platform option allows, in its order: a hardware device first
+// for kAuto, then Mesa's surfaceless platform, then a software device.
+void Renderer::Impl::CreateContext() {
+  std::vector<std::string> failures;
+  const EglClient client = QueryEglClient(&failures);
+  const EglDevices devices = ListEglDevices(client, options.platform, &failures);
   auto try_device = [&](int i) {
     const std::string what = "EGL_PLATFORM_DEVICE_EXT, device " + std::to_string(i) +
-                             (software[i] ? " (software)" : "");
-    if (TryDisplay(get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr), what,
-                   &failures)) {
+                             (devices.software[i] ? " (software)" : "");
+    if (TryDisplay(client.get_platform_display(EGL_PLATFORM_DEVICE_EXT, devices.list[i], nullptr),
+                   what, &failures)) {
       info.platform = "device";
       return true;
     }
     return false;
   };
   auto try_surfaceless = [&]() {
-    if (!has_surfaceless) {
-      failures.push_back("eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS) lacks EGL_MESA_platform_surfaceless");
+    if (!client.has_surfaceless) {
+      failures.push_back(
+          "eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS) lacks EGL_MESA_platform_surfaceless");
       return false;
     }
-    if (TryDisplay(get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
-                                        nullptr),
+    if (TryDisplay(client.get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY,
+                                               nullptr),
                    "EGL_PLATFORM_SURFACELESS_MESA", &failures)) {
       info.platform = "surfaceless";
       return true;
     }
     return false;
   };
-  const int nd = static_cast<int>(devices.size());
+  const int nd = static_cast<int>(devices.list.size());
   bool ok = false;
   switch (options.platform) {
     case EglPlatform::kSurfaceless:
       ok = try_surfaceless();
       break;
     case EglPlatform::kDevice:
-      if (options.device_index >= 0) {
-        if (options.device_index < nd) {
-          ok = try_device(options.device_index);
-        } else {
-          failures.push_back("EGL device index " + std::to_string(options.device_index) +
-                             " requested, " + std::to_string(nd) + " found");
-        }
+      if (options.device_index >= nd) {
+        failures.push_back("EGL device index " + std::to_string(options.device_index) +
+                           " requested, " + std::to_string(nd) + " found");
+      } else if (options.device_index >= 0) {
+        ok = try_device(options.device_index);
       } else {
         for (int i = 0; i < nd && !ok; ++i) ok = try_device(i);
       }
       break;
     case EglPlatform::kAuto:
       for (int i = 0; i < nd && !ok; ++i) {
-        if (!software[i]) ok = try_device(i);
+        if (!devices.software[i]) ok = try_device(i);
       }
       if (!ok) ok = try_surfaceless();
       for (int i = 0; i < nd && !ok; ++i) {
-        if (software[i]) ok = try_device(i);
+        if (devices.software[i]) ok = try_device(i);
       }
       break;
   }
-  if (!ok) {
-    std::string msg = std::string("no EGL display for headless rendering (platform ") +
-                      EglPlatformName(options.platform) + "): ";
-    for (size_t i = 0; i < failures.size(); ++i) msg += (i ? "; " : "") + failures[i];
-    msg +=
-        ". Install Mesa's EGL and its software rasteriser (Debian: libegl1 libegl-mesa0 "
-        "libgl1-mesa-dri libgles2) or the GPU vendor's EGL driver (NVIDIA: libnvidia-egl / "
-        "the driver's EGL ICD); no X or Wayland display is needed.";
-    throw RendererError(msg);
-  }
+  if (!ok) ThrowNoDisplay(options.platform, failures);
   info.gl_vendor = GlString(GL_VENDOR);
   info.gl_renderer = GlString(GL_RENDERER);
   info.gl_version = GlString(GL_VERSION);
