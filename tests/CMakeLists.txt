@@ -60,3 +60,8 @@ pulsevs_add_test(image_formation_test image_formation_test.cc LIBS pulsevs_rende
 add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh
          $<TARGET_FILE:pulsevs> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_scripts PROPERTIES LABELS plot_scripts TIMEOUT 300)
+
+# The house rules: include direction, private third-party headers, short functions.
+add_test(NAME structure COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/structure_test.sh
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(structure PROPERTIES LABELS structure)
