@@ -60,3 +60,18 @@ pulsevs_add_test(image_formation_test image_formation_test.cc LIBS pulsevs_rende
 add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh
          $<TARGET_FILE:pulsevs> ${PROJECT_SOURCE_DIR})
 set_tests_properties(plot_scripts PROPERTIES LABELS plot_scripts TIMEOUT 300)
+
+# Robot in the loop: kinematics (KDL as oracle, tests only), dynamics, robot.yaml, eq. 22.
+find_package(orocos_kdl REQUIRED)
+pulsevs_add_test(robot_kinematics_test robot_kinematics_test.cc LIBS pulsevs_robot
+                 ${orocos_kdl_LIBRARIES})
+target_include_directories(robot_kinematics_test SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+pulsevs_add_test(robot_model_test robot_model_test.cc LIBS pulsevs_robot)
+pulsevs_add_test(robot_dynamics_test robot_dynamics_test.cc LIBS pulsevs_robot)
+pulsevs_add_test(joint_law_test joint_law_test.cc LIBS pulsevs_control pulsevs_robot)
+if(PULSEVS_BUILD_BENCHMARKS)
+  add_executable(bench_robot bench_robot.cc)
+  target_link_libraries(bench_robot PRIVATE pulsevs_robot pulsevs_control benchmark::benchmark
+                        pulsevs_warnings)
+  target_compile_definitions(bench_robot PRIVATE PULSEVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

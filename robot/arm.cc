@@ -1,0 +1,354 @@
+#include "robot/arm.h"
+
+#include <cmath>
+
+#include "core/error.h"
+#include "robot/mujoco_internal.h"
+
+namespace pulsevs::robot {
+
+const char* ToString(DriveMode m) {
+  switch (m) {
+    case DriveMode::kPi:
+      return "pi";
+    case DriveMode::kIdeal:
+      return "ideal";
+    case DriveMode::kOff:
+      return "off";
+  }
+  return "?";
+}
+
+const char* ToString(GravityCompensation g) {
+  switch (g) {
+    case GravityCompensation::kNone:
+      return "none";
+    case GravityCompensation::kGravity:
+      return "gravity";
+    case GravityCompensation::kBias:
+      return "bias";
+  }
+  return "?";
+}
+
+const char* ToString(ArmFault f) {
+  switch (f) {
+    case ArmFault::kNone:
+      return "none";
+    case ArmFault::kJointLimit:
+      return "joint-limit";
+    case ArmFault::kNonFinite:
+      return "non-finite";
+  }
+  return "?";
+}
+
+bool ParseDriveMode(const std::string& s, DriveMode* out) {
+  for (DriveMode m : {DriveMode::kPi, DriveMode::kIdeal, DriveMode::kOff}) {
+    if (s == ToString(m)) {
+      *out = m;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool ParseGravityCompensation(const std::string& s, GravityCompensation* out) {
+  for (GravityCompensation g :
+       {GravityCompensation::kNone, GravityCompensation::kGravity, GravityCompensation::kBias}) {
+    if (s == ToString(g)) {
+      *out = g;
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string ArmOptions::Validate() const {
+  if (!(friction_scale >= 0.0) || !std::isfinite(friction_scale)) {
+    return "arm: friction_scale must be finite and >= 0";
+  }
+  if (friction_solver.max_sweeps < 1) return "arm: friction_solver.max_sweeps must be >= 1";
+  if (!(friction_solver.tolerance > 0.0)) return "arm: friction_solver.tolerance must be > 0";
+  return "";
+}
+
+struct Arm::Impl {
+  const mjModel* m = nullptr;
+  mjData* d = nullptr;
+  int n = 0;
+  Eigen::VectorXd integral;  // PI integrator states I_i
+  std::vector<FrictionParams> friction;
+  Eigen::VectorXd kp, ki, tau_max, lower, upper;
+  // Scratch, preallocated.
+  Eigen::MatrixXd M;  // symmetric: mj_fullM's row-major output reads the same
+  Eigen::VectorXd tau, tau_f, rhs, x, b, v, qd0, q_save, qd_save, ext, comp;
+  Eigen::Array<bool, Eigen::Dynamic, 1> stuck;
+  ExternalForce external;
+  ~Impl() {
+    if (d != nullptr) mj_deleteData(d);
+  }
+};
+
+Arm::Arm(std::shared_ptr<const ArmModel> model, const ArmOptions& options,
+         const Eigen::VectorXd& q0)
+    : model_(std::move(model)), options_(options), impl_(std::make_unique<Impl>()) {
+  PULSEVS_CHECK(model_ != nullptr);
+  const std::string problem = options_.Validate();
+  if (!problem.empty()) throw InputError(problem);
+  Impl& s = *impl_;
+  s.m = model_->mujoco().model;
+  s.d = mj_makeData(s.m);
+  PULSEVS_CHECK(s.d != nullptr);
+  s.n = model_->dof();
+  const int n = s.n;
+  s.kp.resize(n);
+  s.ki.resize(n);
+  s.tau_max.resize(n);
+  s.lower.resize(n);
+  s.upper.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const JointSpec& j = model_->joints()[i];
+    s.kp[i] = j.kp;
+    s.ki[i] = j.ki;
+    s.tau_max[i] = j.max_torque;
+    s.lower[i] = j.dh.lower;
+    s.upper[i] = j.dh.upper;
+    s.friction.push_back(j.friction);
+  }
+  s.M.resize(n, n);
+  for (Eigen::VectorXd* e : {&s.tau, &s.tau_f, &s.rhs, &s.x, &s.b, &s.v, &s.qd0, &s.q_save,
+                             &s.qd_save, &s.ext, &s.comp}) {
+    e->setZero(n);
+  }
+  for (Eigen::VectorXd* e : {&report_.q, &report_.qd, &report_.tau, &report_.tau_mean,
+                             &report_.tau_squared_dt, &report_.tau_friction_mean}) {
+    e->setZero(n);
+  }
+  report_.stuck.setConstant(n, false);
+  report_.saturated.setConstant(n, false);
+  s.stuck.setConstant(n, false);
+  Reset(q0);
+}
+
+Arm::~Arm() = default;
+Arm::Arm(Arm&&) noexcept = default;
+Arm& Arm::operator=(Arm&&) noexcept = default;
+
+void Arm::SetExternalForce(ExternalForce f) { impl_->external = std::move(f); }
+
+void Arm::Reset(const Eigen::VectorXd& q0) {
+  Impl& s = *impl_;
+  if (q0.size() != s.n) {
+    throw InputError("arm " + model_->name() + ": q0 has " + std::to_string(q0.size()) +
+                     " joints, expected " + std::to_string(s.n));
+  }
+  if (!q0.allFinite() || !model_->chain().WithinLimits(q0)) {
+    throw InputError("arm " + model_->name() + ": q0 is not finite or not within the limits");
+  }
+  mj_resetData(s.m, s.d);
+  for (int i = 0; i < s.n; ++i) s.d->qpos[i] = q0[i];
+  q_ = q0;
+  qd_.setZero(s.n);
+  t_ = 0.0;
+  s.integral.setZero(s.n);
+  s.stuck.setConstant(s.n, false);
+  report_.fault = ArmFault::kNone;
+  report_.fault_joint = -1;
+  report_.q = q_;
+  report_.qd = qd_;
+  report_.t = 0.0;
+}
+
+int Arm::PhysicsSteps(double dt) const {
+  const double h = model_->physics_step();
+  const double k = std::round(dt / h);
+  if (!(k >= 1.0) || std::abs(k * h - dt) > 1e-9 * std::max(dt, h)) return -1;
+  return static_cast<int>(k);
+}
+
+void Arm::Latch(ArmFault f, int joint) {
+  report_.fault = f;
+  report_.fault_joint = joint;
+  qd_.setZero();
+  for (int i = 0; i < impl_->n; ++i) impl_->d->qvel[i] = 0.0;
+}
+
+const ArmStepReport& Arm::Step(const Eigen::VectorXd& qd_cmd, double dt) {
+  const int n = impl_->n;
+  PULSEVS_CHECK(qd_cmd.size() == n);
+  report_.physics_steps = 0;
+  report_.tau.setZero();
+  report_.tau_mean.setZero();
+  report_.tau_squared_dt.setZero();
+  report_.tau_friction_mean.setZero();
+  report_.saturated.setConstant(false);
+  report_.friction_sweeps_max = 0;
+  if (report_.fault == ArmFault::kNone) {
+    if (!qd_cmd.allFinite()) {
+      Latch(ArmFault::kNonFinite, -1);
+    } else if (options_.drive == DriveMode::kIdeal) {
+      PULSEVS_CHECK(dt > 0.0);
+      StepIdeal(qd_cmd, dt);
+    } else {
+      const int steps = PhysicsSteps(dt);
+      PULSEVS_CHECK(steps >= 1);
+      StepDynamics(qd_cmd, steps);
+    }
+  }
+  report_.q = q_;
+  report_.qd = qd_;
+  report_.t = t_;
+  report_.stuck = impl_->stuck;
+  return report_;
+}
+
+void Arm::StepIdeal(const Eigen::VectorXd& qd_cmd, double dt) {
+  Impl& s = *impl_;
+  // The first limit reached, at the exact instant.
+  double t_hit = dt;
+  int joint = -1;
+  for (int i = 0; i < s.n; ++i) {
+    const double end = q_[i] + qd_cmd[i] * dt;
+    double t_i = 0.0;
+    if (qd_cmd[i] > 0.0 && end >= s.upper[i]) {
+      t_i = (s.upper[i] - q_[i]) / qd_cmd[i];
+    } else if (qd_cmd[i] < 0.0 && end <= s.lower[i]) {
+      t_i = (s.lower[i] - q_[i]) / qd_cmd[i];
+    } else {
+      continue;
+    }
+    if (joint < 0 || t_i < t_hit) {
+      t_hit = t_i;
+      joint = i;
+    }
+  }
+  q_ += qd_cmd * t_hit;
+  qd_ = qd_cmd;
+  t_ += t_hit;
+  if (joint >= 0) {
+    q_[joint] = qd_cmd[joint] > 0.0 ? s.upper[joint] : s.lower[joint];
+    q_ = q_.cwiseMax(s.lower).cwiseMin(s.upper);
+    Latch(ArmFault::kJointLimit, joint);
+  }
+  for (int i = 0; i < s.n; ++i) {
+    s.d->qpos[i] = q_[i];
+    s.d->qvel[i] = qd_[i];
+  }
+}
+
+void Arm::StepDynamics(const Eigen::VectorXd& qd_cmd, int steps) {
+  Impl& s = *impl_;
+  const mjModel* m = s.m;
+  mjData* d = s.d;
+  const int n = s.n;
+  const double h = m->opt.timestep;
+  const bool pi = options_.drive == DriveMode::kPi;
+  const bool friction = options_.friction_scale > 0.0;
+  const int bad_before = d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
+                         d->warning[mjWARN_BADQACC].number;
+  for (int k = 0; k < steps; ++k) {
+    for (int i = 0; i < n; ++i) {
+      s.q_save[i] = d->qpos[i];
+      s.qd_save[i] = d->qvel[i];
+    }
+    mj_step1(m, d);
+    // Compensation: gravity from the subtree centres of mass (cheap and exact), or the
+    // whole bias force.
+    if (options_.gravity_compensation == GravityCompensation::kBias) {
+      for (int i = 0; i < n; ++i) s.comp[i] = d->qfrc_bias[i];
+    } else if (options_.gravity_compensation == GravityCompensation::kGravity) {
+      for (int i = 0; i < n; ++i) {
+        const int b = model_->mujoco().body[i];
+        const Eigen::Map<const Eigen::Vector3d> axis(d->xaxis + 3 * i);
+        const Eigen::Map<const Eigen::Vector3d> gravity(m->opt.gravity);
+        const Eigen::Vector3d force = m->body_subtreemass[b] * gravity;
+        if (m->jnt_type[i] == mjJNT_HINGE) {
+          const Eigen::Map<const Eigen::Vector3d> anchor(d->xanchor + 3 * i);
+          const Eigen::Map<const Eigen::Vector3d> com(d->subtree_com + 3 * b);
+          s.comp[i] = -axis.dot((com - anchor).cross(force));
+        } else {
+          s.comp[i] = -axis.dot(force);
+        }
+      }
+    } else {
+      s.comp.setZero();
+    }
+    for (int i = 0; i < n; ++i) {
+      const double qd = d->qvel[i];
+      s.qd0[i] = qd;
+      double u = s.comp[i];
+      if (pi) {
+        const double e = qd_cmd[i] - qd;
+        u += s.kp[i] * e + s.integral[i];
+        const bool over = std::abs(u) > s.tau_max[i];
+        if (!over || e * u < 0.0) s.integral[i] += s.ki[i] * h * e;
+      }
+      if (std::abs(u) > s.tau_max[i]) {
+        u = std::copysign(s.tau_max[i], u);
+        report_.saturated[i] = true;
+      }
+      s.tau[i] = u;
+    }
+    s.ext.setZero();
+    if (s.external) s.external(t_, q_, qd_, &s.ext);
+    for (int i = 0; i < n; ++i) s.rhs[i] = s.tau[i] + s.ext[i];
+    s.tau_f.setZero();
+    s.stuck.setConstant(false);
+    if (friction) {
+      mj_fullM(m, s.M.data(), d->qM);
+      for (int i = 0; i < n; ++i) s.b[i] = s.rhs[i] - d->qfrc_bias[i];
+      // x = M⁻¹ (τ − c) with MuJoCo's factorisation from mj_step1.
+      mj_solveM(m, d, s.x.data(), s.b.data(), 1);
+      s.b = s.qd0 + h * s.x;
+      const FrictionSolution sol =
+          SolveFrictionStep(s.M, h, s.qd0, s.b, s.friction.data(), options_.friction_scale,
+                            options_.friction_solver, &s.v, &s.tau_f, &s.stuck);
+      report_.friction_sweeps_max = std::max(report_.friction_sweeps_max, sol.sweeps);
+    }
+    bool finite = true;
+    for (int i = 0; i < n; ++i) {
+      d->qfrc_applied[i] = s.rhs[i] + s.tau_f[i];
+      finite = finite && std::isfinite(d->qfrc_applied[i]);
+    }
+    if (finite) mj_step2(m, d);
+    for (int i = 0; i < n; ++i) {
+      if (s.stuck[i]) d->qvel[i] = 0.0;
+      finite = finite && std::isfinite(d->qpos[i]) && std::isfinite(d->qvel[i]);
+    }
+    const int bad_after = d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
+                          d->warning[mjWARN_BADQACC].number;
+    if (!finite || bad_after != bad_before) {
+      for (int i = 0; i < n; ++i) d->qpos[i] = s.q_save[i];
+      q_ = s.q_save;
+      Latch(ArmFault::kNonFinite, -1);
+      return;
+    }
+    ++report_.physics_steps;
+    t_ += h;
+    report_.tau = s.tau;
+    report_.tau_mean += s.tau;
+    report_.tau_squared_dt += (s.tau.array().square() * h).matrix();
+    report_.tau_friction_mean += s.tau_f;
+    for (int i = 0; i < n; ++i) {
+      q_[i] = d->qpos[i];
+      qd_[i] = d->qvel[i];
+    }
+    int joint = -1;
+    for (int i = 0; i < n && joint < 0; ++i) {
+      if (q_[i] <= s.lower[i] || q_[i] >= s.upper[i]) joint = i;
+    }
+    if (joint >= 0) {
+      q_ = q_.cwiseMax(s.lower).cwiseMin(s.upper);
+      for (int i = 0; i < n; ++i) d->qpos[i] = q_[i];
+      Latch(ArmFault::kJointLimit, joint);
+      break;
+    }
+  }
+  if (report_.physics_steps > 0) {
+    report_.tau_mean /= report_.physics_steps;
+    report_.tau_friction_mean /= report_.physics_steps;
+  }
+}
+
+}  // namespace pulsevs::robot

@@ -1,0 +1,118 @@
+#pragma once
+// One run of an arm: joint state, the MuJoCo mjData, the joint drives and friction.
+//
+// Step(q̇_cmd, dt) advances dt = k·h (h the model's physics step). At every physics step:
+//  1. mj_step1: kinematics, mass matrix M(q) (armature in), bias c(q, q̇) for the state;
+//  2. drive torque per joint (DriveMode::kPi): a discrete PI on the velocity error
+//         e = q̇_cmd − q̇,  u = K_p e + I + g_i,  I ← I + K_i h e,  τ = clamp(u, ±τ_max)
+//     (the integral is frozen while saturated and the error pushes further into the limit);
+//     g the gravity compensation (none, gravity g(q) from the subtree centres of mass, or
+//     the whole bias c(q, q̇));
+//  3. friction (friction.h): the implicit stick/slip/Stribeck/viscous solve with the full
+//     M, added to the applied joint force;
+//  4. mj_step2: semi-implicit Euler, q̇⁺ = q̇ + h M⁻¹(τ + τ_f + τ_ext − c), q⁺ = q + h q̇⁺;
+//     a stuck joint's velocity is set to exactly 0.
+// DriveMode::kIdeal: no dynamics, q̇ = q̇_cmd exactly and q ← q + q̇_cmd dt (any dt);
+// DriveMode::kOff: no drive torque (only gravity compensation, external force, friction).
+//
+// Faults latch (a protective stop): the joints stop (q̇ = 0) and later steps do not move
+// until Reset. kJointLimit: some q_i reached [lower_i, upper_i]'s boundary (q_i is held
+// there). kNonFinite: a command, torque or state was not finite (the state before the
+// physics step is kept).
+//
+// Deterministic: the same model, options, q0 and command sequence give bit-identical
+// results (MuJoCo runs single-threaded, no global callbacks are used).
+#include <Eigen/Core>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/pose.h"
+#include "robot/arm_model.h"
+#include "robot/friction.h"
+#include "robot/kinematics.h"
+
+namespace pulsevs::robot {
+
+enum class DriveMode { kPi, kIdeal, kOff };
+enum class GravityCompensation { kNone, kGravity, kBias };
+const char* ToString(DriveMode m);
+const char* ToString(GravityCompensation g);
+bool ParseDriveMode(const std::string& s, DriveMode* out);                      // pi|ideal|off
+bool ParseGravityCompensation(const std::string& s, GravityCompensation* out);  // none|gravity|bias
+
+struct ArmOptions {
+  DriveMode drive = DriveMode::kPi;
+  GravityCompensation gravity_compensation = GravityCompensation::kGravity;
+  double friction_scale = 1.0;  // multiplies every friction level of robot.yaml; 0: off
+  FrictionSolveOptions friction_solver;
+  std::string Validate() const;
+};
+
+enum class ArmFault { kNone, kJointLimit, kNonFinite };
+const char* ToString(ArmFault f);
+
+struct ArmStepReport {
+  ArmFault fault = ArmFault::kNone;
+  int fault_joint = -1;               // the joint that hit its limit (kJointLimit), else −1
+  int physics_steps = 0;              // taken by this call
+  double t = 0.0;                     // the arm's time after the call, s
+  Eigen::VectorXd q, qd;              // at the end
+  Eigen::VectorXd tau;                // drive torque of the last physics step (PI + compensation)
+  Eigen::VectorXd tau_mean;           // drive torque averaged over the call
+  Eigen::VectorXd tau_squared_dt;     // ∫ τ² dt over the call, per joint
+  Eigen::VectorXd tau_friction_mean;  // friction torque averaged over the call
+  Eigen::Array<bool, Eigen::Dynamic, 1> stuck;      // sticking at the end
+  Eigen::Array<bool, Eigen::Dynamic, 1> saturated;  // torque-limited at some physics step
+  int friction_sweeps_max = 0;                      // the largest coordinate-descent sweep count
+};
+
+// An extra joint force evaluated at every physics step from the time and state (a load, a
+// spring); it is added to the drive torque. Per Arm, not global.
+using ExternalForce = std::function<void(double t, const Eigen::VectorXd& q,
+                                         const Eigen::VectorXd& qd, Eigen::VectorXd* tau)>;
+
+class Arm {
+ public:
+  // Throws InputError on invalid options or q0 (size, limits).
+  Arm(std::shared_ptr<const ArmModel> model, const ArmOptions& options, const Eigen::VectorXd& q0);
+  ~Arm();
+  Arm(Arm&&) noexcept;
+  Arm& operator=(Arm&&) noexcept;
+
+  // q = q0, q̇ = 0, t = 0, drive integrators and fault cleared.
+  void Reset(const Eigen::VectorXd& q0);
+  // dt must be a whole number of physics steps (PULSEVS_CHECK) except for the ideal drive.
+  const ArmStepReport& Step(const Eigen::VectorXd& qd_cmd, double dt);
+  // Whole physics steps in dt, or −1 when dt is not a multiple of the step (to 1e-9).
+  int PhysicsSteps(double dt) const;
+
+  void SetExternalForce(ExternalForce f);
+
+  const ArmModel& model() const { return *model_; }
+  const ArmOptions& options() const { return options_; }
+  const Eigen::VectorXd& q() const { return q_; }
+  const Eigen::VectorXd& qd() const { return qd_; }
+  double time() const { return t_; }
+  ArmFault fault() const { return report_.fault; }
+  const ArmStepReport& last_report() const { return report_; }
+
+  Pose X_BE() const { return model_->chain().Fk(q_); }
+  // ᵉJ_e at the current q; the second form writes into preallocated storage.
+  Matrix6Xd JacobianE() const { return model_->chain().JacobianE(q_); }
+  void JacobianE(Matrix6Xd* J_E, Pose* X_BE) const { model_->chain().JacobianE(q_, J_E, X_BE); }
+
+ private:
+  struct Impl;
+  void StepIdeal(const Eigen::VectorXd& qd_cmd, double dt);
+  void StepDynamics(const Eigen::VectorXd& qd_cmd, int steps);
+  void Latch(ArmFault f, int joint);
+  std::shared_ptr<const ArmModel> model_;
+  ArmOptions options_;
+  Eigen::VectorXd q_, qd_;
+  double t_ = 0.0;
+  ArmStepReport report_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace pulsevs::robot
