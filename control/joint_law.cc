@@ -18,6 +18,37 @@ std::string JointLawOptions::Validate() const {
   return "";
 }
 
+namespace {
+
+// (G + λ²I)⁻¹ y through the eigen-decomposition of the Gram matrix G, λ from the smallest
+// singular value (sets r's sigma_min, lambda, damped). Directions with nothing left
+// (σ² + λ² at round-off level) are dropped, as a pseudo-inverse does.
+template <typename Gram, typename Vec>
+Vec DampedInverseTimes(const Gram& G, const Vec& y, const JointLawOptions& options,
+                       JointLawResult* r) {
+  Eigen::SelfAdjointEigenSolver<Gram> eig(G);
+  PULSEVS_CHECK(eig.info() == Eigen::Success);
+  const auto s2 = eig.eigenvalues().cwiseMax(0.0).eval();  // ascending
+  r->sigma_min = std::sqrt(s2[0]);
+  double lambda2 = 0.0;
+  if (r->sigma_min < options.singular_threshold && options.damping > 0.0) {
+    const double ratio = r->sigma_min / options.singular_threshold;
+    lambda2 = options.damping * options.damping * (1.0 - ratio * ratio);
+    r->damped = lambda2 > 0.0;
+    r->lambda = std::sqrt(lambda2);
+  }
+  const double floor = 1e-14 * std::max(1.0, s2[s2.size() - 1]);
+  auto inv = s2;
+  for (int i = 0; i < s2.size(); ++i) {
+    const double d = s2[i] + lambda2;
+    inv[i] = d > floor ? 1.0 / d : 0.0;
+  }
+  const auto& U = eig.eigenvectors();
+  return U * (inv.asDiagonal() * (U.transpose() * y));
+}
+
+}  // namespace
+
 Eigen::Matrix<double, 6, 6> TwistTransformCE(const Pose& X_EC) {
   const Pose X_CE = X_EC.inverse();
   const Eigen::Matrix3d& R = X_CE.rotation();
@@ -42,34 +73,14 @@ JointLawResult JointVelocities(const Vector6d& xi_C, const Pose& X_EC,
   }
   const Eigen::Matrix<double, 6, Eigen::Dynamic> A = TwistTransformCE(X_EC) * J_E;
   JointLawResult r;
-  // The Gram matrix of the smaller side: its eigenvalues are the σ_i².
-  const bool rows = n >= 6;
-  const Eigen::MatrixXd G =
-      rows ? Eigen::MatrixXd(A * A.transpose()) : Eigen::MatrixXd(A.transpose() * A);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(G);
-  PULSEVS_CHECK(eig.info() == Eigen::Success);
-  const Eigen::VectorXd s2 = eig.eigenvalues().cwiseMax(0.0);  // ascending
-  r.sigma_min = std::sqrt(s2[0]);
-  double lambda2 = 0.0;
-  if (r.sigma_min < options.singular_threshold && options.damping > 0.0) {
-    const double ratio = r.sigma_min / options.singular_threshold;
-    lambda2 = options.damping * options.damping * (1.0 - ratio * ratio);
-    r.damped = lambda2 > 0.0;
-    r.lambda = std::sqrt(lambda2);
-  }
-  // (G + λ²I)⁻¹ through the eigenvectors; directions with nothing left (σ² + λ² at
-  // round-off level) are dropped, as a pseudo-inverse does.
-  const double floor = 1e-14 * std::max(1.0, s2[s2.size() - 1]);
-  const Eigen::MatrixXd& U = eig.eigenvectors();
-  Eigen::VectorXd inv(s2.size());
-  for (int i = 0; i < s2.size(); ++i) {
-    const double d = s2[i] + lambda2;
-    inv[i] = d > floor ? 1.0 / d : 0.0;
-  }
-  if (rows) {
-    r.qd = A.transpose() * (U * (inv.asDiagonal() * (U.transpose() * xi_C)));
+  // The Gram matrix of the smaller side (its eigenvalues are the σ_i²): A Aᵀ, always 6 × 6,
+  // when n ≥ 6; AᵀA otherwise.
+  if (n >= 6) {
+    const Eigen::Matrix<double, 6, 6> G = A * A.transpose();
+    r.qd = A.transpose() * DampedInverseTimes(G, xi_C, options, &r);
   } else {
-    r.qd = U * (inv.asDiagonal() * (U.transpose() * (A.transpose() * xi_C)));
+    const Eigen::MatrixXd G = A.transpose() * A;
+    r.qd = DampedInverseTimes(G, Eigen::VectorXd(A.transpose() * xi_C), options, &r);
   }
   if (options.max_speed.size() == n) {
     double scale = 1.0;

@@ -186,12 +186,17 @@ TEST(RobotDrive, PiTracksAConstantVelocityAgainstFrictionAndGravity) {
   Eigen::VectorXd cmd(6);
   cmd << 0.2, -0.15, 0.1, 0.25, -0.2, 0.3;
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(6);
+  int sweeps = 0;
   for (int k = 0; k < 250; ++k) {  // 0.5 s; average the last 0.1 s
     const ArmStepReport& r = arm.Step(cmd, 0.002);
     ASSERT_EQ(r.fault, ArmFault::kNone);
+    // The coupled friction solve converges well inside its sweep budget.
+    ASSERT_LT(r.friction_sweeps_max, ArmOptions{}.friction_solver.max_sweeps);
+    sweeps = std::max(sweeps, r.friction_sweeps_max);
     if (k >= 200) mean += r.qd / 50.0;
   }
   EXPECT_LT((mean - cmd).cwiseAbs().maxCoeff(), 2e-3) << mean.transpose();
+  EXPECT_GT(sweeps, 1);  // the joints are coupled: one sweep is not enough
   EXPECT_FALSE(arm.last_report().stuck.any());
 }
 
