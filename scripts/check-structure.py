@@ -6,7 +6,7 @@
      tools/); tools/ and tests/ may include anything.
   2. control/ includes no OpenCV, EGL/GL, Ceres or MuJoCo header; core/ includes nothing
      but the standard library and Eigen.
-  3. Public headers keep third-party engines private: no EGL/GL/assimp in renderer/*.h, no
+  3. Public headers (not *_internal.h) keep third-party engines private: no EGL/GL/assimp in renderer/*.h, no
      MuJoCo in robot/*.h, no OpenCV/Ceres in vision/*.h, no yaml-cpp outside io/yaml_util.h
      and .cc files (a header that only writes files must not pull in a YAML parser).
   4. Functions are short: none longer than --max-function-lines (named steps instead).
@@ -58,7 +58,7 @@ def check_includes(root, out):
                 out.append(f"{rel}:{n}: include direction: {d}/ may not include {inc}")
             if d in FORBIDDEN_SYSTEM and re.search(FORBIDDEN_SYSTEM[d], inc):
                 out.append(f"{rel}:{n}: dependencies: {d}/ may not include {inc}")
-            if path.endswith(".h"):
+            if path.endswith(".h") and not path.endswith("_internal.h"):
                 if d in FORBIDDEN_PUBLIC and re.search(FORBIDDEN_PUBLIC[d], inc):
                     out.append(f"{rel}:{n}: public header: {inc} must stay private (pimpl)")
                 if inc.startswith("yaml-cpp/") and rel != os.path.join("io", "yaml_util.h"):
@@ -82,31 +82,31 @@ def check_functions(root, limit, out):
         if d == "tests" or not path.endswith((".cc", ".cpp")):
             continue
         rel = os.path.relpath(path, root)
-        stack, tail = [], ""
+        stack, tail = [], ""  # tail: the text since the last ';', '{' or '}' outside bodies
         for n, raw in enumerate(open(path, encoding="utf-8", errors="replace"), 1):
-            code = strip(raw)
+            code = strip(raw).rstrip("\n")
+            seg_start = 0
             for i, ch in enumerate(code):
                 in_function = any(k == "fn" for k, _, _ in stack)
                 if ch == "{":
-                    head = (tail + code[:i]).strip()
-                    last = head.split("\n")[-1] if head else ""
-                    if not in_function and SIGNATURE_END.search(head) and not NOT_FUNCTION.match(last):
+                    head = (tail + code[seg_start:i]).strip()
+                    if not in_function and SIGNATURE_END.search(head) and not NOT_FUNCTION.match(head):
                         names = re.findall(r"([\w:~]+)\s*\(", head)
                         stack.append(("fn", n, names[0] if names else "?"))
                     else:
                         stack.append(("block", n, ""))
-                    tail = ""
+                    tail, seg_start = "", i + 1
                 elif ch == "}":
                     if stack:
                         kind, start, name = stack.pop()
                         if kind == "fn" and n - start + 1 > limit:
                             out.append(f"{rel}:{start}: function length: {name} has "
                                        f"{n - start + 1} lines (at most {limit})")
-                    tail = ""
+                    tail, seg_start = "", i + 1
                 elif ch == ";" and not in_function:
-                    tail = ""
+                    tail, seg_start = "", i + 1
             if not any(k == "fn" for k, _, _ in stack):
-                tail = "\n".join((tail + code).split("\n")[-6:]) + "\n"
+                tail = tail + code[seg_start:] + " "
 
 
 def main():
