@@ -1,11 +1,28 @@
 #pragma once
-// Output files: whole contents written atomically, so a reader never sees half a file.
+// Files in and out. Inputs are read whole, once, and only if they are regular files of a
+// bounded size: a directory, FIFO, device or socket given as an input is refused at once
+// (never blocks). Outputs are written atomically, so a reader never sees half a file, and
+// only over what is ours: a path that exists must be a regular file.
+#include <cstddef>
 #include <string>
 
 namespace pulsevs::io {
 
+// The largest input file read by default (scenarios, studies, cameras, targets, meshes,
+// textures): 64 MiB.
+inline constexpr std::size_t kMaxInputBytes = std::size_t{64} << 20;
+
+// The contents of `path`. Throws InputError "PATH: <what it is or why not>" if it is
+// missing, not a regular file, larger than max_bytes or unreadable.
+std::string ReadRegularFile(const std::string& path, std::size_t max_bytes = kMaxInputBytes);
+
+// "regular file", "directory", "FIFO", "character device", ... for messages; "missing" if
+// nothing is there (symbolic links are followed).
+std::string FileKind(const std::string& path);
+
 // Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
-// Throws InputError naming the path on failure.
+// Refuses an empty path and a path that exists but is not a regular file (a device given
+// as an output is never replaced). Throws InputError naming the path and the reason.
 void WriteFileAtomic(const std::string& path, const std::string& contents);
 
 }  // namespace pulsevs::io

@@ -2,20 +2,32 @@
 
 #include <png.h>
 
+#include <cstdint>
+
 #include "core/error.h"
 #include "io/file.h"
 
 namespace pulsevs::io {
 namespace {
 
-// png_image reader positioned after the header; throws with the file name on failure.
-void BeginRead(const std::string& path, png_image* image) {
+// png_image reader over `bytes` (which must outlive it), positioned after the header, whose
+// size is checked before anything is decoded; throws with the file name on failure.
+void BeginRead(const std::string& path, const std::string& bytes, png_image* image) {
   *image = png_image{};
   image->version = PNG_IMAGE_VERSION;
-  if (!png_image_begin_read_from_file(image, path.c_str())) {
+  if (!png_image_begin_read_from_memory(image, bytes.data(), bytes.size())) {
     const std::string why = image->message;
     png_image_free(image);
     throw InputError(path + ": cannot read as PNG (" + why + ")");
+  }
+  if (image->width == 0 || image->height == 0 || image->width > kMaxPngSide ||
+      image->height > kMaxPngSide ||
+      std::uint64_t{image->width} * image->height > kMaxPngPixels) {
+    const std::string size = std::to_string(image->width) + "x" + std::to_string(image->height);
+    png_image_free(image);
+    throw InputError(path + ": PNG of " + size + " pixels, expected 1 to " +
+                     std::to_string(kMaxPngSide) + " on a side and at most " +
+                     std::to_string(kMaxPngPixels) + " pixels");
   }
 }
 
@@ -48,8 +60,9 @@ void WritePng(const std::string& path, const Image8& image) {
 }
 
 Image8 ReadPngGray(const std::string& path) {
+  const std::string bytes = ReadRegularFile(path);
   png_image p;
-  BeginRead(path, &p);
+  BeginRead(path, bytes, &p);
   p.format = PNG_FORMAT_GRAY;
   Image8 img;
   img.Resize(static_cast<int>(p.width), static_cast<int>(p.height), 1);
@@ -62,8 +75,9 @@ Image8 ReadPngGray(const std::string& path) {
 }
 
 PngSize ReadPngSize(const std::string& path) {
+  const std::string bytes = ReadRegularFile(path);
   png_image p;
-  BeginRead(path, &p);
+  BeginRead(path, bytes, &p);
   PngSize s{static_cast<int>(p.width), static_cast<int>(p.height)};
   png_image_free(&p);
   return s;

@@ -1,10 +1,16 @@
 #pragma once
 // PNG files for the CLI and tools (libpng): 8-bit gray or RGB images, written atomically.
+#include <cstdint>
 #include <string>
 
 #include "core/image.h"
 
 namespace pulsevs::io {
+
+// The largest image read: 16384 pixels on a side, 2^26 pixels (64 MiB gray) in all. The
+// header is checked before decoding, so a PNG that claims more is refused unread.
+inline constexpr unsigned kMaxPngSide = 16384;
+inline constexpr std::uint64_t kMaxPngPixels = std::uint64_t{1} << 26;
 
 // Encodes an 8-bit gray (channels 1) or RGB (channels 3) image as PNG bytes.
 std::string EncodePng(const Image8& image);

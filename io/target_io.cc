@@ -3,11 +3,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
 #include "core/error.h"
+#include "io/file.h"
 #include "io/png_io.h"
 #include "io/text.h"
 #include "io/yaml_util.h"
@@ -29,33 +29,84 @@ struct Box {
   int vertices = 0;
 };
 
-// The bounding box of an OBJ's vertices; throws unless every vertex lies in z = 0.
+// The first `count` numbers of an OBJ record, all finite; throws naming the line otherwise.
+std::vector<double> ObjNumbers(const std::string& rest, int count, const std::string& where,
+                               const char* expected) {
+  std::istringstream ls(rest);
+  std::vector<double> v(count);
+  for (double& x : v) {
+    if (!(ls >> x) || !std::isfinite(x)) {
+      throw InputError(where + ": malformed record, expected '" + expected +
+                       "' with finite numbers");
+    }
+  }
+  return v;
+}
+
+// Twice the signed area in the plate plane of the face's first triangle; throws for a
+// vertex index out of range. OBJ indices are 1-based, negative ones count from the end.
+double FaceArea2(const std::string& rest, const std::vector<Eigen::Vector2d>& xy,
+                 const std::string& where) {
+  std::istringstream ls(rest);
+  std::string token;
+  std::vector<Eigen::Vector2d> corners;
+  while (ls >> token) {
+    long i = 0;
+    try {
+      i = std::stol(token.substr(0, token.find('/')));
+    } catch (const std::exception&) {
+      throw InputError(where + ": malformed face vertex '" + token + "'");
+    }
+    const long n = static_cast<long>(xy.size());
+    const long k = i > 0 ? i - 1 : n + i;
+    if (i == 0 || k < 0 || k >= n) {
+      throw InputError(where + ": face vertex " + token + " refers to no vertex (" +
+                       std::to_string(n) + " so far)");
+    }
+    corners.push_back(xy[k]);
+  }
+  if (corners.size() < 3) throw InputError(where + ": a face needs at least 3 vertices");
+  const Eigen::Vector2d a = corners[1] - corners[0], b = corners[2] - corners[0];
+  return a.x() * b.y() - a.y() * b.x();
+}
+
+// The bounding box of an OBJ's vertices. Throws unless every vertex lies in z = 0, every
+// number is finite, every face refers to existing vertices and some face has an area.
 Box ObjPlaneBox(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the target mesh (no such file)");
+  std::istringstream in(ReadRegularFile(path));
   Box b;
+  std::vector<Eigen::Vector2d> xy;
+  double largest_area2 = 0.0;
   std::string line;
   int lineno = 0;
   while (std::getline(in, line)) {
     ++lineno;
-    if (line.size() < 2 || line[0] != 'v' || (line[1] != ' ' && line[1] != '\t')) continue;
-    std::istringstream ls(line.substr(2));
-    double x, y, z;
-    if (!(ls >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
-      throw InputError(path + ":" + std::to_string(lineno) +
-                       ": malformed vertex, expected 'v x y z' with finite numbers");
+    const std::string where = path + ":" + std::to_string(lineno);
+    const std::size_t sp = line.find_first_of(" \t");
+    const std::string tag = line.substr(0, sp);
+    const std::string rest = sp == std::string::npos ? "" : line.substr(sp);
+    if (tag == "vt") {
+      ObjNumbers(rest, 2, where, "vt u v");
+    } else if (tag == "f") {
+      largest_area2 = std::max(largest_area2, std::abs(FaceArea2(rest, xy, where)));
+    } else if (tag == "v") {
+      const std::vector<double> p = ObjNumbers(rest, 3, where, "v x y z");
+      if (std::abs(p[2]) > kPlaneTol) {
+        throw InputError(where + ": vertex z = " + Num(p[2]) +
+                         ", expected a planar target mesh in z = 0");
+      }
+      b.xmin = std::min(b.xmin, p[0]);
+      b.xmax = std::max(b.xmax, p[0]);
+      b.ymin = std::min(b.ymin, p[1]);
+      b.ymax = std::max(b.ymax, p[1]);
+      xy.emplace_back(p[0], p[1]);
+      ++b.vertices;
     }
-    if (std::abs(z) > kPlaneTol) {
-      throw InputError(path + ":" + std::to_string(lineno) + ": vertex z = " + Num(z) +
-                       ", expected a planar target mesh in z = 0");
-    }
-    b.xmin = std::min(b.xmin, x);
-    b.xmax = std::max(b.xmax, x);
-    b.ymin = std::min(b.ymin, y);
-    b.ymax = std::max(b.ymax, y);
-    ++b.vertices;
   }
   if (b.vertices < 3) throw InputError(path + ": the target mesh has no vertices");
+  if (!(largest_area2 > 1e-12)) {
+    throw InputError(path + ": the target mesh has no triangle of non-zero area");
+  }
   return b;
 }
 
@@ -77,7 +128,12 @@ TargetFeature ReadFeature(const YamlMap& m, const std::string& key, std::string*
   if (std::abs(p[2]) > kPlaneTol) {
     m.Fail("p", "z = " + Num(p[2]) + ": feature points must lie on the target plane z = 0");
   }
-  if (role != nullptr) *role = m.GetString("role", "");
+  if (role != nullptr) {
+    *role = m.GetString("role", "");
+    if (!role->empty() && *role != "orientation") {
+      m.Fail("role", "expected orientation (or no role), got '" + *role + "'");
+    }
+  }
   m.CheckNoUnknownKeys();
   (void)key;
   return f;
@@ -145,7 +201,10 @@ TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
     t.grid_rows = g.GetInt("rows");
     t.grid_cols = g.GetInt("cols");
     g.CheckNoUnknownKeys();
-    if (t.grid_rows < 0 || t.grid_cols < 0) root.Fail("grid", "expected rows, cols >= 0");
+    if (t.grid_rows < 0 || t.grid_cols < 0 || t.grid_rows > 1000 || t.grid_cols > 1000) {
+      root.Fail("grid", "expected rows and cols in [0, 1000], got " + std::to_string(t.grid_rows) +
+                            " x " + std::to_string(t.grid_cols));
+    }
   }
   const std::vector<YamlMap> features = root.GetMaps("features");
   if (features.empty()) root.Fail("features", "expected at least one feature");

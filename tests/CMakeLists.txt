@@ -13,6 +13,7 @@ endfunction()
 
 pulsevs_add_test(pose_test pose_test.cc LIBS pulsevs_core)
 pulsevs_add_test(yaml_util_test yaml_util_test.cc LIBS pulsevs_io)
+pulsevs_add_test(file_test file_test.cc LIBS pulsevs_io)
 pulsevs_add_test(schedule_test schedule_test.cc LIBS pulsevs_control)
 pulsevs_add_test(gain_tuning_test gain_tuning_test.cc LIBS pulsevs_control)
 pulsevs_add_test(servo_test servo_test.cc LIBS pulsevs_control)

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -211,6 +212,81 @@ TEST_F(BadAsset, BadValues) {
   SetUp();
   Replace("target.yaml", "texture_size: [3072, 3072]", "texture_size: [4096, 3072]");
   EXPECT_NE(Error().find("texture_size"), std::string::npos) << Error();
+}
+
+TEST_F(BadAsset, MeshRecordsAreChecked) {
+  Replace("plate.obj", "vt 0 1", "vt nan 1");
+  EXPECT_NE(Error().find("plate.obj:9: malformed record, expected 'vt u v'"), std::string::npos)
+      << Error();
+  SetUp();
+  Replace("plate.obj", "f 1/1/1 3/3/1 4/4/1", "f 1/1/1 3/3/1 9/4/1");
+  EXPECT_NE(Error().find("refers to no vertex"), std::string::npos) << Error();
+  SetUp();  // degenerate triangles only: every face repeats one vertex
+  Replace("plate.obj", "f 1/1/1 2/2/1 3/3/1", "f 1/1/1 2/2/1 2/2/1");
+  Replace("plate.obj", "f 1/1/1 3/3/1 4/4/1", "f 1/1/1 3/3/1 1/1/1");
+  EXPECT_NE(Error().find("no triangle of non-zero area"), std::string::npos) << Error();
+}
+
+TEST_F(BadAsset, GridSizeIsBoundedBeforeItIsMultiplied) {
+  // 65536 x 65536 overflows an int product: refused on its own bounds.
+  Replace("target.yaml", "grid: {rows: 0, cols: 0}", "grid: {rows: 65536, cols: 65536}");
+  const std::string e = Error();
+  EXPECT_NE(e.find("grid"), std::string::npos) << e;
+  EXPECT_NE(e.find("65536 x 65536"), std::string::npos) << e;
+}
+
+TEST_F(BadAsset, UnknownMarkerRole) {
+  Replace("target.yaml", "role: orientation", "role: banana");
+  EXPECT_NE(Error().find("banana"), std::string::npos) << Error();
+}
+
+TEST_F(BadAsset, InputsThatAreNotRegularFiles) {
+  fs::remove(dir_ / "texture.png");
+  fs::create_directory(dir_ / "texture.png");
+  EXPECT_NE(Error().find("texture.png"), std::string::npos) << Error();
+  fs::remove(dir_ / "texture.png");
+  // A FIFO must be refused at once, not block waiting for a writer.
+  ASSERT_EQ(::mkfifo((dir_ / "texture.png").c_str(), 0600), 0);
+  EXPECT_NE(Error().find("texture.png"), std::string::npos) << Error();
+  EXPECT_NE(ErrorOf([&] { ReadPngGray((dir_ / "texture.png").string()); }).find("is a FIFO"),
+            std::string::npos);
+  fs::remove(dir_ / "plate.obj");
+  ASSERT_EQ(::mkfifo((dir_ / "plate.obj").c_str(), 0600), 0);
+  EXPECT_NE(Error().find("plate.obj: is a FIFO, expected a regular file"), std::string::npos)
+      << Error();
+}
+
+std::string BigEndian(std::uint32_t v) {
+  return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16),
+                     static_cast<char>(v >> 8), static_cast<char>(v)};
+}
+
+// A PNG chunk: length, type, data, CRC-32 of type and data (PNG spec).
+std::string Chunk(const std::string& type, const std::string& data) {
+  const std::string body = type + data;
+  std::uint32_t crc = 0xffffffffu;
+  for (unsigned char c : body) {
+    crc ^= c;
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  return BigEndian(static_cast<std::uint32_t>(data.size())) + body + BigEndian(~crc);
+}
+
+// A PNG whose header claims width x height gray pixels, with an empty image stream.
+std::string PngHeader(std::uint32_t width, std::uint32_t height) {
+  return std::string("\x89PNG\r\n\x1a\n", 8) +
+         Chunk("IHDR", BigEndian(width) + BigEndian(height) + std::string("\x08\0\0\0\0", 5)) +
+         Chunk("IDAT", "") + Chunk("IEND", "");
+}
+
+TEST_F(BadAsset, HugePngHeaderIsRefusedBeforeDecoding) {
+  std::ofstream((dir_ / "texture.png").string(), std::ios::binary) << PngHeader(1000000, 1000000);
+  const std::string e = ErrorOf([&] { ReadPngGray((dir_ / "texture.png").string()); });
+  EXPECT_NE(e.find("1000000x1000000 pixels"), std::string::npos) << e;
+  EXPECT_NE(Error().find("1000000x1000000"), std::string::npos) << Error();
+  // A header within the bounds passes the size check (and then fails on the missing data).
+  std::ofstream((dir_ / "texture.png").string(), std::ios::binary) << PngHeader(64, 32);
+  EXPECT_EQ(ReadPngSize((dir_ / "texture.png").string()).width, 64);
 }
 
 TEST(TargetIo, AssetsRootFromEnvironment) {

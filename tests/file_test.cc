@@ -1,0 +1,87 @@
+// io/file.h: inputs only from regular files of bounded size, outputs only over files.
+#include "io/file.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/test_util.h"
+
+namespace pulsevs::io {
+namespace {
+
+namespace fs = std::filesystem;
+using test::ErrorOf;
+using test::ReadFile;
+
+fs::path Dir() { return test::TempDir("file_test"); }
+
+TEST(ReadRegularFile, ReadsWholeFiles) {
+  const std::string p = test::WriteFile(Dir(), "a.txt", std::string("x\0y", 3));
+  EXPECT_EQ(ReadRegularFile(p), std::string("x\0y", 3));
+  EXPECT_EQ(ReadRegularFile(test::WriteFile(Dir(), "empty.txt", "")), "");
+}
+
+TEST(ReadRegularFile, RefusesWhatIsNotARegularFile) {
+  EXPECT_EQ(ErrorOf([] { ReadRegularFile("/nonexistent/x.yaml"); }),
+            "/nonexistent/x.yaml: no such file");
+  const fs::path d = Dir() / "a-folder";
+  fs::create_directories(d);
+  EXPECT_EQ(ErrorOf([&] { ReadRegularFile(d.string()); }),
+            d.string() + ": is a directory, expected a regular file");
+  const fs::path fifo = Dir() / "fifo";
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  // Refused at once: opening a FIFO with no writer must not block.
+  EXPECT_EQ(ErrorOf([&] { ReadRegularFile(fifo.string()); }),
+            fifo.string() + ": is a FIFO, expected a regular file");
+  EXPECT_EQ(ErrorOf([] { ReadRegularFile("/dev/null"); }),
+            "/dev/null: is a character device, expected a regular file");
+  EXPECT_EQ(ErrorOf([] { ReadRegularFile(""); }), "expected a file path, got ''");
+}
+
+TEST(ReadRegularFile, RefusesFilesOverTheLimit) {
+  const std::string p = test::WriteFile(Dir(), "big.txt", std::string(101, 'a'));
+  EXPECT_EQ(ReadRegularFile(p, 101).size(), 101u);
+  EXPECT_NE(ErrorOf([&] { ReadRegularFile(p, 100); }).find("101 bytes, more than the 100"),
+            std::string::npos);
+}
+
+TEST(WriteFileAtomic, ReplacesWholeFiles) {
+  const std::string p = test::WriteFile(Dir(), "atomic.txt", "old contents that are longer");
+  WriteFileAtomic(p, "new");
+  EXPECT_EQ(ReadFile(p), "new");
+  const std::string fresh = (Dir() / "fresh.txt").string();
+  fs::remove(fresh);
+  WriteFileAtomic(fresh, "made");
+  EXPECT_EQ(ReadFile(fresh), "made");
+  for (const auto& e : fs::directory_iterator(Dir())) {  // no temporary left behind
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+}
+
+TEST(WriteFileAtomic, NeverReplacesWhatIsNotAFile) {
+  EXPECT_EQ(ErrorOf([] { WriteFileAtomic("/dev/null", "x"); }),
+            "/dev/null: is a character device, expected a regular file or a new path (outputs "
+            "replace only files)");
+  struct stat st;
+  ASSERT_EQ(::stat("/dev/null", &st), 0);
+  EXPECT_TRUE(S_ISCHR(st.st_mode));  // still the device
+  const fs::path d = Dir() / "out-folder";
+  fs::create_directories(d);
+  EXPECT_NE(ErrorOf([&] { WriteFileAtomic(d.string(), "x"); }).find("is a directory"),
+            std::string::npos);
+  EXPECT_TRUE(fs::is_directory(d));
+  EXPECT_EQ(ErrorOf([] { WriteFileAtomic("", "x"); }), "expected an output file path, got ''");
+  EXPECT_NE(ErrorOf([] { WriteFileAtomic("/nonexistent/dir/out.csv", "x"); })
+                .find("/nonexistent/dir/out.csv: cannot create a file beside it"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace pulsevs::io
