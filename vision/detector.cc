@@ -1,16 +1,14 @@
 #include "vision/detector.h"
 
 #include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
-#include <sstream>
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 namespace pulsevs::vision {
 
@@ -102,6 +100,47 @@ double SignedArea(const std::array<Eigen::Vector2d, 4>& q) {
 constexpr double kShapeRivalFactor = 3.0;
 constexpr double kShapeRivalMargin = 0.2;
 
+// Refine's binary blob: the flood-filled dark pixels, their centroid and second moments.
+struct BinaryBlob {
+  double n = 0.0;  // pixel count
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
+};
+
+// Refine's gray-weighted window: inside iff dᵀ M d <= 1 (window Mw, rim Mr).
+struct GrayWindow {
+  Eigen::Matrix2d Mw = Eigen::Matrix2d::Zero(), Mr = Eigen::Matrix2d::Zero();
+  double hx = 0.0, hy = 0.0;  // half extent of the rim, px
+};
+
+// Plate level and noise on the rim, and the darkest window pixel.
+struct Rim {
+  double paper = 0.0, noise = 0.0;
+  int ink = 255;
+};
+
+// Sums over the window, about the pixel nearest its centre: gray weights (s*) and the
+// indicator of their linear range (l*).
+struct WindowSums {
+  double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+  double ln = 0, lx = 0, lxx = 0, ly = 0, lyy = 0;
+};
+
+// A disc or marker where the prior puts it: centre and radius, px.
+struct PredictedDisc {
+  Eigen::Vector2d uv;
+  double r;
+};
+
+// One assignment of blobs to the target's features and markers, and what ranks it.
+struct Hypothesis {
+  std::vector<int> f, mk;  // blob per feature / marker, −1 if none
+  int nfeat = 0, nmark = 0;
+  double ss = 0.0;       // summed squared distances of the matches to their predictions, px²
+  double shape = -1.0;   // three-corner hypotheses: summed EllipseShapeMismatch of the matches
+  double x_dir_u = 0.0;  // image u-component of target +x at the centre
+};
+
 }  // namespace
 
 Eigen::Vector2d ImagedDiscCentreOffset(const Pose& X_CT, const PinholeCamera& camera,
@@ -120,8 +159,7 @@ std::string DetectorOptions::Validate() const {
   } else if (threshold < -1 || threshold > 255) {
     os << "threshold must be -1 (Otsu) or 0..255, got " << threshold;
   } else if (!(min_radius_px > 0.0) || !(max_radius_px > min_radius_px)) {
-    os << "need 0 < min_radius_px < max_radius_px, got " << min_radius_px << ", "
-       << max_radius_px;
+    os << "need 0 < min_radius_px < max_radius_px, got " << min_radius_px << ", " << max_radius_px;
   } else if (!(max_shape_error > 0.0) || !(size_tolerance > 0.0) || !(gate_fraction > 0.0) ||
              !(gate_fraction < 1.0)) {
     os << "max_shape_error and size_tolerance must be > 0 and gate_fraction in (0, 1)";
@@ -134,12 +172,12 @@ std::string DetectorOptions::Validate() const {
 struct TargetDetector::Impl {
   PlanarTarget target;
   DetectorOptions options;
-  std::string options_problem;            // options.Validate(), once
-  bool corners = false;                   // checkerboard
-  std::array<int, 4> corner_index{};      // features at the outer corners (−,−)(+,−)(+,+)(−,+)
-  double corner_orientation = 1.0;        // sign of the corner quad's area in T
-  double min_spacing_T = 0.0;             // smallest distance between two features/markers
-  std::vector<std::uint8_t> gray;         // RGB -> gray scratch
+  std::string options_problem;        // options.Validate(), once
+  bool corners = false;               // checkerboard
+  std::array<int, 4> corner_index{};  // features at the outer corners (−,−)(+,−)(+,+)(−,+)
+  double corner_orientation = 1.0;    // sign of the corner quad's area in T
+  double min_spacing_T = 0.0;         // smallest distance between two features/markers
+  std::vector<std::uint8_t> gray;     // RGB -> gray scratch
   struct Run {
     int i0, i1, j, parent;
   };
@@ -157,8 +195,38 @@ struct TargetDetector::Impl {
   const std::uint8_t* Gray(const Image8& im);
   void Scan(const std::uint8_t* g, int w, int h, const Rect& r, std::vector<Blob>* out);
   bool Refine(const std::uint8_t* g, int w, int h, int thr, Rect box, Blob* b) const;
+  bool FillDarkBlob(const std::uint8_t* g, int w, int h, int thr, const Rect& box,
+                    BinaryBlob* bin) const;
+  bool GrayPass(const std::uint8_t* g, int w, int h, int thr, const GrayWindow& win,
+                Eigen::Vector2d* c, Blob* b, double* moved) const;
+  bool PlausibleShape(const BinaryBlob& bin, const Blob& b) const;
+  void TrackBlobs(const std::uint8_t* g, int w, int h, const PinholeCamera& cam, const Pose& prior);
+  std::vector<PredictedDisc> PredictDiscs(const PinholeCamera& cam, const Pose& prior,
+                                          Rect* bb) const;
+  int TrackingThreshold(const std::uint8_t* g, int w, const Rect& bb) const;
+  bool RefineAtPrediction(const std::uint8_t* g, int w, int h, int thr, const PredictedDisc& p,
+                          Blob* b) const;
   Detection AssignDiscs(const std::vector<Blob>& blobs, const PinholeCamera& cam,
                         const Pose* prior) const;
+  std::vector<Hypothesis> Hypotheses(const std::vector<Blob>& bl, const PinholeCamera& cam,
+                                     const Pose* prior) const;
+  Hypothesis Match(const std::vector<Blob>& bl, const Eigen::Matrix3d& H,
+                   double scale_px_per_m) const;
+  int NearestPlausibleBlob(const std::vector<Blob>& bl, const std::vector<char>& used,
+                           const Eigen::Matrix3d& H, double gate, const TargetFeature& tf,
+                           double* d2) const;
+  std::array<Eigen::Vector2d, 4> CornerQuadT() const;
+  void AddQuadrilateralHypotheses(const std::vector<Blob>& bl, const std::vector<int>& pool,
+                                  std::vector<Hypothesis>* hyps) const;
+  bool AnyWithAllCorners(const std::vector<Hypothesis>& hyps) const;
+  void AddThreeCornerHypotheses(const std::vector<Blob>& bl, const std::vector<int>& pool,
+                                std::vector<Hypothesis>* hyps) const;
+  void AddThreeCornerFits(const std::vector<Blob>& bl, const std::array<int, 3>& t3,
+                          std::vector<Hypothesis>* hyps) const;
+  double MatchedShapeMismatch(const std::vector<Blob>& bl, const Hypothesis& hyp,
+                              const Eigen::Matrix2d& J) const;
+  int ResolveTies(const std::vector<Hypothesis>& hyps, int bi, Detection* d) const;
+  void AssignFromHypothesis(const std::vector<Blob>& bl, const Hypothesis& h, Detection* d) const;
   Detection DetectCorners(const Image8& im, const std::uint8_t* g, const PinholeCamera& cam,
                           const Pose* prior);
   void Finish(const PinholeCamera& cam, Detection* d) const;
@@ -214,28 +282,158 @@ const std::uint8_t* TargetDetector::Impl::Gray(const Image8& im) {
   return gray.data();
 }
 
+namespace {
+
+// The darkest pixel below thr in the central third of gb (at least one pixel), as an index
+// into gb; -1 if none.
+int DarkestSeed(const std::uint8_t* g, int w, const Rect& gb, int thr) {
+  const int bw = gb.x1 - gb.x0, bh = gb.y1 - gb.y0;
+  int seed = -1, darkest = thr;
+  const int qx0 = gb.x0 + bw / 3, qx1 = gb.x1 - bw / 3, qy0 = gb.y0 + bh / 3, qy1 = gb.y1 - bh / 3;
+  for (int y = qy0; y < std::max(qy1, qy0 + 1); ++y) {
+    for (int x = qx0; x < std::max(qx1, qx0 + 1); ++x) {
+      if (g[y * w + x] < darkest) {
+        darkest = g[y * w + x];
+        seed = (y - gb.y0) * bw + (x - gb.x0);
+      }
+    }
+  }
+  return seed;
+}
+
+// The binary ellipse (semi-axes 2√λ of the second moments S) grown by 3 px for the blurred
+// edge; the rim is the next 1.5 px.
+GrayWindow WindowFor(const Eigen::Matrix2d& S) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+  const Eigen::Vector2d lam = es.eigenvalues().cwiseMax(1e-6);
+  const Eigen::Vector2d e1 = es.eigenvectors().col(0), e2 = es.eigenvectors().col(1);
+  const double A = 2.0 * std::sqrt(lam(0)) + 3.0, B = 2.0 * std::sqrt(lam(1)) + 3.0;
+  const double Ar = A + 1.5, Br = B + 1.5;
+  GrayWindow win;
+  win.hx = std::sqrt(Ar * Ar * e1.x() * e1.x() + Br * Br * e2.x() * e2.x()) + 1.0;
+  win.hy = std::sqrt(Ar * Ar * e1.y() * e1.y() + Br * Br * e2.y() * e2.y()) + 1.0;
+  win.Mw = e1 * e1.transpose() / (A * A) + e2 * e2.transpose() / (B * B);
+  win.Mr = e1 * e1.transpose() / (Ar * Ar) + e2 * e2.transpose() / (Br * Br);
+  return win;
+}
+
+// Pixel columns [x0, x1] of row offset dy (from centre cx) inside dᵀ M d <= 1.
+void RowSpan(const Eigen::Matrix2d& M, double cx, double dy, int* x0, int* x1) {
+  const double disc = M(0, 1) * M(0, 1) * dy * dy - M(0, 0) * (M(1, 1) * dy * dy - 1.0);
+  if (disc < 0.0) {
+    *x0 = 1;
+    *x1 = 0;
+    return;
+  }
+  const double r = std::sqrt(disc), m = -M(0, 1) * dy;
+  *x0 = static_cast<int>(std::ceil(cx + (m - r) / M(0, 0)));
+  *x1 = static_cast<int>(std::floor(cx + (m + r) / M(0, 0)));
+}
+
+// The rim of the window at c over rows [y_lo, y_hi]; false if a rim pixel is dark (the blob
+// is not isolated) or the rim has too few pixels.
+bool MeasureRim(const std::uint8_t* g, int w, int thr, const GrayWindow& win,
+                const Eigen::Vector2d& c, int y_lo, int y_hi, Rim* rim) {
+  double s = 0.0, s2 = 0.0;
+  int n = 0, ink = 255;
+  for (int y = y_lo; y <= y_hi; ++y) {
+    const std::uint8_t* row = g + y * w;
+    const double dy = y - c.y();
+    int ro0, ro1, ri0, ri1;
+    RowSpan(win.Mr, c.x(), dy, &ro0, &ro1);
+    RowSpan(win.Mw, c.x(), dy, &ri0, &ri1);
+    if (ri0 > ri1) ri0 = ri1 = ro1 + 1;  // no window pixel on this row
+    for (int x = ro0; x <= ro1; ++x) {
+      if (x == ri0 && ri0 <= ri1) {
+        for (int k = ri0; k <= ri1; ++k) ink = std::min<int>(ink, row[k]);
+        x = ri1;
+        continue;
+      }
+      const int v = row[x];
+      if (v < thr) return false;
+      s += v;
+      s2 += static_cast<double>(v) * v;
+      ++n;
+    }
+  }
+  if (n < 8) return false;
+  rim->paper = s / n;
+  rim->noise = std::sqrt(std::max(0.0, s2 / n - rim->paper * rim->paper));
+  rim->ink = ink;
+  return true;
+}
+
+// Window sums about the pixel (cx, cy) for the weight w = clamp((paper − I)·inv, 0, 1).
+WindowSums SumWindow(const std::uint8_t* g, int w, const Eigen::Matrix2d& Mw,
+                     const Eigen::Vector2d& c, int cx, int cy, int y_lo, int y_hi, double paper,
+                     double inv) {
+  // Weight per gray level (LUT). lin: 1 where the weight is in its linear range (the
+  // pixels whose noise moves the centre), for the centre's σ.
+  double lut[256], lin[256];
+  for (int v = 0; v < 256; ++v) {
+    const double u = (paper - v) * inv;
+    lut[v] = std::clamp(u, 0.0, 1.0);
+    lin[v] = u > 0.0 && u < 1.0 ? 1.0 : 0.0;
+  }
+  WindowSums s;
+  for (int y = y_lo; y <= y_hi; ++y) {
+    const std::uint8_t* row = g + y * w;
+    int x0, x1;
+    RowSpan(Mw, c.x(), y - c.y(), &x0, &x1);
+    const double dy = y - cy;
+    double rw = 0, rx = 0, rxx = 0, qn = 0, qx = 0, qxx = 0;
+    for (int x = x0; x <= x1; ++x) {
+      const double wt = lut[row[x]], l = lin[row[x]];
+      const double dx = x - cx;
+      rw += wt;
+      rx += wt * dx;
+      rxx += wt * dx * dx;
+      qn += l;
+      qx += l * dx;
+      qxx += l * dx * dx;
+    }
+    s.sw += rw;
+    s.sx += rx;
+    s.sxx += rxx;
+    s.sy += rw * dy;
+    s.syy += rw * dy * dy;
+    s.sxy += rx * dy;
+    s.ln += qn;
+    s.lx += qx;
+    s.lxx += qxx;
+    s.ly += qn * dy;
+    s.lyy += qn * dy * dy;
+  }
+  return s;
+}
+
+}  // namespace
+
 bool TargetDetector::Impl::Refine(const std::uint8_t* g, int w, int h, int thr, Rect box,
                                   Blob* b) const {
-  // 1. The blob's own dark pixels: flood fill (4-connected, value < thr) from the darkest
-  //    pixel of the box's central part, inside the box grown by 2 px. A fill that reaches
-  //    the grown box's border is not an isolated blob (or is cut by the image border).
+  BinaryBlob bin;
+  if (!FillDarkBlob(g, w, h, thr, box, &bin)) return false;
+  const GrayWindow win = WindowFor(bin.S);
+  Eigen::Vector2d c = bin.centre;
+  for (int pass = 0; pass < 2; ++pass) {
+    double moved = 0.0;
+    if (!GrayPass(g, w, h, thr, win, &c, b, &moved)) return false;
+    // A second pass re-centres the window when the first moved the centre noticeably.
+    if (moved < 0.1) break;
+  }
+  return PlausibleShape(bin, *b);
+}
+
+// The blob's own dark pixels: flood fill (4-connected, value < thr) from the darkest pixel of
+// the box's central part, inside the box grown by 2 px. A fill that reaches the grown box's
+// border is not an isolated blob (or is cut by the image border).
+bool TargetDetector::Impl::FillDarkBlob(const std::uint8_t* g, int w, int h, int thr,
+                                        const Rect& box, BinaryBlob* bin) const {
   const Rect gb{box.x0 - 2, box.y0 - 2, box.x1 + 2, box.y1 + 2};
   if (gb.x0 < 0 || gb.y0 < 0 || gb.x1 > w || gb.y1 > h) return false;
   const int bw = gb.x1 - gb.x0, bh = gb.y1 - gb.y0;
   if (bw < 3 || bh < 3) return false;
-  int seed = -1, darkest = thr;
-  {
-    const int qx0 = gb.x0 + bw / 3, qx1 = gb.x1 - bw / 3, qy0 = gb.y0 + bh / 3,
-              qy1 = gb.y1 - bh / 3;
-    for (int y = qy0; y < std::max(qy1, qy0 + 1); ++y) {
-      for (int x = qx0; x < std::max(qx1, qx0 + 1); ++x) {
-        if (g[y * w + x] < darkest) {
-          darkest = g[y * w + x];
-          seed = (y - gb.y0) * bw + (x - gb.x0);
-        }
-      }
-    }
-  }
+  const int seed = DarkestSeed(g, w, gb, thr);
   if (seed < 0) return false;
   fill_mark.assign(static_cast<std::size_t>(bw) * bh, 0);
   fill_stack.clear();
@@ -263,132 +461,58 @@ bool TargetDetector::Impl::Refine(const std::uint8_t* g, int w, int h, int thr, 
   }
   if (n0 < 3) return false;
   const double mx0 = sx0 / n0, my0 = sy0 / n0;
-  Eigen::Vector2d c(gb.x0 + mx0, gb.y0 + my0);
-  Eigen::Matrix2d S;
-  S << xx0 / n0 - mx0 * mx0 + 1.0 / 12, xy0 / n0 - mx0 * my0, xy0 / n0 - mx0 * my0,
+  bin->n = n0;
+  bin->centre = Eigen::Vector2d(gb.x0 + mx0, gb.y0 + my0);
+  bin->S << xx0 / n0 - mx0 * mx0 + 1.0 / 12, xy0 / n0 - mx0 * my0, xy0 / n0 - mx0 * my0,
       yy0 / n0 - my0 * my0 + 1.0 / 12;
-  // 2. Gray-weighted moments in an elliptical window: the binary ellipse (semi-axes 2√λ of
-  //    its second moments) grown by 3 px for the blurred edge; the rim is the next 1.5 px.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
-  const Eigen::Vector2d lam = es.eigenvalues().cwiseMax(1e-6);
-  const Eigen::Vector2d e1 = es.eigenvectors().col(0), e2 = es.eigenvectors().col(1);
-  const double A = 2.0 * std::sqrt(lam(0)) + 3.0, B = 2.0 * std::sqrt(lam(1)) + 3.0;
-  const double Ar = A + 1.5, Br = B + 1.5;
-  const double hx = std::sqrt(Ar * Ar * e1.x() * e1.x() + Br * Br * e2.x() * e2.x()) + 1.0;
-  const double hy = std::sqrt(Ar * Ar * e1.y() * e1.y() + Br * Br * e2.y() * e2.y()) + 1.0;
-  // Quadratic forms of the window and rim ellipses: inside iff dᵀ M d <= 1.
-  const Eigen::Matrix2d Mw = e1 * e1.transpose() / (A * A) + e2 * e2.transpose() / (B * B);
-  const Eigen::Matrix2d Mr = e1 * e1.transpose() / (Ar * Ar) + e2 * e2.transpose() / (Br * Br);
-  // Pixel columns [x0, x1] of row offset dy (from centre cx_) inside dᵀ M d <= 1.
-  const auto span = [](const Eigen::Matrix2d& M, double cx_, double dy, int* x0, int* x1) {
-    const double disc = M(0, 1) * M(0, 1) * dy * dy - M(0, 0) * (M(1, 1) * dy * dy - 1.0);
-    if (disc < 0.0) {
-      *x0 = 1;
-      *x1 = 0;
-      return;
-    }
-    const double r = std::sqrt(disc), m = -M(0, 1) * dy;
-    *x0 = static_cast<int>(std::ceil(cx_ + (m - r) / M(0, 0)));
-    *x1 = static_cast<int>(std::floor(cx_ + (m + r) / M(0, 0)));
-  };
-  for (int pass = 0; pass < 2; ++pass) {
-    const int x_lo = static_cast<int>(std::floor(c.x() - hx)), x_hi = static_cast<int>(std::ceil(c.x() + hx));
-    const int y_lo = static_cast<int>(std::floor(c.y() - hy)), y_hi = static_cast<int>(std::ceil(c.y() + hy));
-    if (x_lo < 0 || y_lo < 0 || x_hi >= w || y_hi >= h) return false;  // cut by the border
-    // Rim: plate level and noise; a dark rim pixel means the blob is not isolated.
-    double s = 0.0, s2 = 0.0;
-    int n = 0, ink = 255;
-    for (int y = y_lo; y <= y_hi; ++y) {
-      const std::uint8_t* row = g + y * w;
-      const double dy = y - c.y();
-      int ro0, ro1, ri0, ri1;
-      span(Mr, c.x(), dy, &ro0, &ro1);
-      span(Mw, c.x(), dy, &ri0, &ri1);
-      if (ri0 > ri1) ri0 = ri1 = ro1 + 1;  // no window pixel on this row
-      for (int x = ro0; x <= ro1; ++x) {
-        if (x == ri0 && ri0 <= ri1) {
-          for (int k = ri0; k <= ri1; ++k) ink = std::min<int>(ink, row[k]);
-          x = ri1;
-          continue;
-        }
-        const int v = row[x];
-        if (v < thr) return false;
-        s += v;
-        s2 += static_cast<double>(v) * v;
-        ++n;
-      }
-    }
-    if (n < 8) return false;
-    const double paper = s / n;
-    const double noise = std::sqrt(std::max(0.0, s2 / n - paper * paper));
-    const double contrast = paper - ink;
-    if (contrast < options.min_contrast) return false;
-    const double inv = 1.0 / contrast;
-    // Weight per gray level (LUT). lin: 1 where the weight is in its linear range (the
-    // pixels whose noise moves the centre), for the centre's σ.
-    double lut[256], lin[256];
-    for (int v = 0; v < 256; ++v) {
-      const double u = (paper - v) * inv;
-      lut[v] = std::clamp(u, 0.0, 1.0);
-      lin[v] = u > 0.0 && u < 1.0 ? 1.0 : 0.0;
-    }
-    const int cx = static_cast<int>(std::lround(c.x())), cy = static_cast<int>(std::lround(c.y()));
-    double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-    double ln = 0, lx = 0, lxx = 0, ly = 0, lyy = 0;
-    for (int y = y_lo; y <= y_hi; ++y) {
-      const std::uint8_t* row = g + y * w;
-      int x0, x1;
-      span(Mw, c.x(), y - c.y(), &x0, &x1);
-      const double dy = y - cy;
-      double rw = 0, rx = 0, rxx = 0, qn = 0, qx = 0, qxx = 0;
-      for (int x = x0; x <= x1; ++x) {
-        const double wt = lut[row[x]], l = lin[row[x]];
-        const double dx = x - cx;
-        rw += wt;
-        rx += wt * dx;
-        rxx += wt * dx * dx;
-        qn += l;
-        qx += l * dx;
-        qxx += l * dx * dx;
-      }
-      sw += rw;
-      sx += rx;
-      sxx += rxx;
-      sy += rw * dy;
-      syy += rw * dy * dy;
-      sxy += rx * dy;
-      ln += qn;
-      lx += qx;
-      lxx += qxx;
-      ly += qn * dy;
-      lyy += qn * dy * dy;
-    }
-    if (!(sw > 0.0)) return false;
-    const double mx = sx / sw, my = sy / sw;
-    const Eigen::Vector2d moved = Eigen::Vector2d(cx + mx, cy + my) - c;
-    c = Eigen::Vector2d(cx + mx, cy + my);
-    b->centre = c;
-    b->area_px = sw;
-    b->cov << sxx / sw - mx * mx, sxy / sw - mx * my, sxy / sw - mx * my, syy / sw - my * my;
-    b->ink = ink;
-    b->paper = paper;
-    // Centre σ from the rim noise through the linear part of the weights:
-    // σ_x² = σ_g² Σ_lin (x − c)² / (contrast · Σw)².
-    const double ex = std::max(0.0, lxx - 2.0 * mx * lx + mx * mx * ln);
-    const double ey = std::max(0.0, lyy - 2.0 * my * ly + my * my * ln);
-    const double sc = noise * inv / sw;
-    b->sigma_px = std::max(options.sigma_floor_px, sc * std::sqrt(0.5 * (ex + ey)));
-    // A second pass re-centres the window when the first moved the centre noticeably.
-    if (moved.norm() < 0.1) break;
-  }
-  // Shape: the filled pixels against the ellipse of their own second moments (binary, so
-  // gray-level noise in the window margin does not enter; it would inflate the weighted
-  // moments of small blobs such as the orientation dot).
-  const double det = S.determinant();
-  if (!(det > 0.0) || !(b->cov.determinant() > 0.0)) return false;
+  return true;
+}
+
+// Gray-weighted moments in the window centred at *c: the blob's centre (*c moves there, by
+// *moved px), area, moments, levels and centre σ; false if the blob is rejected.
+bool TargetDetector::Impl::GrayPass(const std::uint8_t* g, int w, int h, int thr,
+                                    const GrayWindow& win, Eigen::Vector2d* c, Blob* b,
+                                    double* moved) const {
+  const int x_lo = static_cast<int>(std::floor(c->x() - win.hx));
+  const int x_hi = static_cast<int>(std::ceil(c->x() + win.hx));
+  const int y_lo = static_cast<int>(std::floor(c->y() - win.hy));
+  const int y_hi = static_cast<int>(std::ceil(c->y() + win.hy));
+  if (x_lo < 0 || y_lo < 0 || x_hi >= w || y_hi >= h) return false;  // cut by the border
+  Rim rim;
+  if (!MeasureRim(g, w, thr, win, *c, y_lo, y_hi, &rim)) return false;
+  const double contrast = rim.paper - rim.ink;
+  if (contrast < options.min_contrast) return false;
+  const double inv = 1.0 / contrast;
+  const int cx = static_cast<int>(std::lround(c->x())), cy = static_cast<int>(std::lround(c->y()));
+  const WindowSums s = SumWindow(g, w, win.Mw, *c, cx, cy, y_lo, y_hi, rim.paper, inv);
+  if (!(s.sw > 0.0)) return false;
+  const double mx = s.sx / s.sw, my = s.sy / s.sw;
+  *moved = (Eigen::Vector2d(cx + mx, cy + my) - *c).norm();
+  *c = Eigen::Vector2d(cx + mx, cy + my);
+  b->centre = *c;
+  b->area_px = s.sw;
+  b->cov << s.sxx / s.sw - mx * mx, s.sxy / s.sw - mx * my, s.sxy / s.sw - mx * my,
+      s.syy / s.sw - my * my;
+  b->ink = rim.ink;
+  b->paper = rim.paper;
+  // Centre σ from the rim noise through the linear part of the weights:
+  // σ_x² = σ_g² Σ_lin (x − c)² / (contrast · Σw)².
+  const double ex = std::max(0.0, s.lxx - 2.0 * mx * s.lx + mx * mx * s.ln);
+  const double ey = std::max(0.0, s.lyy - 2.0 * my * s.ly + my * my * s.ln);
+  const double sc = rim.noise * inv / s.sw;
+  b->sigma_px = std::max(options.sigma_floor_px, sc * std::sqrt(0.5 * (ex + ey)));
+  return true;
+}
+
+// Shape: the filled pixels against the ellipse of their own second moments (binary, so
+// gray-level noise in the window margin does not enter; it would inflate the weighted
+// moments of small blobs such as the orientation dot). Size: the weighted area.
+bool TargetDetector::Impl::PlausibleShape(const BinaryBlob& bin, const Blob& b) const {
+  const double det = bin.S.determinant();
+  if (!(det > 0.0) || !(b.cov.determinant() > 0.0)) return false;
   const double ellipse_area = 4.0 * M_PI * std::sqrt(det);
-  if (std::abs(n0 / ellipse_area - 1.0) > options.max_shape_error) return false;
-  const double req = std::sqrt(b->area_px / M_PI);
+  if (std::abs(bin.n / ellipse_area - 1.0) > options.max_shape_error) return false;
+  const double req = std::sqrt(b.area_px / M_PI);
   return req >= options.min_radius_px && req <= options.max_radius_px;
 }
 
@@ -481,171 +605,102 @@ std::vector<Blob> TargetDetector::FindBlobs(const Image8& image) {
   return out;
 }
 
+namespace {
+
+// More features matched, then more markers.
+bool MoreMatches(const Hypothesis& a, const Hypothesis& b) {
+  return a.nfeat != b.nfeat ? a.nfeat > b.nfeat : a.nmark > b.nmark;
+}
+
+// Within one family: counts, then shape (three corners) or residual (quadrilaterals, prior).
+bool Better(const Hypothesis& a, const Hypothesis& b) {
+  if (MoreMatches(a, b) || MoreMatches(b, a)) return MoreMatches(a, b);
+  return a.shape >= 0.0 ? a.shape < b.shape : a.ss < b.ss;
+}
+
+// Quadrilateral (and prior) hypotheses rank by counts then residual; three-corner ones
+// among themselves by counts then shape, and the best of those wins only with strictly
+// higher counts (a quadrilateral explaining as much is exact where the affine map is not).
+int BestHypothesis(const std::vector<Hypothesis>& hyps) {
+  int bi = -1, b3 = -1;
+  for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
+    int& b = hyps[k].shape >= 0.0 ? b3 : bi;
+    if (b < 0 || Better(hyps[k], hyps[b])) b = k;
+  }
+  if (bi < 0 || (b3 >= 0 && MoreMatches(hyps[b3], hyps[bi]))) bi = b3;
+  return bi;
+}
+
+// Convex hull of the blob centres, simplified, as the pool of corner candidates.
+std::vector<int> CornerCandidates(const std::vector<Blob>& bl) {
+  std::vector<cv::Point2f> pts(bl.size());
+  for (std::size_t k = 0; k < bl.size(); ++k) {
+    pts[k] =
+        cv::Point2f(static_cast<float>(bl[k].centre.x()), static_cast<float>(bl[k].centre.y()));
+  }
+  std::vector<int> hull_idx;
+  cv::convexHull(pts, hull_idx, false, false);
+  std::vector<int> pool;
+  for (std::size_t a = 0; a < hull_idx.size(); ++a) {
+    // Drop vertices that are nearly collinear with their neighbours (edge points).
+    const auto& p0 = bl[hull_idx[(a + hull_idx.size() - 1) % hull_idx.size()]].centre;
+    const auto& p1 = bl[hull_idx[a]].centre;
+    const auto& p2 = bl[hull_idx[(a + 1) % hull_idx.size()]].centre;
+    const double turn =
+        std::abs(Cross(p1 - p0, p2 - p1)) / ((p1 - p0).norm() * (p2 - p1).norm() + 1e-12);
+    if (turn > 0.05 || hull_idx.size() <= 4) pool.push_back(hull_idx[a]);
+  }
+  if (pool.size() > 12) pool.resize(12);
+  return pool;
+}
+
+// The centres of the 4 blobs q in cyclic order: by angle about their centroid, orientation
+// as in T (sign `orientation` of the signed area).
+std::array<Eigen::Vector2d, 4> OrientedQuad(const std::vector<Blob>& bl, std::array<int, 4> q,
+                                            double orientation) {
+  Eigen::Vector2d m = Eigen::Vector2d::Zero();
+  for (int k : q) m += bl[k].centre;
+  m /= 4.0;
+  std::sort(q.begin(), q.end(), [&](int i, int j) {
+    const Eigen::Vector2d u = bl[i].centre - m, v = bl[j].centre - m;
+    return std::atan2(u.y(), u.x()) < std::atan2(v.y(), v.x());
+  });
+  std::array<Eigen::Vector2d, 4> iq;
+  for (int k = 0; k < 4; ++k) iq[k] = bl[q[k]].centre;
+  if (SignedArea(iq) * orientation < 0) {
+    std::reverse(q.begin(), q.end());
+    for (int k = 0; k < 4; ++k) iq[k] = bl[q[k]].centre;
+  }
+  return iq;
+}
+
+// The outcome of the chosen assignment: kOk with ≥ 4 correspondences of which ≥ 3 features,
+// unless already kAmbiguous; `partial` and its message where features are missing.
+void SetAssignmentStatus(std::size_t nf, Detection* d) {
+  if (d->status != Status::kAmbiguous) {
+    if (d->features.size() + d->markers.size() < 4 || d->features.size() < 3) {
+      d->status = d->features.empty() ? Status::kLost : Status::kTooFewFeatures;
+    } else {
+      d->status = Status::kOk;
+    }
+  }
+  d->partial = !d->missing.empty();
+  if (d->partial && d->message.empty()) {
+    d->message = std::to_string(d->missing.size()) + " of " + std::to_string(nf) +
+                 " features missing (occluded or out of view)";
+  }
+}
+
+}  // namespace
+
 // Assignment of blobs to discs; see the header.
 Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const PinholeCamera& cam,
                                             const Pose* prior) const {
   Detection best;
   best.num_blobs = static_cast<int>(bl.size());
-  const std::size_t nf = target.features.size(), nm = target.markers.size();
-  struct Hyp {
-    std::vector<int> f, mk;  // blob per feature / marker, −1 if none
-    int nfeat = 0, nmark = 0;
-    double ss = 0.0;
-    double shape = -1.0;   // three-corner hypotheses: summed EllipseShapeMismatch of the matches
-    double x_dir_u = 0.0;  // image u-component of target +x at the centre
-  };
-  // Match every feature and marker to its nearest unused plausible blob given a prediction.
-  const auto match = [&](const auto& predict, const auto& area_scale, double scale_px_per_m) {
-    Hyp hyp;
-    hyp.f.assign(nf, -1);
-    hyp.mk.assign(nm, -1);
-    std::vector<char> used(bl.size(), 0);
-    const double gate = std::max(2.0, options.gate_fraction * min_spacing_T * scale_px_per_m);
-    const auto one = [&](const TargetFeature& tf, int* slot) {
-      const Eigen::Vector2d p = predict(tf.p_TF_T);
-      const double a_pred = M_PI * tf.radius_m * tf.radius_m * area_scale(tf.p_TF_T);
-      int bi = -1;
-      double bd = gate * gate;
-      for (std::size_t k = 0; k < bl.size(); ++k) {
-        if (used[k]) continue;
-        const double d = (bl[k].centre - p).squaredNorm();
-        if (d >= bd) continue;
-        if (tf.radius_m > 0.0 && std::abs(std::log(bl[k].area_px / a_pred)) > options.size_tolerance) {
-          continue;
-        }
-        bd = d;
-        bi = static_cast<int>(k);
-      }
-      if (bi >= 0) {
-        used[bi] = 1;
-        *slot = bi;
-        hyp.ss += bd;
-        return true;
-      }
-      return false;
-    };
-    for (std::size_t i = 0; i < nf; ++i) hyp.nfeat += one(target.features[i], &hyp.f[i]);
-    for (std::size_t i = 0; i < nm; ++i) hyp.nmark += one(target.markers[i], &hyp.mk[i]);
-    hyp.x_dir_u = predict(Eigen::Vector3d(0.01, 0, 0)).x() - predict(Eigen::Vector3d::Zero()).x();
-    return hyp;
-  };
-  std::vector<Hyp> hyps;
-  if (prior != nullptr) {
-    best.used_prior = true;
-    const Eigen::Matrix3d H = PlaneToPixelHomography(*prior, cam);
-    const double z = std::max(1e-6, prior->translation().z());
-    hyps.push_back(match([&](const Eigen::Vector3d& p) { return Apply(H, p.head<2>()); },
-                         [&](const Eigen::Vector3d& p) { return AreaScale(H, p.head<2>()); },
-                         cam.fx / z));
-  } else if (bl.size() >= 4 && nf >= 4) {
-    // Convex hull of the blob centres, simplified, as the pool of corner candidates.
-    std::vector<cv::Point2f> pts(bl.size());
-    for (std::size_t k = 0; k < bl.size(); ++k) {
-      pts[k] = cv::Point2f(static_cast<float>(bl[k].centre.x()), static_cast<float>(bl[k].centre.y()));
-    }
-    std::vector<int> hull_idx;
-    cv::convexHull(pts, hull_idx, false, false);
-    std::vector<int> pool;
-    for (std::size_t a = 0; a < hull_idx.size(); ++a) {
-      // Drop vertices that are nearly collinear with their neighbours (edge points).
-      const auto& p0 = bl[hull_idx[(a + hull_idx.size() - 1) % hull_idx.size()]].centre;
-      const auto& p1 = bl[hull_idx[a]].centre;
-      const auto& p2 = bl[hull_idx[(a + 1) % hull_idx.size()]].centre;
-      const double turn = std::abs(Cross(p1 - p0, p2 - p1)) / ((p1 - p0).norm() * (p2 - p1).norm() + 1e-12);
-      if (turn > 0.05 || hull_idx.size() <= 4) pool.push_back(hull_idx[a]);
-    }
-    if (pool.size() > 12) pool.resize(12);
-    std::array<Eigen::Vector2d, 4> tq;
-    for (int i = 0; i < 4; ++i) tq[i] = target.features[corner_index[i]].p_TF_T.head<2>();
-    const int np = static_cast<int>(pool.size());
-    for (int a = 0; a < np; ++a) {
-      for (int b = a + 1; b < np; ++b) {
-        for (int c = b + 1; c < np; ++c) {
-          for (int d = c + 1; d < np; ++d) {
-            std::array<int, 4> q = {pool[a], pool[b], pool[c], pool[d]};
-            // Order by angle about the centroid; orientation as in T.
-            Eigen::Vector2d m = Eigen::Vector2d::Zero();
-            for (int k : q) m += bl[k].centre;
-            m /= 4.0;
-            std::sort(q.begin(), q.end(), [&](int i, int j) {
-              const Eigen::Vector2d u = bl[i].centre - m, v = bl[j].centre - m;
-              return std::atan2(u.y(), u.x()) < std::atan2(v.y(), v.x());
-            });
-            std::array<Eigen::Vector2d, 4> iq;
-            for (int k = 0; k < 4; ++k) iq[k] = bl[q[k]].centre;
-            if (SignedArea(iq) * corner_orientation < 0) {
-              std::reverse(q.begin(), q.end());
-              for (int k = 0; k < 4; ++k) iq[k] = bl[q[k]].centre;
-            }
-            for (int shift = 0; shift < 4; ++shift) {
-              std::array<Eigen::Vector2d, 4> rq;
-              for (int k = 0; k < 4; ++k) rq[k] = iq[(k + shift) % 4];
-              Eigen::Matrix3d H;
-              if (!Homography4(tq, rq, &H)) continue;
-              const double sc = std::sqrt(AreaScale(H, Eigen::Vector2d::Zero()));
-              if (!std::isfinite(sc) || sc <= 0.0) continue;
-              hyps.push_back(match([&](const Eigen::Vector3d& p) { return Apply(H, p.head<2>()); },
-                                   [&](const Eigen::Vector3d& p) { return AreaScale(H, p.head<2>()); },
-                                   sc));
-            }
-          }
-        }
-      }
-    }
-    // An outer corner hidden (occluded, out of view) with no prior leaves every quadrilateral
-    // above one corner short. For targets with markers, hypotheses from 3 hull blobs at 3 of
-    // the 4 corners: the affine map through them predicts the rest (off by a few px under
-    // perspective, well inside the gate). Three corners and a marker on an edge admit a
-    // mirror assignment that matches as well (the third blob next to the one or the other
-    // end of the marked edge); the blob shapes tell them apart, as each hypothesis predicts
-    // every ellipse's shape and a wrong one implies a steep tilt that the ellipses lack.
-    bool corners_found = false;
-    for (const Hyp& hq : hyps) {
-      bool all = true;
-      for (int c = 0; c < 4; ++c) all = all && hq.f[corner_index[c]] >= 0;
-      corners_found = corners_found || all;
-    }
-    if (!corners_found && nm > 0) {
-      for (int a = 0; a < np; ++a) {
-        for (int b = a + 1; b < np; ++b) {
-          for (int c = b + 1; c < np; ++c) {
-            std::array<int, 3> t3 = {pool[a], pool[b], pool[c]};
-            if (Cross(bl[t3[1]].centre - bl[t3[0]].centre, bl[t3[2]].centre - bl[t3[0]].centre) *
-                    corner_orientation <
-                0) {
-              std::swap(t3[1], t3[2]);
-            }
-            for (int hidden = 0; hidden < 4; ++hidden) {
-              std::array<Eigen::Vector2d, 3> tc;  // the other corners, in cyclic order
-              for (int k = 0; k < 3; ++k) tc[k] = tq[(hidden + 1 + k) % 4];
-              for (int shift = 0; shift < 3; ++shift) {
-                std::array<Eigen::Vector2d, 3> ic;
-                for (int k = 0; k < 3; ++k) ic[k] = bl[t3[(k + shift) % 3]].centre;
-                Eigen::Matrix3d H;
-                if (!Affine3(tc, ic, &H)) continue;
-                const double sc = std::sqrt(AreaScale(H, Eigen::Vector2d::Zero()));
-                Hyp hq =
-                    match([&](const Eigen::Vector3d& p) { return Apply(H, p.head<2>()); },
-                          [&](const Eigen::Vector3d& p) { return AreaScale(H, p.head<2>()); }, sc);
-                if (hq.nfeat < 3) continue;
-                const Eigen::Matrix2d J = H.topLeftCorner<2, 2>();
-                hq.shape = 0.0;
-                for (std::size_t i = 0; i < nf; ++i) {
-                  if (hq.f[i] >= 0) hq.shape += EllipseShapeMismatch(bl[hq.f[i]].cov, J);
-                }
-                for (std::size_t i = 0; i < nm; ++i) {
-                  if (hq.mk[i] >= 0 && target.markers[i].radius_m > 0.0) {
-                    hq.shape += EllipseShapeMismatch(bl[hq.mk[i]].cov, J);
-                  }
-                }
-                hyps.push_back(hq);
-              }
-            }
-          }
-        }
-      }
-    }
-  }
+  best.used_prior = prior != nullptr;
+  const std::size_t nf = target.features.size();
+  const std::vector<Hypothesis> hyps = Hypotheses(bl, cam, prior);
   if (hyps.empty()) {
     best.status = Status::kLost;
     best.message = "target not found (" + std::to_string(bl.size()) + " blobs)";
@@ -654,56 +709,234 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     for (const auto& b : bl) best.spurious.push_back(b.centre);
     return best;
   }
-  // Quadrilateral (and prior) hypotheses rank by counts then residual; three-corner ones
-  // among themselves by counts then shape, and the best of those wins only with strictly
-  // higher counts (a quadrilateral explaining as much is exact where the affine map is not).
-  const auto more = [](const Hyp& a, const Hyp& b) {
-    return a.nfeat != b.nfeat ? a.nfeat > b.nfeat : a.nmark > b.nmark;
-  };
-  const auto better = [&](const Hyp& a, const Hyp& b) {
-    if (more(a, b) || more(b, a)) return more(a, b);
-    return a.shape >= 0.0 ? a.shape < b.shape : a.ss < b.ss;
-  };
-  int bi = -1, b3 = -1;
-  for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
-    int& b = hyps[k].shape >= 0.0 ? b3 : bi;
-    if (b < 0 || better(hyps[k], hyps[b])) b = k;
-  }
-  if (bi < 0 || (b3 >= 0 && more(hyps[b3], hyps[bi]))) bi = b3;
-  // Ties: another assignment with the same counts that explains the blobs about as well,
-  // by residual (quadrilaterals: symmetric targets) or by shape (three corners: mirror).
-  if (prior == nullptr) {
-    const Hyp& b = hyps[bi];
-    const bool three = b.shape >= 0.0;
-    const auto close = [&](const Hyp& k) {
-      return three ? k.shape >= 0.0 && k.shape < kShapeRivalFactor * b.shape + kShapeRivalMargin
-                   : k.ss <= 4.0 * b.ss + 4.0 * nf;
-    };
-    int rival = -1;
-    for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
-      if (k == bi || hyps[k].nfeat != b.nfeat || hyps[k].nmark != b.nmark) continue;
-      if (hyps[k].f != b.f && close(hyps[k])) rival = k;
-    }
-    if (three) {
-      if (rival >= 0 || b.nmark == 0) {
-        best.status = Status::kAmbiguous;
-        best.message = "one outer corner hidden: the assignment of the other three is ambiguous";
-      }
-    } else if (rival >= 0) {
-      if (nm > 0 && b.nmark == 0) {
-        best.status = Status::kAmbiguous;
-        best.message = "the orientation marker was not found: assignment ambiguous";
-      } else if (nm == 0) {
-        best.by_convention = true;
-        if (hyps[rival].x_dir_u > b.x_dir_u) bi = rival;
-      }
+  int bi = BestHypothesis(hyps);
+  if (prior == nullptr) bi = ResolveTies(hyps, bi, &best);
+  AssignFromHypothesis(bl, hyps[bi], &best);
+  SetAssignmentStatus(nf, &best);
+  return best;
+}
+
+// The prior's prediction, or (none) every corner quadrilateral of the hull and, where none
+// found all four corners, the three-corner fits.
+std::vector<Hypothesis> TargetDetector::Impl::Hypotheses(const std::vector<Blob>& bl,
+                                                         const PinholeCamera& cam,
+                                                         const Pose* prior) const {
+  std::vector<Hypothesis> hyps;
+  if (prior != nullptr) {
+    const Eigen::Matrix3d H = PlaneToPixelHomography(*prior, cam);
+    const double z = std::max(1e-6, prior->translation().z());
+    hyps.push_back(Match(bl, H, cam.fx / z));
+  } else if (bl.size() >= 4 && target.features.size() >= 4) {
+    const std::vector<int> pool = CornerCandidates(bl);
+    AddQuadrilateralHypotheses(bl, pool, &hyps);
+    if (!AnyWithAllCorners(hyps) && !target.markers.empty()) {
+      AddThreeCornerHypotheses(bl, pool, &hyps);
     }
   }
-  const Hyp& h = hyps[bi];
+  return hyps;
+}
+
+// Match every feature and marker to its nearest unused plausible blob given the prediction
+// H (plane of T to pixels).
+Hypothesis TargetDetector::Impl::Match(const std::vector<Blob>& bl, const Eigen::Matrix3d& H,
+                                       double scale_px_per_m) const {
+  const std::size_t nf = target.features.size(), nm = target.markers.size();
+  Hypothesis hyp;
+  hyp.f.assign(nf, -1);
+  hyp.mk.assign(nm, -1);
   std::vector<char> used(bl.size(), 0);
-  for (std::size_t i = 0; i < nf; ++i) {
+  const double gate = std::max(2.0, options.gate_fraction * min_spacing_T * scale_px_per_m);
+  const auto take = [&](const TargetFeature& tf, int* slot) {
+    double d2 = 0.0;
+    const int k = NearestPlausibleBlob(bl, used, H, gate, tf, &d2);
+    if (k < 0) return false;
+    used[k] = 1;
+    *slot = k;
+    hyp.ss += d2;
+    return true;
+  };
+  for (std::size_t i = 0; i < nf; ++i) hyp.nfeat += take(target.features[i], &hyp.f[i]);
+  for (std::size_t i = 0; i < nm; ++i) hyp.nmark += take(target.markers[i], &hyp.mk[i]);
+  hyp.x_dir_u = Apply(H, Eigen::Vector2d(0.01, 0.0)).x() - Apply(H, Eigen::Vector2d::Zero()).x();
+  return hyp;
+}
+
+// The nearest unused blob within `gate` px of tf's prediction whose area fits the predicted
+// one (any area for a point marker); -1 if none, else *d2 is its squared distance.
+int TargetDetector::Impl::NearestPlausibleBlob(const std::vector<Blob>& bl,
+                                               const std::vector<char>& used,
+                                               const Eigen::Matrix3d& H, double gate,
+                                               const TargetFeature& tf, double* d2) const {
+  const Eigen::Vector2d p = Apply(H, tf.p_TF_T.head<2>());
+  const double a_pred = M_PI * tf.radius_m * tf.radius_m * AreaScale(H, tf.p_TF_T.head<2>());
+  int bi = -1;
+  double bd = gate * gate;
+  for (std::size_t k = 0; k < bl.size(); ++k) {
+    if (used[k]) continue;
+    const double d = (bl[k].centre - p).squaredNorm();
+    if (d >= bd) continue;
+    if (tf.radius_m > 0.0 && std::abs(std::log(bl[k].area_px / a_pred)) > options.size_tolerance) {
+      continue;
+    }
+    bd = d;
+    bi = static_cast<int>(k);
+  }
+  *d2 = bd;
+  return bi;
+}
+
+// The target's outer corners (−,−)(+,−)(+,+)(−,+) on its plane.
+std::array<Eigen::Vector2d, 4> TargetDetector::Impl::CornerQuadT() const {
+  std::array<Eigen::Vector2d, 4> tq;
+  for (int i = 0; i < 4; ++i) tq[i] = target.features[corner_index[i]].p_TF_T.head<2>();
+  return tq;
+}
+
+// Every 4 blobs of the pool, in the 4 cyclic orders, mapped to the outer corners.
+void TargetDetector::Impl::AddQuadrilateralHypotheses(const std::vector<Blob>& bl,
+                                                      const std::vector<int>& pool,
+                                                      std::vector<Hypothesis>* hyps) const {
+  const std::array<Eigen::Vector2d, 4> tq = CornerQuadT();
+  const int np = static_cast<int>(pool.size());
+  for (int a = 0; a < np; ++a) {
+    for (int b = a + 1; b < np; ++b) {
+      for (int c = b + 1; c < np; ++c) {
+        for (int d = c + 1; d < np; ++d) {
+          const std::array<Eigen::Vector2d, 4> iq =
+              OrientedQuad(bl, {pool[a], pool[b], pool[c], pool[d]}, corner_orientation);
+          for (int shift = 0; shift < 4; ++shift) {
+            std::array<Eigen::Vector2d, 4> rq;
+            for (int k = 0; k < 4; ++k) rq[k] = iq[(k + shift) % 4];
+            Eigen::Matrix3d H;
+            if (!Homography4(tq, rq, &H)) continue;
+            const double sc = std::sqrt(AreaScale(H, Eigen::Vector2d::Zero()));
+            if (!std::isfinite(sc) || sc <= 0.0) continue;
+            hyps->push_back(Match(bl, H, sc));
+          }
+        }
+      }
+    }
+  }
+}
+
+bool TargetDetector::Impl::AnyWithAllCorners(const std::vector<Hypothesis>& hyps) const {
+  bool corners_found = false;
+  for (const Hypothesis& hq : hyps) {
+    bool all = true;
+    for (int c = 0; c < 4; ++c) all = all && hq.f[corner_index[c]] >= 0;
+    corners_found = corners_found || all;
+  }
+  return corners_found;
+}
+
+// An outer corner hidden (occluded, out of view) with no prior leaves every quadrilateral
+// one corner short. For targets with markers, hypotheses from 3 hull blobs at 3 of the 4
+// corners: the affine map through them predicts the rest (off by a few px under
+// perspective, well inside the gate). Three corners and a marker on an edge admit a mirror
+// assignment that matches as well (the third blob next to the one or the other end of the
+// marked edge); the blob shapes tell them apart, as each hypothesis predicts every
+// ellipse's shape and a wrong one implies a steep tilt that the ellipses lack.
+void TargetDetector::Impl::AddThreeCornerHypotheses(const std::vector<Blob>& bl,
+                                                    const std::vector<int>& pool,
+                                                    std::vector<Hypothesis>* hyps) const {
+  const int np = static_cast<int>(pool.size());
+  for (int a = 0; a < np; ++a) {
+    for (int b = a + 1; b < np; ++b) {
+      for (int c = b + 1; c < np; ++c) {
+        std::array<int, 3> t3 = {pool[a], pool[b], pool[c]};
+        if (Cross(bl[t3[1]].centre - bl[t3[0]].centre, bl[t3[2]].centre - bl[t3[0]].centre) *
+                corner_orientation <
+            0) {
+          std::swap(t3[1], t3[2]);
+        }
+        AddThreeCornerFits(bl, t3, hyps);
+      }
+    }
+  }
+}
+
+// The blobs t3 (in T's orientation) at each 3 of the 4 outer corners, in the 3 cyclic
+// orders; kept where at least 3 features match.
+void TargetDetector::Impl::AddThreeCornerFits(const std::vector<Blob>& bl,
+                                              const std::array<int, 3>& t3,
+                                              std::vector<Hypothesis>* hyps) const {
+  const std::array<Eigen::Vector2d, 4> tq = CornerQuadT();
+  for (int hidden = 0; hidden < 4; ++hidden) {
+    std::array<Eigen::Vector2d, 3> tc;  // the other corners, in cyclic order
+    for (int k = 0; k < 3; ++k) tc[k] = tq[(hidden + 1 + k) % 4];
+    for (int shift = 0; shift < 3; ++shift) {
+      std::array<Eigen::Vector2d, 3> ic;
+      for (int k = 0; k < 3; ++k) ic[k] = bl[t3[(k + shift) % 3]].centre;
+      Eigen::Matrix3d H;
+      if (!Affine3(tc, ic, &H)) continue;
+      const double sc = std::sqrt(AreaScale(H, Eigen::Vector2d::Zero()));
+      Hypothesis hq = Match(bl, H, sc);
+      if (hq.nfeat < 3) continue;
+      hq.shape = MatchedShapeMismatch(bl, hq, H.topLeftCorner<2, 2>());
+      hyps->push_back(hq);
+    }
+  }
+}
+
+// Summed EllipseShapeMismatch of the matched discs (features, and markers that are discs)
+// against the affine map's Jacobian J.
+double TargetDetector::Impl::MatchedShapeMismatch(const std::vector<Blob>& bl,
+                                                  const Hypothesis& hyp,
+                                                  const Eigen::Matrix2d& J) const {
+  double shape = 0.0;
+  for (std::size_t i = 0; i < target.features.size(); ++i) {
+    if (hyp.f[i] >= 0) shape += EllipseShapeMismatch(bl[hyp.f[i]].cov, J);
+  }
+  for (std::size_t i = 0; i < target.markers.size(); ++i) {
+    if (hyp.mk[i] >= 0 && target.markers[i].radius_m > 0.0) {
+      shape += EllipseShapeMismatch(bl[hyp.mk[i]].cov, J);
+    }
+  }
+  return shape;
+}
+
+// Ties: another assignment with the same counts that explains the blobs about as well, by
+// residual (quadrilaterals: symmetric targets) or by shape (three corners: mirror). Marks d
+// kAmbiguous or by_convention; returns the hypothesis to use.
+int TargetDetector::Impl::ResolveTies(const std::vector<Hypothesis>& hyps, int bi,
+                                      Detection* d) const {
+  const std::size_t nf = target.features.size(), nm = target.markers.size();
+  const Hypothesis& b = hyps[bi];
+  const bool three = b.shape >= 0.0;
+  const auto close = [&](const Hypothesis& k) {
+    return three ? k.shape >= 0.0 && k.shape < kShapeRivalFactor * b.shape + kShapeRivalMargin
+                 : k.ss <= 4.0 * b.ss + 4.0 * nf;
+  };
+  int rival = -1;
+  for (int k = 0; k < static_cast<int>(hyps.size()); ++k) {
+    if (k == bi || hyps[k].nfeat != b.nfeat || hyps[k].nmark != b.nmark) continue;
+    if (hyps[k].f != b.f && close(hyps[k])) rival = k;
+  }
+  if (three) {
+    if (rival >= 0 || b.nmark == 0) {
+      d->status = Status::kAmbiguous;
+      d->message = "one outer corner hidden: the assignment of the other three is ambiguous";
+    }
+  } else if (rival >= 0) {
+    if (nm > 0 && b.nmark == 0) {
+      d->status = Status::kAmbiguous;
+      d->message = "the orientation marker was not found: assignment ambiguous";
+    } else if (nm == 0) {
+      d->by_convention = true;
+      if (hyps[rival].x_dir_u > b.x_dir_u) return rival;
+    }
+  }
+  return bi;
+}
+
+// The correspondences of hypothesis h (features in target order, then markers); the blobs
+// it leaves are spurious and the features it leaves missing.
+void TargetDetector::Impl::AssignFromHypothesis(const std::vector<Blob>& bl, const Hypothesis& h,
+                                                Detection* d) const {
+  std::vector<char> used(bl.size(), 0);
+  for (std::size_t i = 0; i < target.features.size(); ++i) {
     if (h.f[i] < 0) {
-      best.missing.push_back(static_cast<int>(i));
+      d->missing.push_back(static_cast<int>(i));
       continue;
     }
     used[h.f[i]] = 1;
@@ -713,9 +946,9 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     c.sigma_px = bl[h.f[i]].sigma_px;
     c.moments = bl[h.f[i]].cov;
     c.feature_index = static_cast<int>(i);
-    best.features.push_back(c);
+    d->features.push_back(c);
   }
-  for (std::size_t i = 0; i < nm; ++i) {
+  for (std::size_t i = 0; i < target.markers.size(); ++i) {
     if (h.mk[i] < 0) continue;
     used[h.mk[i]] = 1;
     Correspondence c;
@@ -724,24 +957,11 @@ Detection TargetDetector::Impl::AssignDiscs(const std::vector<Blob>& bl, const P
     c.sigma_px = bl[h.mk[i]].sigma_px;
     if (target.markers[i].radius_m > 0.0) c.moments = bl[h.mk[i]].cov;
     c.feature_index = -1 - static_cast<int>(i);
-    best.markers.push_back(c);
+    d->markers.push_back(c);
   }
   for (std::size_t k = 0; k < bl.size(); ++k) {
-    if (!used[k]) best.spurious.push_back(bl[k].centre);
+    if (!used[k]) d->spurious.push_back(bl[k].centre);
   }
-  if (best.status != Status::kAmbiguous) {
-    if (best.features.size() + best.markers.size() < 4 || best.features.size() < 3) {
-      best.status = best.features.empty() ? Status::kLost : Status::kTooFewFeatures;
-    } else {
-      best.status = Status::kOk;
-    }
-  }
-  best.partial = !best.missing.empty();
-  if (best.partial && best.message.empty()) {
-    best.message = std::to_string(best.missing.size()) + " of " + std::to_string(nf) +
-                   " features missing (occluded or out of view)";
-  }
-  return best;
 }
 
 Detection TargetDetector::Impl::DetectCorners(const Image8& im, const std::uint8_t* g,
@@ -765,9 +985,9 @@ Detection TargetDetector::Impl::DetectCorners(const Image8& im, const std::uint8
     }
   } else if (target.grid_rows > 0 && target.grid_cols > 0 &&
              static_cast<std::size_t>(target.grid_rows * target.grid_cols) == nf) {
-    const bool found = cv::findChessboardCorners(
-        mat, cv::Size(target.grid_cols, target.grid_rows), pts,
-        cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    const bool found =
+        cv::findChessboardCorners(mat, cv::Size(target.grid_cols, target.grid_rows), pts,
+                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (!found || pts.size() != nf) pts.clear();
     if (!pts.empty()) {
       // OpenCV's order is row-major from one end; the board is 180° symmetric: choose the
@@ -842,60 +1062,7 @@ Detection TargetDetector::Detect(const Image8& image, const PinholeCamera& camer
   if (m.corners) return m.DetectCorners(image, g, camera, prior);
   m.blobs.clear();
   if (prior != nullptr) {
-    // Tracking: refine directly at each predicted disc (one threshold for the frame, from
-    // the samples of the predicted target's bounding box).
-    struct Pred {
-      Eigen::Vector2d uv;
-      double r;
-    };
-    std::vector<Pred> preds;
-    Rect bb{w, h, 0, 0};
-    const auto predict = [&](const TargetFeature& f) {
-      const Eigen::Vector3d pc = *prior * f.p_TF_T;
-      if (!(pc.z() > 0.0)) return;
-      const Eigen::Vector2d uv = camera.ToPixel(ProjectNormalized(pc));
-      const double r = f.radius_m * std::max(camera.fx, camera.fy) / pc.z();
-      if (!uv.allFinite() || !std::isfinite(r)) return;
-      preds.push_back({uv, r});
-      bb.x0 = std::min(bb.x0, static_cast<int>(uv.x() - r));
-      bb.y0 = std::min(bb.y0, static_cast<int>(uv.y() - r));
-      bb.x1 = std::max(bb.x1, static_cast<int>(uv.x() + r) + 1);
-      bb.y1 = std::max(bb.y1, static_cast<int>(uv.y() + r) + 1);
-    };
-    for (const auto& f : m.target.features) predict(f);
-    for (const auto& f : m.target.markers) predict(f);
-    bb = Rect{std::max(0, bb.x0), std::max(0, bb.y0), std::min(w, bb.x1), std::min(h, bb.y1)};
-    int thr = m.options.threshold;
-    if (thr < 0 && bb.x1 > bb.x0 + 4 && bb.y1 > bb.y0 + 4) {
-      int hist[256] = {0}, total = 0;
-      const int s = std::max(2, m.options.seed_stride);
-      for (int y = bb.y0; y < bb.y1; y += s) {
-        for (int x = bb.x0; x < bb.x1; x += s) {
-          ++hist[g[y * w + x]];
-          ++total;
-        }
-      }
-      thr = Otsu(hist, total) + 1;
-    }
-    if (thr >= 0) {
-      for (const Pred& p : preds) {
-        const double half = 1.3 * p.r + m.options.track_margin_px;
-        const Rect box{static_cast<int>(p.uv.x() - half), static_cast<int>(p.uv.y() - half),
-                       static_cast<int>(p.uv.x() + half) + 1, static_cast<int>(p.uv.y() + half) + 1};
-        Blob b;
-        if (!m.Refine(g, w, h, thr, box, &b)) {
-          // The margin may reach past the plate's edge: retry tight around the prediction.
-          const double tight = 1.1 * p.r + 3.0;
-          const Rect tbox{static_cast<int>(p.uv.x() - tight), static_cast<int>(p.uv.y() - tight),
-                          static_cast<int>(p.uv.x() + tight) + 1,
-                          static_cast<int>(p.uv.y() + tight) + 1};
-          if (!m.Refine(g, w, h, thr, tbox, &b)) continue;
-        }
-        bool dup = false;
-        for (const Blob& o : m.blobs) dup = dup || (o.centre - b.centre).norm() < 1.0;
-        if (!dup) m.blobs.push_back(b);
-      }
-    }
+    m.TrackBlobs(g, w, h, camera, *prior);
     d = m.AssignDiscs(m.blobs, camera, prior);
     if (d.missing.empty()) return d;
     m.blobs.clear();  // fall back to the whole frame, still assigned with the prior
@@ -903,6 +1070,76 @@ Detection TargetDetector::Detect(const Image8& image, const PinholeCamera& camer
   m.Scan(g, w, h, Rect{0, 0, w, h}, &m.blobs);
   d = m.AssignDiscs(m.blobs, camera, prior);
   return d;
+}
+
+// Tracking: refine directly at each predicted disc (one threshold for the frame, from the
+// samples of the predicted target's bounding box), into blobs.
+void TargetDetector::Impl::TrackBlobs(const std::uint8_t* g, int w, int h, const PinholeCamera& cam,
+                                      const Pose& prior) {
+  Rect bb{w, h, 0, 0};
+  const std::vector<PredictedDisc> preds = PredictDiscs(cam, prior, &bb);
+  bb = Rect{std::max(0, bb.x0), std::max(0, bb.y0), std::min(w, bb.x1), std::min(h, bb.y1)};
+  const int thr = TrackingThreshold(g, w, bb);
+  if (thr < 0) return;
+  for (const PredictedDisc& p : preds) {
+    Blob b;
+    if (!RefineAtPrediction(g, w, h, thr, p, &b)) continue;
+    bool dup = false;
+    for (const Blob& o : blobs) dup = dup || (o.centre - b.centre).norm() < 1.0;
+    if (!dup) blobs.push_back(b);
+  }
+}
+
+// Every feature and marker in front of the camera at the prior, in target order; *bb grows
+// to their bounding box.
+std::vector<PredictedDisc> TargetDetector::Impl::PredictDiscs(const PinholeCamera& cam,
+                                                              const Pose& prior, Rect* bb) const {
+  std::vector<PredictedDisc> preds;
+  const auto predict = [&](const TargetFeature& f) {
+    const Eigen::Vector3d pc = prior * f.p_TF_T;
+    if (!(pc.z() > 0.0)) return;
+    const Eigen::Vector2d uv = cam.ToPixel(ProjectNormalized(pc));
+    const double r = f.radius_m * std::max(cam.fx, cam.fy) / pc.z();
+    if (!uv.allFinite() || !std::isfinite(r)) return;
+    preds.push_back({uv, r});
+    bb->x0 = std::min(bb->x0, static_cast<int>(uv.x() - r));
+    bb->y0 = std::min(bb->y0, static_cast<int>(uv.y() - r));
+    bb->x1 = std::max(bb->x1, static_cast<int>(uv.x() + r) + 1);
+    bb->y1 = std::max(bb->y1, static_cast<int>(uv.y() + r) + 1);
+  };
+  for (const auto& f : target.features) predict(f);
+  for (const auto& f : target.markers) predict(f);
+  return preds;
+}
+
+// The fixed threshold, or Otsu's on the coarse samples of bb (-1 where bb is too small).
+int TargetDetector::Impl::TrackingThreshold(const std::uint8_t* g, int w, const Rect& bb) const {
+  int thr = options.threshold;
+  if (thr < 0 && bb.x1 > bb.x0 + 4 && bb.y1 > bb.y0 + 4) {
+    int hist[256] = {0}, total = 0;
+    const int s = std::max(2, options.seed_stride);
+    for (int y = bb.y0; y < bb.y1; y += s) {
+      for (int x = bb.x0; x < bb.x1; x += s) {
+        ++hist[g[y * w + x]];
+        ++total;
+      }
+    }
+    thr = Otsu(hist, total) + 1;
+  }
+  return thr;
+}
+
+bool TargetDetector::Impl::RefineAtPrediction(const std::uint8_t* g, int w, int h, int thr,
+                                              const PredictedDisc& p, Blob* b) const {
+  const double half = 1.3 * p.r + options.track_margin_px;
+  const Rect box{static_cast<int>(p.uv.x() - half), static_cast<int>(p.uv.y() - half),
+                 static_cast<int>(p.uv.x() + half) + 1, static_cast<int>(p.uv.y() + half) + 1};
+  if (Refine(g, w, h, thr, box, b)) return true;
+  // The margin may reach past the plate's edge: retry tight around the prediction.
+  const double tight = 1.1 * p.r + 3.0;
+  const Rect tbox{static_cast<int>(p.uv.x() - tight), static_cast<int>(p.uv.y() - tight),
+                  static_cast<int>(p.uv.x() + tight) + 1, static_cast<int>(p.uv.y() + tight) + 1};
+  return Refine(g, w, h, thr, tbox, b);
 }
 
 }  // namespace pulsevs::vision
