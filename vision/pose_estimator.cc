@@ -25,18 +25,23 @@ double EllipseShapeMismatch(const Eigen::Matrix2d& S, const Eigen::Matrix2d& J) 
 
 const char* ToString(Status s) {
   switch (s) {
-    case Status::kOk: return "ok";
-    case Status::kTooFewFeatures: return "too_few_features";
-    case Status::kAmbiguous: return "ambiguous";
-    case Status::kLost: return "lost";
-    case Status::kFailed: return "failed";
+    case Status::kOk:
+      return "ok";
+    case Status::kTooFewFeatures:
+      return "too_few_features";
+    case Status::kAmbiguous:
+      return "ambiguous";
+    case Status::kLost:
+      return "lost";
+    case Status::kFailed:
+      return "failed";
   }
   return "unknown";
 }
 
 namespace {
 
-constexpr double kMinDepth = 1e-6;  // m; points closer than this (or behind) are invalid
+constexpr double kMinDepth = 1e-6;         // m; points closer than this (or behind) are invalid
 constexpr double kShapeSigmaFloor = 1e-3;  // log λ; see ShapeSigma
 
 Eigen::Quaterniond QuaternionFromThetaU(const Eigen::Vector3d& w) {
@@ -188,6 +193,36 @@ struct Candidate {
   int iterations = 0;
 };
 
+// The solutions being compared, at most two.
+struct CandidatePair {
+  Candidate c[2];
+  int n = 0;
+};
+
+// Lower chi2 first.
+void RankByChi2(CandidatePair* cand) {
+  if (cand->n == 2 && cand->c[1].chi2 < cand->c[0].chi2) std::swap(cand->c[0], cand->c[1]);
+}
+
+// Starts converge to the same solutions several times: keep the best two different ones.
+void KeepDistinct(const Candidate& c, CandidatePair* cand) {
+  Candidate* same = nullptr;
+  for (int k = 0; k < cand->n; ++k) {
+    if (RotationDistance(cand->c[k].X, c.X) < 1e-4 &&
+        (cand->c[k].X.translation() - c.X.translation()).norm() < 1e-6) {
+      same = &cand->c[k];
+    }
+  }
+  if (same != nullptr) {
+    if (c.chi2 < same->chi2) *same = c;
+  } else if (cand->n < 2) {
+    cand->c[cand->n++] = c;
+  } else {
+    Candidate& worst = cand->c[0].chi2 > cand->c[1].chi2 ? cand->c[0] : cand->c[1];
+    if (c.chi2 < worst.chi2) worst = c;
+  }
+}
+
 bool AllFinite(const std::vector<Correspondence>& corr) {
   for (const auto& c : corr) {
     if (!c.p_T.allFinite() || !c.uv.allFinite() || !std::isfinite(c.sigma_px) ||
@@ -210,7 +245,6 @@ double Flatness(const std::vector<Eigen::Vector2d>& pts) {
   const double l1 = 0.5 * tr + disc, l2 = 0.5 * tr - disc;
   return l1 > 0.0 ? std::max(0.0, l2) / l1 : 0.0;
 }
-
 
 // IPPE (Collins & Bartoli, IJCV 2014, Algorithm 1) from the homography's Jacobian J at the
 // plane origin and the image v of that origin (normalized coordinates). Two rotations.
@@ -263,14 +297,12 @@ bool NearestRotation(const Eigen::Matrix3d& M, Eigen::Matrix3d* R) {
   return true;
 }
 
-// Homography-based IPPE on target points `q` (in-plane, any centre) and normalized image
-// points `x`. Returns the number of solutions (0 on degenerate data), X_CT for each.
-// A homography, hence IPPE, needs 4 plane points of which no 3 are collinear (3 discs and
-// a marker on the edge between two of them have none such).
 double Cross2(const Eigen::Vector2d& u, const Eigen::Vector2d& v) {
   return u.x() * v.y() - u.y() * v.x();
 }
 
+// Whether q determines a homography, hence IPPE: 4 plane points of which no 3 are collinear
+// (3 discs and a marker on the edge between two of them have none such).
 bool HomographyDetermined(const std::vector<Eigen::Vector2d>& q) {
   const std::size_t n = q.size();
   if (n > 8) return true;  // the shipped grids; small sets are searched exhaustively
@@ -348,6 +380,8 @@ void DegenerateStarts(const std::vector<Eigen::Vector2d>& q, const std::vector<E
   collect(obj, img, cv::SOLVEPNP_SQPNP);
 }
 
+// Homography-based IPPE on target points `q` (in-plane, any centre) and normalized image
+// points `x`. Returns the number of solutions (0 on degenerate data), X_CT for each.
 int Ippe(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
          Pose out[2]) {
   const std::size_t n = q.size();
@@ -498,6 +532,25 @@ struct PoseEstimator::Impl {
 
   double Chi2(const std::vector<Correspondence>& corr, const Pose& X, double* sum_sq_px) const;
   bool Refine(std::size_t n, Candidate* c);
+  bool CheckInputs(const std::vector<Correspondence>& corr, const PinholeCamera& camera,
+                   PoseEstimate* out);
+  void SetUpPointCosts(const std::vector<Correspondence>& corr, const PinholeCamera& camera);
+  void SetUpShapeCosts(const std::vector<Correspondence>& corr, const PinholeCamera& camera);
+  CandidatePair StartCandidates(const std::vector<Correspondence>& corr, bool degenerate);
+  CandidatePair DegenerateCandidates(const std::vector<Correspondence>& corr);
+  void RefineCandidates(const std::vector<Correspondence>& corr, const PinholeCamera& camera,
+                        const Pose* prior, bool also_start_from_prior, int dof,
+                        CandidatePair* cand);
+  void RefineKeepingStart(const std::vector<Correspondence>& corr, Candidate* c);
+  void RefineSecond(const std::vector<Correspondence>& corr, const PinholeCamera& camera,
+                    CandidatePair* cand);
+  bool RefineFromPrior(const std::vector<Correspondence>& corr, const Pose& prior, Candidate* c);
+  void AddPriorCandidate(const std::vector<Correspondence>& corr, const PinholeCamera& camera,
+                         const Pose& prior, CandidatePair* cand);
+  void Choose(const std::vector<Correspondence>& corr, const Pose* prior, const CandidatePair& cand,
+              PoseEstimate* out) const;
+  void SetCovariance(const std::vector<Correspondence>& corr, const PinholeCamera& camera, int dof,
+                     PoseEstimate* out) const;
   static Matrix6d Information(const std::vector<Correspondence>& corr, const PinholeCamera& camera,
                               const Pose& X);
 };
@@ -508,10 +561,9 @@ double PoseEstimator::Impl::Chi2(const std::vector<Correspondence>& corr, const 
   for (std::size_t i = 0; i < corr.size(); ++i) {
     const Eigen::Vector3d pc = X * corr[i].p_T;
     if (!(pc.z() > kMinDepth)) return std::numeric_limits<double>::infinity();
-    const Eigen::Vector2d r =
-        Eigen::Vector2d(costs[i]->fx * pc.x() / pc.z() + costs[i]->cx,
-                        costs[i]->fy * pc.y() / pc.z() + costs[i]->cy) -
-        ideal[i];
+    const Eigen::Vector2d r = Eigen::Vector2d(costs[i]->fx * pc.x() / pc.z() + costs[i]->cx,
+                                              costs[i]->fy * pc.y() / pc.z() + costs[i]->cy) -
+                              ideal[i];
     ss += r.squaredNorm();
     chi2 += r.squaredNorm() / (corr[i].sigma_px * corr[i].sigma_px);
   }
@@ -528,7 +580,6 @@ double PoseEstimator::Impl::Chi2(const std::vector<Correspondence>& corr, const 
   }
   return chi2;
 }
-
 
 Matrix6d PoseEstimator::Impl::Information(const std::vector<Correspondence>& corr,
                                           const PinholeCamera& camera, const Pose& X) {
@@ -590,9 +641,14 @@ PoseEstimator::PoseEstimator(const PoseEstimatorOptions& options)
   so.minimizer_progress_to_stdout = false;
   so.num_threads = 1;
   switch (options.loss) {
-    case RobustLoss::kNone: break;
-    case RobustLoss::kHuber: impl_->loss = std::make_unique<ceres::HuberLoss>(options.loss_scale); break;
-    case RobustLoss::kCauchy: impl_->loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale); break;
+    case RobustLoss::kNone:
+      break;
+    case RobustLoss::kHuber:
+      impl_->loss = std::make_unique<ceres::HuberLoss>(options.loss_scale);
+      break;
+    case RobustLoss::kCauchy:
+      impl_->loss = std::make_unique<ceres::CauchyLoss>(options.loss_scale);
+      break;
   }
 }
 
@@ -607,64 +663,8 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
   Impl& m = *impl_;
   const std::size_t n = corr.size();
   out.num_points = static_cast<int>(n);
-  if (!m.options_problem.empty()) {
-    out.message = "invalid options: " + m.options_problem;
-    return out;
-  }
-  if (!(m.camera_valid && camera == m.camera_ok)) {  // validated when it changes
-    m.camera_valid = false;
-    if (const std::string err = camera.Validate(); !err.empty()) {
-      out.message = "invalid camera: " + err;
-      return out;
-    }
-    m.camera_ok = camera;
-    m.camera_valid = true;
-  }
-  if (n < 4) {
-    out.status = Status::kTooFewFeatures;
-    out.message = "need at least 4 correspondences, got " + std::to_string(n);
-    return out;
-  }
-  if (!AllFinite(corr)) {
-    out.message = "non-finite coordinates or non-positive sigma";
-    return out;
-  }
-  m.flat.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (std::abs(corr[i].p_T.z()) > 1e-9) {
-      out.message = "target points must lie in the plane z = 0 of T";
-      return out;
-    }
-    m.flat[i] = corr[i].p_T.head<2>();
-  }
-  if (Flatness(m.flat) < 1e-10) {
-    out.message = "target points are collinear (or coincident)";
-    return out;
-  }
-  // Ideal (undistorted) pixels and the per-point cost functions.
-  m.ideal.resize(n);
-  if (camera.HasDistortion()) {
-    m.img.resize(n);
-    for (std::size_t i = 0; i < n; ++i) m.img[i] = cv::Point2d(corr[i].uv.x(), corr[i].uv.y());
-    const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
-    std::vector<cv::Point2d> und;
-    cv::undistortPoints(m.img, und, K, camera.distortion, cv::noArray(), K);
-    for (std::size_t i = 0; i < n; ++i) m.ideal[i] = Eigen::Vector2d(und[i].x, und[i].y);
-  } else {
-    for (std::size_t i = 0; i < n; ++i) m.ideal[i] = corr[i].uv;
-  }
-  while (m.costs.size() < n) m.costs.push_back(std::make_unique<PointCost>());
-  for (std::size_t i = 0; i < n; ++i) {
-    PointCost& c = *m.costs[i];
-    c.p_T = corr[i].p_T;
-    c.uv = m.ideal[i];
-    c.inv_sigma = 1.0 / corr[i].sigma_px;
-    c.fx = camera.fx;
-    c.fy = camera.fy;
-    c.cx = camera.cx;
-    c.cy = camera.cy;
-    m.flat[i] = camera.ToNormalized(m.ideal[i]);
-  }
+  if (!m.CheckInputs(corr, camera, &out)) return out;
+  m.SetUpPointCosts(corr, camera);
   if (Flatness(m.flat) < 1e-14) {
     out.message = "image points are collinear: the target plane is seen edge-on";
     return out;
@@ -676,173 +676,274 @@ PoseEstimate PoseEstimator::Estimate(const std::vector<Correspondence>& corr,
   // the marked edge) the points fix the turn of the plane about that line poorly (see the
   // header); the imaged disc shapes observe it: add their residuals (chi2 then counts them).
   m.nshape = 0;
-  if (degenerate) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Matrix2d& S = corr[i].moments;  // positive definite, or not a disc
-      if (!S.allFinite() || !(S.determinant() > 0.0) || !(S.trace() > 0.0)) continue;
-      if (m.shape_costs.size() <= m.nshape)
-        m.shape_costs.push_back(std::make_unique<ShapeCostFunction>());
-      ShapeCostFunction& c = *m.shape_costs[m.nshape++];
-      c.p_T = corr[i].p_T.head<2>();
-      c.SetMeasured(S);
-      c.inv_sigma = 1.0 / ShapeSigma(corr[i].sigma_px, 2.0 * std::pow(S.determinant(), 0.25));
-      c.K = IntrinsicMatrix(camera);
-    }
-  }
+  if (degenerate) m.SetUpShapeCosts(corr, camera);
   // Residual degrees of freedom: 2 per point and 2 per disc shape (3 residuals on a
   // unit-determinant shape) less the pose's 6.
   const int dof = static_cast<int>(2 * n + 2 * m.nshape) - 6;
-
-  // IPPE on normalized coordinates: both solutions; drop any that puts a point behind.
-  // (SQPnP where the points do not determine a homography.)
-  Candidate cand[2];
-  int nc = 0;
-  {
-    Pose sols[2];
-    if (m.forced_start != nullptr || !degenerate) {
-      const int ns = m.forced_start != nullptr ? 1 : Ippe(m.qs, m.flat, sols);
-      if (m.forced_start != nullptr) sols[0] = *m.forced_start;
-      for (int k = 0; k < ns; ++k) {
-        Candidate c{sols[k], 0.0, 0};
-        c.chi2 = m.Chi2(corr, c.X, nullptr);
-        if (std::isfinite(c.chi2)) cand[nc++] = c;
-      }
-    } else {
-      // The two best starts after a refinement each (a P3P root can sit far from its basin's
-      // minimum in chi2 terms, so starts are compared refined).
-      DegenerateStarts(m.qs, m.flat, &m.starts);
-      for (const Pose& X0 : m.starts) {
-        Candidate c{X0, 0.0, 0};
-        if (!std::isfinite(m.Chi2(corr, c.X, nullptr))) continue;
-        if (m.options.refine && !m.Refine(n, &c)) continue;
-        c.chi2 = m.Chi2(corr, c.X, nullptr);
-        if (!std::isfinite(c.chi2)) continue;
-        // Starts converge to the same solutions several times: keep two different ones.
-        Candidate* same = nullptr;
-        for (int k = 0; k < nc; ++k) {
-          if (RotationDistance(cand[k].X, c.X) < 1e-4 &&
-              (cand[k].X.translation() - c.X.translation()).norm() < 1e-6) {
-            same = &cand[k];
-          }
-        }
-        if (same != nullptr) {
-          if (c.chi2 < same->chi2) *same = c;
-        } else if (nc < 2) {
-          cand[nc++] = c;
-        } else {
-          Candidate& worst = cand[0].chi2 > cand[1].chi2 ? cand[0] : cand[1];
-          if (c.chi2 < worst.chi2) worst = c;
-        }
-      }
-    }
-  }
-  if (nc == 0 && prior != nullptr) {
+  CandidatePair cand = m.StartCandidates(corr, degenerate);
+  if (cand.n == 0 && prior != nullptr) {
     // No usable closed-form start (e.g. 3 of 4 points collinear): start from the prior.
     Candidate c{*prior, m.Chi2(corr, *prior, nullptr), 0};
-    if (std::isfinite(c.chi2)) cand[nc++] = c;
+    if (std::isfinite(c.chi2)) cand.c[cand.n++] = c;
   }
-  if (nc == 0) {
+  if (cand.n == 0) {
     out.message = "no IPPE solution puts all points in front of the camera";
     return out;
   }
-  // Refine the better IPPE candidate; refine the other one too unless it lies in the same
-  // basin (within Mahalanobis distance 1 of the refined first) or is far worse.
-  if (nc == 2 && cand[1].chi2 < cand[0].chi2) std::swap(cand[0], cand[1]);
-  if (m.options.refine) {
-    const auto refine = [&](Candidate* c) {
-      Candidate r = *c;
-      if (!m.Refine(n, &r)) return;
-      const double chi2 = m.Chi2(corr, r.X, nullptr);
-      if (std::isfinite(chi2)) {
-        r.chi2 = chi2;
-        *c = r;
-      }
-    };
-    refine(&cand[0]);
-    if (nc == 2) {
-      const Matrix6d info = m.Information(corr, camera, cand[0].X);
-      const auto mahalanobis2 = [&](const Pose& X) {
-        const Vector6d d = PoseError(X, cand[0].X);
-        return d.dot(info * d);
-      };
-      const double f = m.options.second_candidate_chi2_factor;
-      if (mahalanobis2(cand[1].X) < 1.0) {
-        nc = 1;
-      } else if (f <= 0.0 || cand[1].chi2 < f * (cand[0].chi2 + m.options.ambiguity_chi2_gap +
-                                                  2.0 * static_cast<double>(n))) {
-        refine(&cand[1]);
-        if (mahalanobis2(cand[1].X) < 1e-4) nc = 1;
-      }
-    }
-    if (prior != nullptr && also_start_from_prior) {
-      Candidate c{*prior, m.Chi2(corr, *prior, nullptr), 0};
-      if (std::isfinite(c.chi2) && m.Refine(n, &c)) {
-        c.chi2 = m.Chi2(corr, c.X, nullptr);
-        const Matrix6d info = m.Information(corr, camera, cand[0].X);
-        const Vector6d d = PoseError(c.X, cand[0].X);
-        if (d.dot(info * d) > 1e-4) {
-          if (nc < 2) {
-            cand[nc++] = c;
-          } else if (c.chi2 < std::max(cand[0].chi2, cand[1].chi2)) {
-            cand[cand[0].chi2 > cand[1].chi2 ? 0 : 1] = c;
-          }
-        }
-      }
-    }
-    if (prior != nullptr && nc < 2 && cand[0].chi2 > 9.0 * static_cast<double>(dof + 6) + 25.0) {
-      // The closed-form start converged to a poor fit: try the prior as a start too.
-      Candidate c{*prior, m.Chi2(corr, *prior, nullptr), 0};
-      if (std::isfinite(c.chi2) && m.Refine(n, &c)) {
-        c.chi2 = m.Chi2(corr, c.X, nullptr);
-        if (c.chi2 < cand[0].chi2) cand[0] = c;
-      }
-    }
-  }
-  if (nc == 2 && cand[1].chi2 < cand[0].chi2) std::swap(cand[0], cand[1]);
-  int chosen = 0;
-  out.status = Status::kOk;
-  if (nc == 2 && cand[1].chi2 - cand[0].chi2 < m.options.ambiguity_chi2_gap) {
-    if (prior != nullptr) {
-      chosen = RotationDistance(cand[1].X, *prior) < RotationDistance(cand[0].X, *prior) ? 1 : 0;
-      out.used_prior = true;
-    } else {
-      out.status = Status::kAmbiguous;
-      out.message = "two planar solutions with chi2 " + std::to_string(cand[0].chi2) + " and " +
-                    std::to_string(cand[1].chi2) + "; no prior to decide";
-    }
-  }
-  out.num_candidates = nc;
-  for (int k = 0; k < nc; ++k) {
-    out.candidates[k] = cand[k].X;
-    out.candidate_chi2[k] = cand[k].chi2;
-  }
-  const Candidate& best = cand[chosen];
-  out.X_CT = best.X;
-  out.iterations = best.iterations;
-  double ss = 0.0;
-  out.chi2 = m.Chi2(corr, best.X, &ss);
-  out.rms_reprojection_px = std::sqrt(ss / static_cast<double>(n));
-  if (prior != nullptr) {
-    out.prior_consistent = RotationDistance(best.X, *prior) < m.options.prior_gate_deg * M_PI / 180.0;
-    if (!out.prior_consistent && out.status == Status::kOk) {
-      out.message = "estimate is more than prior_gate_deg from the prior";
-    }
-  }
-  if (m.options.compute_covariance) {
-    // Gauss–Newton covariance (JᵀWJ)⁻¹ with whitened rows.
-    const Matrix6d info = Impl::Information(corr, camera, best.X);
-    Eigen::LDLT<Matrix6d> ldlt(info);
-    if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
-      out.covariance = ldlt.solve(Matrix6d::Identity());
-      if (m.options.covariance_from_residuals && dof > 0) {
-        out.covariance *= out.chi2 / static_cast<double>(dof);
-      }
-    } else {
-      out.message += out.message.empty() ? "" : "; ";
-      out.message += "information matrix singular: no covariance";
-    }
-  }
+  RankByChi2(&cand);
+  if (m.options.refine) m.RefineCandidates(corr, camera, prior, also_start_from_prior, dof, &cand);
+  RankByChi2(&cand);
+  m.Choose(corr, prior, cand, &out);
+  if (m.options.compute_covariance) m.SetCovariance(corr, camera, dof, &out);
   return out;
+}
+
+// Options, camera (validated when it changes) and correspondences; false (with out's
+// status and message) where they cannot give a pose. Leaves the plane coordinates in flat.
+bool PoseEstimator::Impl::CheckInputs(const std::vector<Correspondence>& corr,
+                                      const PinholeCamera& camera, PoseEstimate* out) {
+  const std::size_t n = corr.size();
+  if (!options_problem.empty()) {
+    out->message = "invalid options: " + options_problem;
+    return false;
+  }
+  if (!(camera_valid && camera == camera_ok)) {  // validated when it changes
+    camera_valid = false;
+    if (const std::string err = camera.Validate(); !err.empty()) {
+      out->message = "invalid camera: " + err;
+      return false;
+    }
+    camera_ok = camera;
+    camera_valid = true;
+  }
+  if (n < 4) {
+    out->status = Status::kTooFewFeatures;
+    out->message = "need at least 4 correspondences, got " + std::to_string(n);
+    return false;
+  }
+  if (!AllFinite(corr)) {
+    out->message = "non-finite coordinates or non-positive sigma";
+    return false;
+  }
+  flat.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (std::abs(corr[i].p_T.z()) > 1e-9) {
+      out->message = "target points must lie in the plane z = 0 of T";
+      return false;
+    }
+    flat[i] = corr[i].p_T.head<2>();
+  }
+  if (Flatness(flat) < 1e-10) {
+    out->message = "target points are collinear (or coincident)";
+    return false;
+  }
+  return true;
+}
+
+// Ideal (undistorted) pixels, the per-point cost functions, and the normalized image points
+// into flat.
+void PoseEstimator::Impl::SetUpPointCosts(const std::vector<Correspondence>& corr,
+                                          const PinholeCamera& camera) {
+  const std::size_t n = corr.size();
+  ideal.resize(n);
+  if (camera.HasDistortion()) {
+    img.resize(n);
+    for (std::size_t i = 0; i < n; ++i) img[i] = cv::Point2d(corr[i].uv.x(), corr[i].uv.y());
+    const cv::Matx33d K(camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+    std::vector<cv::Point2d> und;
+    cv::undistortPoints(img, und, K, camera.distortion, cv::noArray(), K);
+    for (std::size_t i = 0; i < n; ++i) ideal[i] = Eigen::Vector2d(und[i].x, und[i].y);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) ideal[i] = corr[i].uv;
+  }
+  while (costs.size() < n) costs.push_back(std::make_unique<PointCost>());
+  for (std::size_t i = 0; i < n; ++i) {
+    PointCost& c = *costs[i];
+    c.p_T = corr[i].p_T;
+    c.uv = ideal[i];
+    c.inv_sigma = 1.0 / corr[i].sigma_px;
+    c.fx = camera.fx;
+    c.fy = camera.fy;
+    c.cx = camera.cx;
+    c.cy = camera.cy;
+    flat[i] = camera.ToNormalized(ideal[i]);
+  }
+}
+
+// One shape residual per correspondence with disc moments, the first nshape of shape_costs.
+void PoseEstimator::Impl::SetUpShapeCosts(const std::vector<Correspondence>& corr,
+                                          const PinholeCamera& camera) {
+  for (std::size_t i = 0; i < corr.size(); ++i) {
+    const Eigen::Matrix2d& S = corr[i].moments;  // positive definite, or not a disc
+    if (!S.allFinite() || !(S.determinant() > 0.0) || !(S.trace() > 0.0)) continue;
+    if (shape_costs.size() <= nshape) shape_costs.push_back(std::make_unique<ShapeCostFunction>());
+    ShapeCostFunction& c = *shape_costs[nshape++];
+    c.p_T = corr[i].p_T.head<2>();
+    c.SetMeasured(S);
+    c.inv_sigma = 1.0 / ShapeSigma(corr[i].sigma_px, 2.0 * std::pow(S.determinant(), 0.25));
+    c.K = IntrinsicMatrix(camera);
+  }
+}
+
+// IPPE on normalized coordinates: both solutions; drop any that puts a point behind.
+// (P3P and SQPnP where the points do not determine a homography; RefineFrom's start.)
+CandidatePair PoseEstimator::Impl::StartCandidates(const std::vector<Correspondence>& corr,
+                                                   bool degenerate) {
+  if (forced_start == nullptr && degenerate) return DegenerateCandidates(corr);
+  CandidatePair cand;
+  Pose sols[2];
+  const int ns = forced_start != nullptr ? 1 : Ippe(qs, flat, sols);
+  if (forced_start != nullptr) sols[0] = *forced_start;
+  for (int k = 0; k < ns; ++k) {
+    Candidate c{sols[k], 0.0, 0};
+    c.chi2 = Chi2(corr, c.X, nullptr);
+    if (std::isfinite(c.chi2)) cand.c[cand.n++] = c;
+  }
+  return cand;
+}
+
+// The two best starts after a refinement each (a P3P root can sit far from its basin's
+// minimum in chi2 terms, so starts are compared refined).
+CandidatePair PoseEstimator::Impl::DegenerateCandidates(const std::vector<Correspondence>& corr) {
+  CandidatePair cand;
+  DegenerateStarts(qs, flat, &starts);
+  for (const Pose& X0 : starts) {
+    Candidate c{X0, 0.0, 0};
+    if (!std::isfinite(Chi2(corr, c.X, nullptr))) continue;
+    if (options.refine && !Refine(corr.size(), &c)) continue;
+    c.chi2 = Chi2(corr, c.X, nullptr);
+    if (!std::isfinite(c.chi2)) continue;
+    KeepDistinct(c, &cand);
+  }
+  return cand;
+}
+
+// Refine the better candidate; refine the other one too unless it lies in the same basin
+// (within Mahalanobis distance 1 of the refined first) or is far worse. The prior is a
+// start too where asked, or where the closed-form start converged to a poor fit.
+void PoseEstimator::Impl::RefineCandidates(const std::vector<Correspondence>& corr,
+                                           const PinholeCamera& camera, const Pose* prior,
+                                           bool also_start_from_prior, int dof,
+                                           CandidatePair* cand) {
+  RefineKeepingStart(corr, &cand->c[0]);
+  if (cand->n == 2) RefineSecond(corr, camera, cand);
+  if (prior != nullptr && also_start_from_prior) AddPriorCandidate(corr, camera, *prior, cand);
+  if (prior != nullptr && cand->n < 2 &&
+      cand->c[0].chi2 > 9.0 * static_cast<double>(dof + 6) + 25.0) {
+    Candidate c;
+    if (RefineFromPrior(corr, *prior, &c) && c.chi2 < cand->c[0].chi2) cand->c[0] = c;
+  }
+}
+
+// *c refined, where the refinement succeeds with a finite chi2.
+void PoseEstimator::Impl::RefineKeepingStart(const std::vector<Correspondence>& corr,
+                                             Candidate* c) {
+  Candidate r = *c;
+  if (!Refine(corr.size(), &r)) return;
+  const double chi2 = Chi2(corr, r.X, nullptr);
+  if (std::isfinite(chi2)) {
+    r.chi2 = chi2;
+    *c = r;
+  }
+}
+
+// The second candidate refined, or dropped where it is (or converges to) the first.
+void PoseEstimator::Impl::RefineSecond(const std::vector<Correspondence>& corr,
+                                       const PinholeCamera& camera, CandidatePair* cand) {
+  const Matrix6d info = Information(corr, camera, cand->c[0].X);
+  const auto mahalanobis2 = [&](const Pose& X) {
+    const Vector6d d = PoseError(X, cand->c[0].X);
+    return d.dot(info * d);
+  };
+  const double f = options.second_candidate_chi2_factor;
+  if (mahalanobis2(cand->c[1].X) < 1.0) {
+    cand->n = 1;
+  } else if (f <= 0.0 || cand->c[1].chi2 < f * (cand->c[0].chi2 + options.ambiguity_chi2_gap +
+                                                2.0 * static_cast<double>(corr.size()))) {
+    RefineKeepingStart(corr, &cand->c[1]);
+    if (mahalanobis2(cand->c[1].X) < 1e-4) cand->n = 1;
+  }
+}
+
+// *c: the prior as a start, refined; false where its chi2 is not finite or the refinement
+// fails.
+bool PoseEstimator::Impl::RefineFromPrior(const std::vector<Correspondence>& corr,
+                                          const Pose& prior, Candidate* c) {
+  *c = Candidate{prior, Chi2(corr, prior, nullptr), 0};
+  if (!std::isfinite(c->chi2) || !Refine(corr.size(), c)) return false;
+  c->chi2 = Chi2(corr, c->X, nullptr);
+  return true;
+}
+
+// also_start_from_prior: the refined prior is a candidate unless it converged to the first
+// one; it replaces the worse of two.
+void PoseEstimator::Impl::AddPriorCandidate(const std::vector<Correspondence>& corr,
+                                            const PinholeCamera& camera, const Pose& prior,
+                                            CandidatePair* cand) {
+  Candidate c;
+  if (!RefineFromPrior(corr, prior, &c)) return;
+  const Matrix6d info = Information(corr, camera, cand->c[0].X);
+  const Vector6d d = PoseError(c.X, cand->c[0].X);
+  if (!(d.dot(info * d) > 1e-4)) return;
+  if (cand->n < 2) {
+    cand->c[cand->n++] = c;
+  } else if (c.chi2 < std::max(cand->c[0].chi2, cand->c[1].chi2)) {
+    cand->c[cand->c[0].chi2 > cand->c[1].chi2 ? 0 : 1] = c;
+  }
+}
+
+// The ranked candidates into out and the chosen one: the first, or the closer to the prior
+// in rotation where both are within ambiguity_chi2_gap (kAmbiguous without a prior).
+void PoseEstimator::Impl::Choose(const std::vector<Correspondence>& corr, const Pose* prior,
+                                 const CandidatePair& cand, PoseEstimate* out) const {
+  int chosen = 0;
+  out->status = Status::kOk;
+  if (cand.n == 2 && cand.c[1].chi2 - cand.c[0].chi2 < options.ambiguity_chi2_gap) {
+    if (prior != nullptr) {
+      chosen =
+          RotationDistance(cand.c[1].X, *prior) < RotationDistance(cand.c[0].X, *prior) ? 1 : 0;
+      out->used_prior = true;
+    } else {
+      out->status = Status::kAmbiguous;
+      out->message = "two planar solutions with chi2 " + std::to_string(cand.c[0].chi2) + " and " +
+                     std::to_string(cand.c[1].chi2) + "; no prior to decide";
+    }
+  }
+  out->num_candidates = cand.n;
+  for (int k = 0; k < cand.n; ++k) {
+    out->candidates[k] = cand.c[k].X;
+    out->candidate_chi2[k] = cand.c[k].chi2;
+  }
+  const Candidate& best = cand.c[chosen];
+  out->X_CT = best.X;
+  out->iterations = best.iterations;
+  double ss = 0.0;
+  out->chi2 = Chi2(corr, best.X, &ss);
+  out->rms_reprojection_px = std::sqrt(ss / static_cast<double>(corr.size()));
+  if (prior != nullptr) {
+    out->prior_consistent =
+        RotationDistance(best.X, *prior) < options.prior_gate_deg * M_PI / 180.0;
+    if (!out->prior_consistent && out->status == Status::kOk) {
+      out->message = "estimate is more than prior_gate_deg from the prior";
+    }
+  }
+}
+
+// Gauss–Newton covariance (JᵀWJ)⁻¹ with whitened rows, at the chosen estimate.
+void PoseEstimator::Impl::SetCovariance(const std::vector<Correspondence>& corr,
+                                        const PinholeCamera& camera, int dof,
+                                        PoseEstimate* out) const {
+  const Matrix6d info = Information(corr, camera, out->X_CT);
+  Eigen::LDLT<Matrix6d> ldlt(info);
+  if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+    out->covariance = ldlt.solve(Matrix6d::Identity());
+    if (options.covariance_from_residuals && dof > 0) {
+      out->covariance *= out->chi2 / static_cast<double>(dof);
+    }
+  } else {
+    out->message += out->message.empty() ? "" : "; ";
+    out->message += "information matrix singular: no covariance";
+  }
 }
 
 PoseEstimate PoseEstimator::RefineFrom(const std::vector<Correspondence>& corr,
