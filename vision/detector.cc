@@ -229,7 +229,6 @@ struct TargetDetector::Impl {
   void AssignFromHypothesis(const std::vector<Blob>& bl, const Hypothesis& h, Detection* d) const;
   Detection DetectCorners(const Image8& im, const std::uint8_t* g, const PinholeCamera& cam,
                           const Pose* prior);
-  void Finish(const PinholeCamera& cam, Detection* d) const;
 };
 
 TargetDetector::TargetDetector(const PlanarTarget& target, const DetectorOptions& options)
