@@ -113,6 +113,66 @@ std::vector<double> PfmSampleOffsets(const GainTuning& g, const ExperimentOption
   return offsets;
 }
 
+// The centres of a reference run (the gain-tuning run, or the ideal noise-free gain run)
+// that the other runs are measured against, as they arrive.
+struct ReferenceCentres {
+  CentreLog ticks, samples, ticks_estimated, samples_estimated;
+};
+
+// Measures a run against the references while it runs (and optionally records it as a
+// reference itself): the pairs of Ripple() over min(sizes), accumulated in time order.
+class RippleMeter final : public CentreSink {
+ public:
+  // gain / ideal: the references (null: not measured); estimates: also the estimated
+  // centres against gain's; record: where this run's own centres go (null: nowhere).
+  RippleMeter(ReferenceCentres* gain, ReferenceCentres* ideal, bool estimates,
+              ReferenceCentres* record)
+      : gain_(gain), ideal_(ideal), estimates_(estimates), record_(record) {
+    for (ReferenceCentres* r : {gain_, ideal_}) {
+      if (r == nullptr) continue;
+      for (CentreLog* l : {&r->ticks, &r->samples, &r->ticks_estimated, &r->samples_estimated}) {
+        l->Rewind();
+      }
+    }
+  }
+
+  void OnTickCentre(const Eigen::Vector2d& p, const Eigen::Vector2d& p_est) override {
+    Take(p, p_est, &ReferenceCentres::ticks, &ReferenceCentres::ticks_estimated, &tick_);
+  }
+  void OnSampleCentre(const Eigen::Vector2d& p, const Eigen::Vector2d& p_est) override {
+    Take(p, p_est, &ReferenceCentres::samples, &ReferenceCentres::samples_estimated, &sample_);
+  }
+
+  // Accumulators per instant kind: [0] vs gain, [1] estimated vs gain, [2] vs ideal.
+  struct Set {
+    RippleAccumulator vs_gain, estimated_vs_gain, vs_ideal;
+  };
+  const Set& ticks() const { return tick_; }
+  const Set& samples() const { return sample_; }
+
+ private:
+  using Log = CentreLog ReferenceCentres::*;
+  void Take(const Eigen::Vector2d& p, const Eigen::Vector2d& p_est, Log log, Log log_est,
+            Set* set) {
+    Eigen::Vector2d q;
+    if (gain_ != nullptr && (gain_->*log).Next(&q)) set->vs_gain.Add(p, q);
+    if (gain_ != nullptr && estimates_ && (gain_->*log_est).Next(&q)) {
+      set->estimated_vs_gain.Add(p_est, q);
+    }
+    if (ideal_ != nullptr && (ideal_->*log).Next(&q)) set->vs_ideal.Add(p, q);
+    if (record_ != nullptr) {
+      (record_->*log).Append(p);
+      if (estimates_) (record_->*log_est).Append(p_est);
+    }
+  }
+
+  ReferenceCentres* gain_;
+  ReferenceCentres* ideal_;
+  bool estimates_;
+  ReferenceCentres* record_;
+  Set tick_, sample_;
+};
+
 // Runs one mode of the experiment; with_hooks = false gives the ideal, noise-free pose.
 class ModeRunner {
  public:
@@ -127,7 +187,7 @@ class ModeRunner {
     });
   }
 
-  ModeRun Run(Modulation mode, bool with_hooks) {
+  ModeRun Run(Modulation mode, bool with_hooks, CentreSink* centres) {
     ServoOptions so;
     so.time = o_.time;
     so.refresh = o_.refresh;
@@ -137,6 +197,7 @@ class ModeRunner {
     so.converge_threshold = o_.ConvergeThreshold();
     so.stop_on_converge = o_.stop_on_converge && o_.max_time_s > 0.0;
     so.record_estimates = with_hooks && hooks_.source;
+    so.keep_centres = false;  // measured online: memory independent of the run's length
     if (mode != Modulation::kPwm && (mode != Modulation::kGain || any_pfm_)) {
       so.sample_offsets = pfm_offsets_;
     }
@@ -149,7 +210,7 @@ class ModeRunner {
     Plant* plant = hooks_.plant ? hooks_.plant(mode) : nullptr;
     mr.result = RunServo(X_CsC0_, ScheduleFor(mode, g_.pulses_v, o_),
                          ScheduleFor(mode, g_.pulses_w, o_), points_Cs_, so,
-                         src ? src : &ideal_, obs, plant);
+                         src ? src : &ideal_, obs, plant, centres);
     return mr;
   }
 
@@ -165,33 +226,11 @@ class ModeRunner {
   IdealPoseSource ideal_;
 };
 
-// The ripple indices of mr against the gain-tuning run `gain` (same source) and, with a
-// source, against the ideal noise-free gain run: literal (every tick, ε = Σd/N) and table
-// convention (PWM every tick, PFM per pulse period, ε = Σd/⌊N/M⌋).
-void AddRipple(const ModeRun& gain, const ModeRun* ideal_gain, int periods, ModeRun* mr) {
-  auto literal = [&](const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
-                     int ticks) { return Ripple(a, b, std::max(1, ticks)); };
-  const bool per_tick = mr->mode == Modulation::kPwm || mr->mode == Modulation::kGain;
-  const RunResult& a = mr->result;
-  const RunResult& b = gain.result;
-  const int n = std::min(a.ticks, b.ticks);
-  if (mr->mode != Modulation::kGain) {
-    mr->ripple_literal = literal(a.p_ticks, b.p_ticks, n);
-    mr->ripple_table = per_tick ? Ripple(a.p_ticks, b.p_ticks, periods)
-                                : Ripple(a.p_samples, b.p_samples, periods);
-    if (ideal_gain) {
-      mr->ripple_literal_estimated = literal(a.p_ticks_estimated, b.p_ticks_estimated, n);
-      mr->ripple_table_estimated =
-          per_tick ? Ripple(a.p_ticks_estimated, b.p_ticks_estimated, periods)
-                   : Ripple(a.p_samples_estimated, b.p_samples_estimated, periods);
-    }
-  }
-  if (ideal_gain) {
-    const RunResult& c = ideal_gain->result;
-    mr->ripple_literal_vs_ideal = literal(a.p_ticks, c.p_ticks, std::min(a.ticks, c.ticks));
-    mr->ripple_table_vs_ideal = per_tick ? Ripple(a.p_ticks, c.p_ticks, periods)
-                                         : Ripple(a.p_samples, c.p_samples, periods);
-  }
+// The indices of one run from its meter: literal (every tick, ε = Σd/N over the ticks both
+// runs made) and table convention (PWM and gain every tick, PFM per pulse period,
+// ε = Σd/⌊N/M⌋).
+RippleIndices Literal(const RippleAccumulator& a, int ticks_a, int ticks_b) {
+  return a.Result(std::max(1, std::min(ticks_a, ticks_b)));
 }
 
 }  // namespace
@@ -206,14 +245,39 @@ ExperimentResult RunExperiment(const ExperimentOptions& o, const Pose& X_CsC0,
                                      : out.tuning.n_ticks;
   const bool with_source = static_cast<bool>(hooks.source);
   out.has_estimates = with_source;
+  const double periods = std::max(1, out.run_ticks / o.time.TicksPerPeriod());
   ModeRunner runner(o, X_CsC0, hooks, out);
-  const ModeRun gain = runner.Run(Modulation::kGain, true);
-  ModeRun ideal_gain;
-  if (with_source) ideal_gain = runner.Run(Modulation::kGain, false);
-  const int periods = std::max(1, out.run_ticks / o.time.TicksPerPeriod());
+
+  ReferenceCentres gain_ref, ideal_ref;
+  int ideal_ticks = 0;
+  RippleMeter gain_meter(nullptr, nullptr, with_source, &gain_ref);
+  ModeRun gain = runner.Run(Modulation::kGain, true, &gain_meter);
+  if (with_source) {  // the noise-free reference, measured against the gain run as it goes
+    RippleMeter ideal_meter(&gain_ref, nullptr, false, &ideal_ref);
+    const ModeRun ideal_gain = runner.Run(Modulation::kGain, false, &ideal_meter);
+    ideal_ticks = ideal_gain.result.ticks;
+    gain.ripple_literal_vs_ideal =
+        Literal(ideal_meter.ticks().vs_gain, gain.result.ticks, ideal_gain.result.ticks);
+    gain.ripple_table_vs_ideal = ideal_meter.ticks().vs_gain.Result(periods);
+  }
   for (Modulation mode : o.modes) {
-    ModeRun mr = mode == Modulation::kGain ? gain : runner.Run(mode, true);
-    AddRipple(gain, with_source ? &ideal_gain : nullptr, periods, &mr);
+    if (mode == Modulation::kGain) {
+      out.runs.push_back(gain);
+      continue;
+    }
+    RippleMeter meter(&gain_ref, with_source ? &ideal_ref : nullptr, with_source, nullptr);
+    ModeRun mr = runner.Run(mode, true, &meter);
+    const bool per_tick = mode == Modulation::kPwm;
+    const RippleMeter::Set& table = per_tick ? meter.ticks() : meter.samples();
+    const int a = mr.result.ticks, b = gain.result.ticks;
+    mr.ripple_literal = Literal(meter.ticks().vs_gain, a, b);
+    mr.ripple_table = table.vs_gain.Result(periods);
+    if (with_source) {
+      mr.ripple_literal_estimated = Literal(meter.ticks().estimated_vs_gain, a, b);
+      mr.ripple_table_estimated = table.estimated_vs_gain.Result(periods);
+      mr.ripple_literal_vs_ideal = Literal(meter.ticks().vs_ideal, a, ideal_ticks);
+      mr.ripple_table_vs_ideal = table.vs_ideal.Result(periods);
+    }
     out.runs.push_back(std::move(mr));
   }
   return out;

@@ -7,6 +7,8 @@
 //  - Table convention (reproduces the published tables): PWM sampled every tick, PFM once
 //    per pulse period at t = (j + k/n)·T̄, k = 1…n; ε = Σ d_i / ⌊N/M⌋ (completed vision
 //    periods), Δ = max d_i.
+#include <cstddef>
+#include <cstdio>
 #include <vector>
 
 #include <Eigen/Core>
@@ -23,5 +25,41 @@ struct RippleIndices {
 // Pairs with a non-finite coordinate (no estimate yet) are skipped.
 RippleIndices Ripple(const std::vector<Eigen::Vector2d>& p_modulated,
                      const std::vector<Eigen::Vector2d>& p_gain, double divisor);
+
+// The same indices accumulated pair by pair as a run produces them (the same sum, in the
+// same order, as Ripple()), so a run's memory does not grow with its length.
+class RippleAccumulator {
+ public:
+  void Add(const Eigen::Vector2d& p_modulated, const Eigen::Vector2d& p_gain);
+  RippleIndices Result(double divisor) const;  // divisor > 0
+
+ private:
+  double sum_ = 0.0, delta_ = 0.0;
+  int samples_ = 0;
+};
+
+// A sequence of centres written once and read back in order any number of times: in
+// memory up to a bound, then in an anonymous temporary file, so that a reference run of
+// any length costs bounded memory.
+class CentreLog {
+ public:
+  explicit CentreLog(std::size_t memory_entries = std::size_t{1} << 16);
+  ~CentreLog();
+  CentreLog(const CentreLog&) = delete;
+  CentreLog& operator=(const CentreLog&) = delete;
+
+  void Append(const Eigen::Vector2d& p);
+  std::size_t size() const { return size_; }
+  // Read cursor: Rewind() to the first entry; Next() returns false past the last.
+  void Rewind();
+  bool Next(Eigen::Vector2d* p);
+
+ private:
+  std::size_t memory_entries_;
+  std::vector<Eigen::Vector2d> head_;  // the first memory_entries_ entries
+  std::FILE* spill_ = nullptr;         // the rest, as raw doubles
+  std::size_t size_ = 0, read_ = 0;
+  bool reading_spill_ = false;
+};
 
 }  // namespace pulsevs::control

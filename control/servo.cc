@@ -197,9 +197,10 @@ struct Pending {
 class ServoLoop {
  public:
   ServoLoop(const PeriodPlan& plan, const std::vector<Eigen::Vector3d>& points_Cs,
-            const ServoOptions& o, PoseSource* source, Plant* plant, TickObserver* observer)
+            const ServoOptions& o, PoseSource* source, Plant* plant, TickObserver* observer,
+            CentreSink* centres)
       : plan_(plan), points_Cs_(points_Cs), o_(o), source_(source), plant_(plant),
-        observer_(observer), class_exp_(plan.classes.size()) {}
+        observer_(observer), centres_(centres), class_exp_(plan.classes.size()) {}
 
   RunResult Run(const Pose& X_CsC0);
 
@@ -220,6 +221,7 @@ class ServoLoop {
   bool AdvanceSegment(const Segment& s, double t0, bool use_cache);
   bool EndTick();
   void Finish();
+  void EmitCentre(bool tick);
   bool ErrorsOk(const Pose& X) const {
     const ErrorNorms e = ErrorNormsOf(X);
     return e.translation_m <= o_.converge_threshold && e.rotation_rad <= o_.converge_threshold;
@@ -235,6 +237,7 @@ class ServoLoop {
   PoseSource* source_;
   Plant* plant_;
   TickObserver* observer_;
+  CentreSink* centres_;
 
   RunResult r_;
   Pose odometry_;  // product of all commanded exponentials (kPredict)
@@ -366,20 +369,36 @@ bool ServoLoop::AdvanceSegment(const Segment& s, double t0, bool use_cache) {
   if (s.ends_sample) {
     const double t_end = t0 + s.end;
     if (t_end <= o_.max_ticks * o_.time.ts + 1e-9 * o_.time.ts) {
-      r_.p_samples.push_back(FeatureCentre(X(), points_Cs_));
-      r_.t_samples.push_back(t_end);
-      if (o_.record_estimates) r_.p_samples_estimated.push_back(EstimatedCentre());
+      if (o_.keep_centres) r_.t_samples.push_back(t_end);
+      EmitCentre(false);
     }
   }
   return s.ends_tick ? EndTick() : true;
+}
+
+// The centre now (true and estimated) to the result and the sink.
+void ServoLoop::EmitCentre(bool tick) {
+  const Eigen::Vector2d p = FeatureCentre(X(), points_Cs_);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Vector2d p_est = o_.record_estimates ? EstimatedCentre() : Eigen::Vector2d(nan, nan);
+  if (o_.keep_centres) {
+    (tick ? r_.p_ticks : r_.p_samples).push_back(p);
+    if (o_.record_estimates) (tick ? r_.p_ticks_estimated : r_.p_samples_estimated).push_back(p_est);
+  }
+  if (centres_ != nullptr) {
+    if (tick) {
+      centres_->OnTickCentre(p, p_est);
+    } else {
+      centres_->OnSampleCentre(p, p_est);
+    }
+  }
 }
 
 // The end of a control tick: records, convergence, divergence, run length.
 bool ServoLoop::EndTick() {
   const double ts = o_.time.ts;
   ++tick_;
-  r_.p_ticks.push_back(FeatureCentre(X(), points_Cs_));
-  if (o_.record_estimates) r_.p_ticks_estimated.push_back(EstimatedCentre());
+  EmitCentre(true);
   if (observer_) {
     rec_.v = sum_v_ / ts;
     rec_.w = sum_w_ / ts;
@@ -424,7 +443,7 @@ void ServoLoop::Finish() {
 
 RunResult ServoLoop::Run(const Pose& X_CsC0) {
   plant_->Reset(X_CsC0);
-  r_.p_ticks.reserve(o_.max_ticks);
+  if (o_.keep_centres) r_.p_ticks.reserve(o_.max_ticks);
   if (ErrorsOk(X())) r_.convergence_time_s = 0.0;
   if (o_.max_ticks > 0) {
     for (long j = 0; RunPeriod(j); ++j) {
@@ -438,7 +457,8 @@ RunResult ServoLoop::Run(const Pose& X_CsC0) {
 
 RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelSchedule& sw,
                    const std::vector<Eigen::Vector3d>& points_Cs, const ServoOptions& o,
-                   PoseSource* source, TickObserver* observer, Plant* plant) {
+                   PoseSource* source, TickObserver* observer, Plant* plant,
+                   CentreSink* centres) {
   const std::string problem = o.Validate();
   if (!problem.empty()) throw InputError("servo options: " + problem);
   const int M = o.time.TicksPerPeriod();
@@ -449,7 +469,7 @@ RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelS
   PULSEVS_CHECK(source != nullptr && !points_Cs.empty());
   const PeriodPlan plan = MakePlan(sv, sw, o);
   FreeFlyingCamera free_flying;
-  ServoLoop loop(plan, points_Cs, o, source, plant ? plant : &free_flying, observer);
+  ServoLoop loop(plan, points_Cs, o, source, plant ? plant : &free_flying, observer, centres);
   return loop.Run(X_CsC0);
 }
 

@@ -87,6 +87,16 @@ class TickObserver {
   virtual void OnTick(const TickRecord& record) = 0;
 };
 
+// Receives the centre p of the visual features as the run produces it, in time order: at
+// the end of every control tick and at every sample instant. p_estimated is the centre
+// from the estimate in force (NaN before the first estimate, or without record_estimates).
+class CentreSink {
+ public:
+  virtual ~CentreSink() = default;
+  virtual void OnTickCentre(const Eigen::Vector2d& p, const Eigen::Vector2d& p_estimated) = 0;
+  virtual void OnSampleCentre(const Eigen::Vector2d& p, const Eigen::Vector2d& p_estimated) = 0;
+};
+
 struct ServoOptions {
   TimeBase time;
   PoseRefresh refresh = PoseRefresh::kHold;
@@ -106,6 +116,9 @@ struct ServoOptions {
   // Also record the centre computed from the estimate in force (what the controller
   // believes) at the ticks and samples: RunResult::p_ticks_estimated, p_samples_estimated.
   bool record_estimates = false;
+  // Keep the centres in RunResult (p_ticks, p_samples, ...). Off, a run's memory does not
+  // depend on its length: the centres only go to the CentreSink.
+  bool keep_centres = true;
 
   std::string Validate() const;
 };
@@ -142,11 +155,13 @@ struct RunResult {
 Eigen::Vector2d FeatureCentre(const Pose& X_CsC, const std::vector<Eigen::Vector3d>& points_Cs);
 
 // Runs the loop from X_C*C0. `points_Cs` are the target's feature points in C* (for the
-// centre p). `observer` may be null; `plant` null means the free-flying camera (plant.h).
+// centre p). `observer` may be null; `plant` null means the free-flying camera (plant.h);
+// `centres`, if given, receives every centre as it is produced.
 // Throws InputError on invalid options.
 RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& schedule_v,
                    const ChannelSchedule& schedule_w,
                    const std::vector<Eigen::Vector3d>& points_Cs, const ServoOptions& options,
-                   PoseSource* source, TickObserver* observer = nullptr, Plant* plant = nullptr);
+                   PoseSource* source, TickObserver* observer = nullptr, Plant* plant = nullptr,
+                   CentreSink* centres = nullptr);
 
 }  // namespace pulsevs::control
