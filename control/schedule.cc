@@ -9,17 +9,21 @@ namespace pulsevs::control {
 
 const char* ToString(Modulation m) {
   switch (m) {
-    case Modulation::kGain: return "gain";
-    case Modulation::kPwm: return "pwm";
-    case Modulation::kPfm: return "pfm";
-    case Modulation::kPfmGrid: return "pfm-grid";
+    case Modulation::kGain:
+      return "gain";
+    case Modulation::kPwm:
+      return "pwm";
+    case Modulation::kPfm:
+      return "pfm";
+    case Modulation::kPfmGrid:
+      return "pfm-grid";
   }
   return "?";
 }
 
 bool ParseModulation(const std::string& s, Modulation* out) {
-  for (Modulation m : {Modulation::kGain, Modulation::kPwm, Modulation::kPfm,
-                       Modulation::kPfmGrid}) {
+  for (Modulation m :
+       {Modulation::kGain, Modulation::kPwm, Modulation::kPfm, Modulation::kPfmGrid}) {
     if (s == ToString(m)) {
       *out = m;
       return true;

@@ -26,8 +26,7 @@ struct Interval {
 class ChannelSchedule {
  public:
   // amplitude λ (> 0), pulses n ∈ [1, M], ts > 0, M ≥ 1 (T̄ = M·Ts).
-  ChannelSchedule(Modulation mode, double amplitude, int pulses, int ticks_per_period,
-                  double ts);
+  ChannelSchedule(Modulation mode, double amplitude, int pulses, int ticks_per_period, double ts);
 
   Modulation mode() const { return mode_; }
   double duty() const { return static_cast<double>(n_) / m_; }

@@ -1,12 +1,13 @@
 #include "io/yaml_util.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 namespace pulsevs::io {
 namespace {
@@ -156,8 +157,8 @@ std::vector<YamlMap> YamlMap::GetMaps(const std::string& key) const {
   if (!n.IsSequence()) Fail(key, "expected a sequence of mappings, got " + Show(n));
   std::vector<YamlMap> out;
   for (std::size_t i = 0; i < n.size(); ++i) {
-    const std::string sub = (path_.empty() ? key : path_ + "." + key) + "[" +
-                            std::to_string(i) + "]";
+    const std::string sub =
+        (path_.empty() ? key : path_ + "." + key) + "[" + std::to_string(i) + "]";
     if (!n[i].IsMap()) throw InputError(file_ + ": " + sub + ": expected a mapping");
     out.emplace_back(n[i], file_, sub);
   }

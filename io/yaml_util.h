@@ -1,10 +1,10 @@
 #pragma once
 // Typed, validated reads from YAML documents. Every error is a one-line InputError that
 // names the file, the key path and the offending value, and says what was expected.
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
 

@@ -41,19 +41,21 @@ ScenarioFile LoadScenario(const std::string& path) {
   if (root.Has("target")) {
     const io::YamlMap t = root.GetMap("target");
     o.target_side_m = t.GetDouble("side_m", o.target_side_m);
-    if (o.target_side_m <= 0) t.Fail("side_m", "expected a positive size in m, got " +
-                                                  std::to_string(o.target_side_m));
+    if (o.target_side_m <= 0)
+      t.Fail("side_m", "expected a positive size in m, got " + std::to_string(o.target_side_m));
     t.CheckNoUnknownKeys();
   }
   o.depth_m = root.GetDouble("desired_depth_m", o.depth_m);
   if (o.depth_m <= 0) {
-    root.Fail("desired_depth_m", "expected a positive depth in m, got " + std::to_string(o.depth_m));
+    root.Fail("desired_depth_m",
+              "expected a positive depth in m, got " + std::to_string(o.depth_m));
   }
   if (root.Has("initial")) {
     const io::YamlMap in = root.GetMap("initial");
     if (in.Has("paper_case") == in.Has("pose")) {
-      in.Fail("paper_case", "give exactly one of paper_case [phi_xf, phi_yf, phi_z] (deg) or "
-                            "pose [tx, ty, tz, rx, ry, rz]");
+      in.Fail("paper_case",
+              "give exactly one of paper_case [phi_xf, phi_yf, phi_z] (deg) or "
+              "pose [tx, ty, tz, rx, ry, rz]");
     }
     if (in.Has("paper_case")) {
       const std::vector<double> a = in.GetDoubles("paper_case");
@@ -71,29 +73,35 @@ ScenarioFile LoadScenario(const std::string& path) {
     o.time.ts = t.GetDouble("ts", o.time.ts);
     o.time.tbar = t.GetDouble("tbar", o.time.tbar);
     t.CheckNoUnknownKeys();
-    if (!(o.time.ts > 0)) t.Fail("ts", "expected a positive period in s, got " + std::to_string(o.time.ts));
+    if (!(o.time.ts > 0))
+      t.Fail("ts", "expected a positive period in s, got " + std::to_string(o.time.ts));
     const std::string p = o.time.Validate();
     if (!p.empty()) t.Fail("tbar", p);
   }
   if (root.Has("control")) {
     const io::YamlMap c = root.GetMap("control");
     o.lambda = c.GetDouble("lambda", o.lambda);
-    if (!(o.lambda > 0)) c.Fail("lambda", "expected a positive gain in 1/s, got " + std::to_string(o.lambda));
+    if (!(o.lambda > 0))
+      c.Fail("lambda", "expected a positive gain in 1/s, got " + std::to_string(o.lambda));
     o.e_final = c.GetDouble("e_final", o.e_final);
-    if (!(o.e_final > 0)) c.Fail("e_final", "expected a positive threshold, got " + std::to_string(o.e_final));
+    if (!(o.e_final > 0))
+      c.Fail("e_final", "expected a positive threshold, got " + std::to_string(o.e_final));
     const std::string q = c.GetString("quantization", "nearest");
-    if (q == "nearest") o.quantization = control::Quantization::kNearest;
-    else if (q == "floor") o.quantization = control::Quantization::kFloor;
-    else if (q == "ceil") o.quantization = control::Quantization::kCeil;
-    else c.Fail("quantization", "expected nearest, floor or ceil, got '" + q + "'");
+    if (q == "nearest")
+      o.quantization = control::Quantization::kNearest;
+    else if (q == "floor")
+      o.quantization = control::Quantization::kFloor;
+    else if (q == "ceil")
+      o.quantization = control::Quantization::kCeil;
+    else
+      c.Fail("quantization", "expected nearest, floor or ceil, got '" + q + "'");
     const int M = o.time.TicksPerPeriod();
     for (const char* key : {"duty_v", "duty_w"}) {
       const double d = c.GetDouble(key, 0.0);
-      if (d != 0.0 && (!(d > 0.0 && d <= 1.0) ||
-                       std::abs(d * M - std::round(d * M)) > 1e-9 * M)) {
+      if (d != 0.0 && (!(d > 0.0 && d <= 1.0) || std::abs(d * M - std::round(d * M)) > 1e-9 * M)) {
         std::ostringstream os;
-        os << "expected 0 (tuned) or a duty cycle in (0, 1] that is a multiple of ts/tbar = 1/"
-           << M << ", got " << d;
+        os << "expected 0 (tuned) or a duty cycle in (0, 1] that is a multiple of ts/tbar = 1/" << M
+           << ", got " << d;
         c.Fail(key, os.str());
       }
       (std::string(key) == "duty_v" ? o.duty_v : o.duty_w) = d;
@@ -104,7 +112,8 @@ ScenarioFile LoadScenario(const std::string& path) {
     }
     o.latency_frames = c.GetInt("latency_frames", 0);
     if (o.latency_frames < 0 || o.latency_frames > 1000) {
-      c.Fail("latency_frames", "expected 0 to 1000 frames, got " + std::to_string(o.latency_frames));
+      c.Fail("latency_frames",
+             "expected 0 to 1000 frames, got " + std::to_string(o.latency_frames));
     }
     const std::string l = c.GetString("lost_policy", "hold");
     if (!control::ParseLostPolicy(l, &o.lost)) {
@@ -116,7 +125,8 @@ ScenarioFile LoadScenario(const std::string& path) {
     const io::YamlMap r = root.GetMap("run");
     o.max_time_s = r.GetDouble("max_time_s", 0.0);
     if (o.max_time_s < 0 || o.max_time_s > 1e5) {
-      r.Fail("max_time_s", "expected 0 (the paper's N ticks) to 1e5 s, got " + std::to_string(o.max_time_s));
+      r.Fail("max_time_s",
+             "expected 0 (the paper's N ticks) to 1e5 s, got " + std::to_string(o.max_time_s));
     }
     o.stop_on_converge = r.GetBool("stop_on_converge", false);
     o.converge_threshold = r.GetDouble("converge_threshold", 0.0);
@@ -161,16 +171,16 @@ ScenarioFile LoadScenario(const std::string& path) {
     }
     vs.drop_probability = v.GetDouble("drop_probability", 0.0);
     if (!(vs.drop_probability >= 0.0 && vs.drop_probability < 1.0)) {
-      v.Fail("drop_probability", "expected a probability in [0, 1), got " +
-                                     std::to_string(vs.drop_probability));
+      v.Fail("drop_probability",
+             "expected a probability in [0, 1), got " + std::to_string(vs.drop_probability));
     }
     const int seed = v.GetInt("seed", 1);
     if (seed < 0) v.Fail("seed", "expected a non-negative integer, got " + std::to_string(seed));
     vs.seed = static_cast<std::uint64_t>(seed);
     vs.dump_images_every = v.GetInt("dump_images_every", 0);
     if (vs.dump_images_every < 0) {
-      v.Fail("dump_images_every", "expected 0 (off) or a frame count, got " +
-                                      std::to_string(vs.dump_images_every));
+      v.Fail("dump_images_every",
+             "expected 0 (off) or a frame count, got " + std::to_string(vs.dump_images_every));
     }
     vs.egl_platform = v.GetString("egl_platform", "auto");
     if (vs.egl_platform != "auto" && vs.egl_platform != "surfaceless" &&
@@ -181,7 +191,8 @@ ScenarioFile LoadScenario(const std::string& path) {
       const io::YamlMap oc = v.GetMap("occlude");
       vs.occlude_feature = oc.GetInt("feature");
       if (vs.occlude_feature < 0) {
-        oc.Fail("feature", "expected a feature index >= 0, got " + std::to_string(vs.occlude_feature));
+        oc.Fail("feature",
+                "expected a feature index >= 0, got " + std::to_string(vs.occlude_feature));
       }
       vs.occlude_from_s = oc.GetDouble("from_s", 0.0);
       if (vs.occlude_from_s < 0) {

@@ -27,13 +27,13 @@
 
 #include "control/pbvs.h"
 #include "core/error.h"
-#include "renderer/renderer.h"
-#include "io/file.h"
 #include "io/camera_io.h"
+#include "io/file.h"
 #include "io/target_io.h"
-#include "io/yaml_util.h"
-#include "sim/run_scenario.h"
 #include "io/text.h"
+#include "io/yaml_util.h"
+#include "renderer/renderer.h"
+#include "sim/run_scenario.h"
 
 namespace pulsevs::sim {
 namespace {
@@ -66,8 +66,8 @@ std::string Field(double v) { return std::isfinite(v) ? io::Num(v) : std::string
 std::string ShowNumber(double v) { return io::Num(v); }
 
 // A list of numbers under grid.<key>, each within [lo, hi], without duplicates.
-std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, double lo,
-                               double hi, double fallback, bool hi_open = false) {
+std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, double lo, double hi,
+                               double fallback, bool hi_open = false) {
   if (!g.Has(key)) {
     g.GetDouble(key, 0.0);  // marks the key as read
     return {fallback};
@@ -78,8 +78,8 @@ std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, dou
   for (double x : v) {
     const bool ok = x >= lo && (hi_open ? x < hi : x <= hi);
     if (!ok) {
-      std::string msg = "expected values in [" + ShowNumber(lo) + ", " + ShowNumber(hi) +
-                        (hi_open ? ")" : "]");
+      std::string msg =
+          "expected values in [" + ShowNumber(lo) + ", " + ShowNumber(hi) + (hi_open ? ")" : "]");
       msg += ", got ";
       msg += ShowNumber(x);
       g.Fail(key, msg);
@@ -284,8 +284,7 @@ Study LoadStudy(const std::string& path) {
   if (bp.is_relative()) bp = fs::path(path).parent_path() / bp;
   s.base_path = bp.lexically_normal().string();
   if (!fs::is_regular_file(s.base_path)) {
-    root.Fail("base", "no such scenario file '" + base_rel + "' (resolved to " + s.base_path +
-                          ")");
+    root.Fail("base", "no such scenario file '" + base_rel + "' (resolved to " + s.base_path + ")");
   }
   s.base = LoadScenario(s.base_path);
   s.base.path = s.base_path;
@@ -355,8 +354,7 @@ Study LoadStudy(const std::string& path) {
   s.noise_sigma = NumberAxis(g, "noise_sigma", 0.0, 255.0, vdef.noise_sigma);
   s.blur_sigma_px = NumberAxis(g, "blur_sigma_px", 0.0, 20.0, vdef.blur_sigma_px);
   s.drop_probability = NumberAxis(g, "drop_probability", 0.0, 1.0, vdef.drop_probability, true);
-  for (double x : NumberAxis(g, "latency_frames", 0.0, 1000.0,
-                             s.base.options.latency_frames)) {
+  for (double x : NumberAxis(g, "latency_frames", 0.0, 1000.0, s.base.options.latency_frames)) {
     if (!IsWholeNumber(x)) {
       std::string msg = "expected whole numbers of frames, got ";
       msg += ShowNumber(x);

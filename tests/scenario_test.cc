@@ -1,19 +1,18 @@
 // Scenario files and the `pulsevs table` / `pulsevs run` command line.
 #include "sim/scenario.h"
 
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-
-#include "tests/test_util.h"
 
 #include "core/error.h"
+#include "tests/test_util.h"
 
 namespace pulsevs::sim {
 namespace {
@@ -36,7 +35,8 @@ int Cli(const std::string& args, std::string* output = nullptr) {
 }
 
 TEST(Scenario, PaperFileEqualsBuiltInDefaults) {
-  const ScenarioFile f = LoadScenario(std::string(PULSEVS_SOURCE_DIR) + "/assets/scenarios/paper.yaml");
+  const ScenarioFile f =
+      LoadScenario(std::string(PULSEVS_SOURCE_DIR) + "/assets/scenarios/paper.yaml");
   const ScenarioFile d = PaperScenario();
   EXPECT_EQ(f.options.time.ts, d.options.time.ts);
   EXPECT_EQ(f.options.time.tbar, d.options.time.tbar);

@@ -248,8 +248,7 @@ TEST(SweepInput, MalformedStudiesExitTwoAndCreateNothing) {
   // Bad options, too.
   std::string out;
   const fs::path out_dir = TempDir() / "bad_opts";
-  EXPECT_EQ(Cli("sweep " + kSmoke + " --out " + out_dir.string() + " --shard 4/3", &out), 2)
-      << out;
+  EXPECT_EQ(Cli("sweep " + kSmoke + " --out " + out_dir.string() + " --shard 4/3", &out), 2) << out;
   EXPECT_NE(out.find("4/3"), std::string::npos) << out;
   EXPECT_EQ(Cli("sweep " + kSmoke + " --out " + out_dir.string() + " --jobs 0", &out), 2) << out;
   EXPECT_EQ(Cli("sweep " + kSmoke + " --out " + out_dir.string() + " --shard x", &out), 2) << out;

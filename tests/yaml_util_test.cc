@@ -1,17 +1,15 @@
-#include "io/file.h"
 #include "io/yaml_util.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <functional>
 
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-
-#include "tests/test_util.h"
-
 #include "io/camera_io.h"
+#include "io/file.h"
+#include "tests/test_util.h"
 
 namespace pulsevs::io {
 namespace {
@@ -33,8 +31,7 @@ TEST(YamlMap, MessagesNameFileKeyAndValue) {
   EXPECT_NE(e2.find("sub.x"), std::string::npos) << e2;
   EXPECT_NE(e2.find("finite"), std::string::npos) << e2;
   EXPECT_NE(ErrorOf([&] { m.GetInt("n"); }).find("integer"), std::string::npos);
-  EXPECT_NE(ErrorOf([&] { m.GetDouble("missing"); }).find("missing required"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.GetDouble("missing"); }).find("missing required"), std::string::npos);
 }
 
 TEST(YamlMap, UnknownKeysAreRejected) {

@@ -11,11 +11,11 @@
 #include "control/experiment.h"
 #include "control/pbvs.h"
 #include "core/error.h"
-#include "tools/commands.h"
 #include "io/target_io.h"
 #include "sim/run_scenario.h"
 #include "sim/scenario.h"
 #include "sim/stats.h"
+#include "tools/commands.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -26,7 +26,8 @@ class TimedSource final : public control::PoseSource {
   explicit TimedSource(sim::VisionLoop* loop) : loop_(loop) {}
   control::Measurement Measure(double t, const Pose& X) override {
     const auto now = std::chrono::steady_clock::now();
-    if (started_) intervals_ms.push_back(std::chrono::duration<double, std::milli>(now - last_).count());
+    if (started_)
+      intervals_ms.push_back(std::chrono::duration<double, std::milli>(now - last_).count());
     started_ = true;
     control::Measurement m = loop_->Measure(t, X);
     last_ = now;
@@ -46,8 +47,8 @@ struct Args {
 };
 
 void Run(const Args& a) {
-  sim::ScenarioFile sc = sim::LoadScenario(a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml"
-                                                    : a.scenario);
+  sim::ScenarioFile sc = sim::LoadScenario(
+      a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml" : a.scenario);
   if (!sc.vision) throw InputError(sc.path + ": vision: bench loop needs a vision section");
   sc.vision->dump_images_every = 0;
   control::Modulation mode;
@@ -57,8 +58,9 @@ void Run(const Args& a) {
   control::ExperimentOptions o = sc.options;
   std::unique_ptr<sim::VisionLoop> owned;
   sim::VisionLoop* loop = sim::MakeVisionLoop(sc, "", &o, nullptr, &owned);
-  const Pose X0 = sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m)
-                                : sc.initial_pose.value_or(control::PaperInitialPose({10, 10, 180}, o.depth_m));
+  const Pose X0 =
+      sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m)
+                    : sc.initial_pose.value_or(control::PaperInitialPose({10, 10, 180}, o.depth_m));
   o.modes = {mode};
   TimedSource timed(loop);
   // Runs through the loop: the timed mode and, unless it is gain, the gain-tuning

@@ -7,21 +7,20 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "control/experiment.h"
 #include "control/pbvs.h"
 #include "core/error.h"
-#include "tools/commands.h"
 #include "io/file.h"
+#include "io/text.h"
 #include "io/yaml_util.h"
 #include "sim/run_output.h"
 #include "sim/run_scenario.h"
 #include "sim/scenario.h"
-#include "io/text.h"
+#include "tools/commands.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -39,8 +38,9 @@ struct RunArgs {
 void PrintSummary(const sim::RunOutcome& r, const std::string& out_dir) {
   const bool vis = r.experiment.has_estimates;
   std::printf("\n%-6s %5s %5s  %-23s %-23s %9s %9s %8s  %s\n", "mode", "d_v", "d_w",
-              vis ? "eps_table true/est" : "eps_table", vis ? "delta_table true/est" : "delta_table",
-              "|t| end", "|θu| end", "t_conv", "status");
+              vis ? "eps_table true/est" : "eps_table",
+              vis ? "delta_table true/est" : "delta_table", "|t| end", "|θu| end", "t_conv",
+              "status");
   for (const control::ModeRun& m : r.experiment.runs) {
     char eps[64], del[64], tconv[32];
     if (vis) {
@@ -58,9 +58,9 @@ void PrintSummary(const sim::RunOutcome& r, const std::string& out_dir) {
       std::snprintf(tconv, sizeof tconv, "never");
     }
     const control::ErrorNorms e = control::ErrorNormsOf(m.result.X_CsC_final);
-    std::printf("%-6s %5.2f %5.2f  %-23s %-23s %7.3g m %5.3g rad %8s  %s", control::ToString(m.mode),
-                m.duty_v, m.duty_w, eps, del, e.translation_m, e.rotation_rad, tconv,
-                control::ToString(m.result.status));
+    std::printf("%-6s %5.2f %5.2f  %-23s %-23s %7.3g m %5.3g rad %8s  %s",
+                control::ToString(m.mode), m.duty_v, m.duty_w, eps, del, e.translation_m,
+                e.rotation_rad, tconv, control::ToString(m.result.status));
     if (vis) std::printf(" (%d/%d frames invalid)", m.result.frames_invalid, m.result.frames);
     std::printf("\n");
   }
@@ -82,10 +82,12 @@ void RunRun(const RunArgs& a) {
     throw InputError("run: give the scenario once (positional or --scenario), not both");
   }
   const std::string scenario_path = a.scenario_pos.empty() ? a.scenario_opt : a.scenario_pos;
-  sim::ScenarioFile sc = scenario_path.empty() ? sim::PaperScenario() : sim::LoadScenario(scenario_path);
+  sim::ScenarioFile sc =
+      scenario_path.empty() ? sim::PaperScenario() : sim::LoadScenario(scenario_path);
   control::ExperimentOptions& o = sc.options;
   if (!a.case_text.empty()) {
-    const std::vector<double> v = sim::ParseNumberList(a.case_text, 3, "--case PHI_XF,PHI_YF,PHI_Z");
+    const std::vector<double> v =
+        sim::ParseNumberList(a.case_text, 3, "--case PHI_XF,PHI_YF,PHI_Z");
     sc.paper_case = control::PaperCase{v[0], v[1], v[2]};
     sc.initial_pose.reset();
   }
@@ -96,8 +98,10 @@ void RunRun(const RunArgs& a) {
     while (std::getline(ss, m, ',')) {
       control::Modulation mod;
       if (!control::ParseModulation(m, &mod)) {
-        throw InputError("--modes: expected a comma-separated list of gain, pwm, pfm, pfm-grid; "
-                         "got '" + m + "'");
+        throw InputError(
+            "--modes: expected a comma-separated list of gain, pwm, pfm, pfm-grid; "
+            "got '" +
+            m + "'");
       }
       o.modes.push_back(mod);
     }
@@ -139,8 +143,9 @@ void RunRun(const RunArgs& a) {
 void RegisterRunCommand(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "run", "Run one case in every requested mode (ideal pose, or through rendered images "
-             "when the scenario has a vision section); write traces and a summary");
+      "run",
+      "Run one case in every requested mode (ideal pose, or through rendered images "
+      "when the scenario has a vision section); write traces and a summary");
   cmd->add_option("scenario", args->scenario_pos, "Scenario YAML (default: the paper scenario)");
   cmd->add_option("--scenario", args->scenario_opt, "Scenario YAML (same as the positional)");
   cmd->add_option("--case", args->case_text,

@@ -7,11 +7,11 @@
 
 #include "control/experiment.h"
 #include "core/error.h"
-#include "tools/commands.h"
 #include "io/file.h"
+#include "io/text.h"
 #include "io/yaml_util.h"
 #include "sim/scenario.h"
-#include "io/text.h"
+#include "tools/commands.h"
 
 namespace pulsevs::tools {
 namespace {
@@ -50,7 +50,8 @@ std::string Fixed(double v, int digits) {
 }
 
 void RunTable(const TableArgs& a) {
-  const sim::ScenarioFile sc = a.scenario.empty() ? sim::PaperScenario() : sim::LoadScenario(a.scenario);
+  const sim::ScenarioFile sc =
+      a.scenario.empty() ? sim::PaperScenario() : sim::LoadScenario(a.scenario);
   control::ExperimentOptions o = sc.options;
   o.modes = {control::Modulation::kPwm, control::Modulation::kPfm};
   const bool literal = a.index == "literal";
@@ -80,9 +81,10 @@ void RunTable(const TableArgs& a) {
       if (p) s += " (" + Fixed(published, digits) + ")";
       return s;
     };
-    md += "| " + io::Num(c.phi_xf_deg) + " | " + io::Num(c.phi_yf_deg) + " | " + io::Num(c.phi_z_deg) +
-          " | " + Fixed(r.tuning.ratio(), 2) + (p ? " (" + Fixed(p->ratio, 2) + ")" : "") +
-          " | " + cell(ipwm.epsilon, 1e-3, 2, p ? p->eps_pwm : 0) + " | " +
+    md += "| " + io::Num(c.phi_xf_deg) + " | " + io::Num(c.phi_yf_deg) + " | " +
+          io::Num(c.phi_z_deg) + " | " + Fixed(r.tuning.ratio(), 2) +
+          (p ? " (" + Fixed(p->ratio, 2) + ")" : "") + " | " +
+          cell(ipwm.epsilon, 1e-3, 2, p ? p->eps_pwm : 0) + " | " +
           cell(ipwm.delta, 1e-3, 2, p ? p->del_pwm : 0) + " | " +
           cell(ipfm.epsilon, 1e-5, 2, p ? p->eps_pfm : 0) + " | " +
           cell(ipfm.delta, 1e-5, 2, p ? p->del_pfm : 0) + " | " + std::to_string(r.run_ticks) +
