@@ -1,5 +1,6 @@
 #include "control/schedule.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -30,6 +31,30 @@ bool ParseModulation(const std::string& s, Modulation* out) {
     }
   }
   return false;
+}
+
+std::string ParseModes(const std::vector<std::string>& names, std::vector<Modulation>* out) {
+  std::vector<Modulation> modes;
+  for (const std::string& name : names) {
+    Modulation m = Modulation::kGain;
+    std::string problem;
+    if (name.empty()) {
+      problem = "expected gain, pwm, pfm or pfm-grid, got an empty item";
+    } else if (!ParseModulation(name, &m)) {
+      problem = "expected gain, pwm, pfm or pfm-grid, got '";
+      problem += name;
+      problem += "'";
+    } else if (std::find(modes.begin(), modes.end(), m) != modes.end()) {
+      problem = "duplicate mode '";
+      problem += name;
+      problem += "'";
+    }
+    if (!problem.empty()) return problem;
+    modes.push_back(m);
+  }
+  if (modes.empty()) return "expected at least one mode";
+  *out = std::move(modes);
+  return "";
 }
 
 ChannelSchedule::ChannelSchedule(Modulation mode, double amplitude, int pulses,

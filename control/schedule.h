@@ -18,6 +18,11 @@ enum class Modulation { kGain, kPwm, kPfm, kPfmGrid };
 const char* ToString(Modulation m);
 // "gain", "pwm", "pfm", "pfm-grid"; false when unknown.
 bool ParseModulation(const std::string& s, Modulation* out);
+// The one parser of mode lists (a scenario's `modes`, a study's `grid.modes`, `--modes`,
+// `--mode`): the names in order. An unknown name, an empty name (a stray comma), a mode
+// given twice or no mode at all is refused. Returns "" and sets *out, or a one-line message
+// naming the item (the caller adds the file and key or the option).
+std::string ParseModes(const std::vector<std::string>& names, std::vector<Modulation>* out);
 
 struct Interval {
   double begin = 0.0, end = 0.0;  // seconds from the start of the period

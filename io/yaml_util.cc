@@ -22,6 +22,31 @@ std::string Show(const YAML::Node& n) {
 
 }  // namespace
 
+bool ParseFiniteNumber(const std::string& text, double* out) {
+  double v = 0.0;
+  if (!YAML::convert<double>::decode(YAML::Node(text), v) || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+std::string ParseFiniteNumbers(const std::vector<std::string>& items, std::vector<double>* out) {
+  std::vector<double> values;
+  for (const std::string& item : items) {
+    double v = 0.0;
+    if (!ParseFiniteNumber(item, &v)) {
+      std::string problem = "expected finite numbers, got ";
+      if (item.empty()) return problem + "an empty item";
+      problem += '\'';
+      problem += item;
+      problem += '\'';
+      return problem;
+    }
+    values.push_back(v);
+  }
+  *out = std::move(values);
+  return "";
+}
+
 YamlMap YamlMap::LoadFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read file");
@@ -60,10 +85,9 @@ YAML::Node YamlMap::Require(const std::string& key) const {
 double YamlMap::GetDouble(const std::string& key) const {
   YAML::Node n = Require(key);
   double v = 0.0;
-  if (!n.IsScalar() || !YAML::convert<double>::decode(n, v)) {
-    Fail(key, "expected a number, got " + Show(n));
+  if (!n.IsScalar() || !ParseFiniteNumber(n.Scalar(), &v)) {
+    Fail(key, "expected a finite number, got " + Show(n));
   }
-  if (!std::isfinite(v)) Fail(key, "expected a finite number, got " + Show(n));
   return v;
 }
 
@@ -123,14 +147,14 @@ std::string YamlMap::GetString(const std::string& key, const std::string& fallba
 std::vector<double> YamlMap::GetDoubles(const std::string& key) const {
   YAML::Node n = Require(key);
   if (!n.IsSequence()) Fail(key, "expected a sequence of numbers, got " + Show(n));
-  std::vector<double> out;
+  std::vector<std::string> items;
   for (const auto& e : n) {
-    double v = 0.0;
-    if (!e.IsScalar() || !YAML::convert<double>::decode(e, v) || !std::isfinite(v)) {
-      Fail(key, "expected finite numbers, got element " + Show(e));
-    }
-    out.push_back(v);
+    if (!e.IsScalar()) Fail(key, "expected finite numbers, got element " + Show(e));
+    items.push_back(e.Scalar());
   }
+  std::vector<double> out;
+  const std::string problem = ParseFiniteNumbers(items, &out);
+  if (!problem.empty()) Fail(key, problem);
   return out;
 }
 

@@ -10,6 +10,14 @@
 
 namespace pulsevs::io {
 
+// The one parser of numbers, for files and command-line lists alike, in YAML's syntax (what
+// yaml-cpp reads as a double: "1.5", "-2e3", ".5"): true and *out when all of `text` is a
+// finite number; false for anything else (empty, trailing characters, NaN, infinities).
+bool ParseFiniteNumber(const std::string& text, double* out);
+// Every item a finite number (ParseFiniteNumber). Returns "" and sets *out, or a message
+// naming the first bad item; the caller adds the file and key, or the option.
+std::string ParseFiniteNumbers(const std::vector<std::string>& items, std::vector<double>* out);
+
 // A YAML mapping being read, with the file name and key path used in error messages.
 // Keys are consumed as they are read; CheckNoUnknownKeys() then rejects the rest.
 class YamlMap {
@@ -19,6 +27,7 @@ class YamlMap {
   YamlMap(YAML::Node node, std::string file, std::string path);
 
   bool Has(const std::string& key) const;
+  // Numbers are finite (ParseFiniteNumber), in lists too.
   double GetDouble(const std::string& key) const;
   double GetDouble(const std::string& key, double fallback) const;
   int GetInt(const std::string& key) const;

@@ -9,6 +9,7 @@
 
 #include "io/camera_io.h"
 #include "io/file.h"
+#include "io/text.h"
 #include "tests/test_util.h"
 
 namespace pulsevs::io {
@@ -32,6 +33,44 @@ TEST(YamlMap, MessagesNameFileKeyAndValue) {
   EXPECT_NE(e2.find("finite"), std::string::npos) << e2;
   EXPECT_NE(ErrorOf([&] { m.GetInt("n"); }).find("integer"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { m.GetDouble("missing"); }).find("missing required"), std::string::npos);
+}
+
+TEST(YamlMap, NumberListsAreFinite) {
+  const std::string p = WriteTemp("lists.yaml",
+                                  "ok: [1, -2.5, 3e2]\nnan: [1, .nan]\ninf: [-.inf]\n"
+                                  "text: [1, x]\nnested: [[1]]\n");
+  const YamlMap m = YamlMap::LoadFile(p);
+  EXPECT_EQ(m.GetDoubles("ok"), (std::vector<double>{1, -2.5, 300}));
+  for (const char* key : {"nan", "inf", "text", "nested"}) {
+    const std::string e = ErrorOf([&] { m.GetDoubles(key); });
+    EXPECT_NE(e.find(p + ": " + key + ": "), std::string::npos) << e;
+    EXPECT_NE(e.find("finite"), std::string::npos) << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
+  }
+  EXPECT_NE(ErrorOf([&] { m.GetDoubles("nan"); }).find("'.nan'"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { m.GetDoubles("inf"); }).find("'-.inf'"), std::string::npos);
+}
+
+TEST(ParseFiniteNumbers, OneSyntaxForFilesAndOptions) {
+  double v = 0.0;
+  EXPECT_TRUE(ParseFiniteNumber("-2e3", &v));
+  EXPECT_EQ(v, -2000.0);
+  for (const char* bad : {"", "nan", ".nan", "inf", ".inf", "1e999", "1x", "x"}) {
+    EXPECT_FALSE(ParseFiniteNumber(bad, &v)) << bad;
+  }
+  std::vector<double> out;
+  EXPECT_EQ(ParseFiniteNumbers({"1", "2.5"}, &out), "");
+  EXPECT_EQ(out, (std::vector<double>{1, 2.5}));
+  EXPECT_NE(ParseFiniteNumbers({"1", "nan"}, &out).find("'nan'"), std::string::npos);
+  EXPECT_NE(ParseFiniteNumbers({"1", ""}, &out).find("empty item"), std::string::npos);
+}
+
+TEST(SplitList, KeepsEmptyItemsAndTrimsBlanks) {
+  EXPECT_EQ(SplitList(""), std::vector<std::string>{});
+  EXPECT_EQ(SplitList("gain"), std::vector<std::string>{"gain"});
+  EXPECT_EQ(SplitList("a, b ,c"), (std::vector<std::string>{"a", "b", "c"}));
+  EXPECT_EQ(SplitList("a,"), (std::vector<std::string>{"a", ""}));
+  EXPECT_EQ(SplitList(",a,,"), (std::vector<std::string>{"", "a", "", ""}));
 }
 
 TEST(YamlMap, UnknownKeysAreRejected) {
