@@ -97,8 +97,7 @@ RunOutcome RunScenario(const RunRequest& req) {
   if (!problem.empty()) throw InputError("run: " + problem);
 
   RunOutcome out;
-  out.X0 = sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m)
-                         : *sc.initial_pose;
+  out.X0 = InitialPose(sc);
   if (req.traces) {
     out.traces = std::make_shared<TraceSet>(o, loop ? &FrameStatusName : nullptr);
   }

@@ -6,6 +6,8 @@
 //   target: {side_m: 0.1}              # the 4-point square of the paper
 //   desired_depth_m: 0.5               # D: X_C*T = (I, (0, 0, D))
 //   initial: {paper_case: [10, 60, 180]}   # or {pose: [tx, ty, tz, rx, ry, rz]} (X_C*C0)
+//        # absent: `pulsevs run` needs --case; elsewhere the paper case (10, 10, 180)
+//        # (InitialPose below)
 //   time: {ts: 0.002, tbar: 0.040}
 //   control:
 //     lambda: 1.0
@@ -18,8 +20,9 @@
 //     lost_policy: hold                # hold | predict | stop
 //   run: {max_time_s: 0, stop_on_converge: false, converge_threshold: 0}
 //        # max_time_s 0 = exactly the paper's N ticks; converge_threshold 0 = 2 e_final
-//   modes: [gain, pwm, pfm]            # gain | pwm | pfm | pfm-grid
+//   modes: [gain, pwm, pfm]            # gain | pwm | pfm | pfm-grid, each at most once
 //   vision:                            # optional: close the loop through rendered images
+//                                      # (bounds: ValidateVision below)
 //     target: paper-dots               # a name under assets/targets or a folder
 //     camera: default-640x480          # a name under assets/cameras or a YAML path
 //     noise_sigma: 0.0                 # additive Gaussian pixel noise, gray levels
@@ -35,6 +38,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "control/experiment.h"
 #include "core/pose.h"
@@ -69,7 +73,24 @@ ScenarioFile PaperScenario();
 // Throws InputError (file, key, value) on any problem.
 ScenarioFile LoadScenario(const std::string& path);
 
-// "a,b,c" → three numbers; throws InputError naming `what` otherwise.
+// The one check of every vision and image-formation setting, used by LoadScenario and for
+// each grid point of a study. The bounds are those of the renderer's
+// ImageFormation::Validate() and of VisionLoopOptions::Validate() (each setting is checked
+// on otherwise default options, so that a problem has one key), plus the EGL platform name
+// (renderer::ParseEglPlatform) and sim's own sanity limits where those have none: noise σ
+// at most 255 gray levels, exposure and contrast at most 100. Returns "" or what was
+// expected with the value; *key (if given) is then the setting's key under `vision:`
+// ("exposure", "occlude.from_s"). That the target and camera exist is checked where they
+// are loaded.
+std::string ValidateVision(const VisionSettings& v, std::string* key = nullptr);
+
+// The initial pose X_C*C0 of a run: the paper case's (control::PaperInitialPose at the
+// scenario's desired depth), else the explicit pose, else the default paper case
+// (10, 10, 180) deg. (`pulsevs run` refuses a scenario with neither before asking.)
+Pose InitialPose(const ScenarioFile& s);
+
+// "a,b,c" → `count` finite numbers (io::SplitList, io::ParseFiniteNumbers); throws
+// InputError naming `what` and the text otherwise.
 std::vector<double> ParseNumberList(const std::string& text, std::size_t count,
                                     const std::string& what);
 

@@ -11,6 +11,7 @@
 #include <functional>
 #include <sstream>
 
+#include "control/experiment.h"
 #include "core/error.h"
 #include "tests/test_util.h"
 
@@ -69,6 +70,11 @@ TEST(Scenario, MalformedFilesNameFileKeyAndValue) {
       {"contrl: {lambda: 1}\n", "contrl", "unknown key"},
       {"control: {lamda: 1}\n", "control.lamda", "unknown key"},
       {"modes: [gain, pwn]\n", "modes", "pwn"},
+      {"modes: [gain, pwm, gain]\n", "modes", "duplicate mode 'gain'"},
+      {"modes: [gain, '']\n", "modes", "empty item"},
+      {"modes: []\n", "modes", "at least one mode"},
+      {"initial: {paper_case: [10, .nan, 180]}\n", "initial.paper_case", ".nan"},
+      {"initial: {pose: [0, 0, 0, 0, 0, .inf]}\n", "initial.pose", ".inf"},
       {"desired_depth_m: -1\n", "desired_depth_m", "-1"},
       {"initial: {paper_case: [10, 60]}\n", "initial.paper_case", "3 angles"},
       {"run: {max_time_s: .inf}\n", "run.max_time_s", ".inf"},
@@ -77,6 +83,12 @@ TEST(Scenario, MalformedFilesNameFileKeyAndValue) {
       {"vision: {noise_sigma: -2}\n", "vision.noise_sigma", "-2"},
       {"vision: {drop_probability: 1.0}\n", "vision.drop_probability", "1"},
       {"vision: {egl_platform: x11}\n", "vision.egl_platform", "x11"},
+      // The renderer's own bounds (exposure > 0), at load time.
+      {"vision: {exposure: 0}\n", "vision.exposure", "got 0"},
+      {"vision: {exposure: 150}\n", "vision.exposure", "150"},
+      {"vision: {blur_sigma_px: 25}\n", "vision.blur_sigma_px", "25"},
+      {"vision: {msaa: 3}\n", "vision.msaa", "3"},
+      {"vision: {occlude: {feature: 1, from_s: -1}}\n", "vision.occlude.from_s", "-1"},
   };
   int i = 0;
   for (const BadCase& c : cases) {
@@ -93,6 +105,43 @@ TEST(Scenario, MalformedFilesNameFileKeyAndValue) {
   EXPECT_NE(ErrorOf([&] { LoadScenario(broken); }).find("malformed YAML"), std::string::npos);
 }
 
+TEST(Scenario, ValidateVisionNamesTheKeyWithTheRendererBounds) {
+  std::string key;
+  EXPECT_EQ(ValidateVision(VisionSettings{}, &key), "");
+  VisionSettings v;
+  v.exposure = 0.0;
+  EXPECT_NE(ValidateVision(v, &key).find("got 0"), std::string::npos);
+  EXPECT_EQ(key, "exposure");
+  v = VisionSettings{};
+  v.drop_probability = 1.0;
+  EXPECT_NE(ValidateVision(v, &key), "");
+  EXPECT_EQ(key, "drop_probability");
+}
+
+TEST(Scenario, InitialPoseOfACaseAPoseOrTheDefaultCase) {
+  ScenarioFile s = PaperScenario();
+  const Pose fallback = InitialPose(s);  // neither given: the paper case (10, 10, 180)
+  const Pose expected = control::PaperInitialPose({10, 10, 180}, s.options.depth_m);
+  EXPECT_TRUE(fallback.translation().isApprox(expected.translation()));
+  EXPECT_TRUE(fallback.rotation().isApprox(expected.rotation()));
+  s.paper_case = control::PaperCase{10, 60, 100};
+  const Pose c = InitialPose(s);
+  EXPECT_TRUE(c.rotation().isApprox(control::PaperInitialPose({10, 60, 100}, 0.5).rotation()));
+  s.paper_case.reset();
+  s.initial_pose = Pose::FromTranslationThetaU({0.01, 0, 0}, {0, 0, 0.1});
+  EXPECT_EQ(InitialPose(s).translation().x(), 0.01);
+}
+
+TEST(Scenario, NumberListsAreFiniteWithNoStrayComma) {
+  EXPECT_EQ(ParseNumberList("10, 60,100", 3, "--case"), (std::vector<double>{10, 60, 100}));
+  for (const char* bad : {"10,nan,30", "10,inf,30", "10,10,30,", "10,,30", "10,10", "1,2,3,4"}) {
+    const std::string e = ErrorOf([&] { ParseNumberList(bad, 3, "--case"); });
+    EXPECT_NE(e.find("--case"), std::string::npos) << bad << " -> " << e;
+    EXPECT_NE(e.find(bad), std::string::npos) << bad << " -> " << e;
+    EXPECT_EQ(e.find('\n'), std::string::npos) << "one line: " << e;
+  }
+}
+
 TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
   const std::string bad = Write("cli_bad.yaml", "time: {ts: 0.003, tbar: 0.04}\n");
   const fs::path out = TempDir() / "should_not_exist";
@@ -104,6 +153,17 @@ TEST(Cli, BadScenarioExitsTwoAndWritesNothing) {
   EXPECT_EQ(Cli("run --case 10,abc,30 --out " + out.string(), &msg), 2);
   EXPECT_NE(msg.find("abc"), std::string::npos) << msg;
   EXPECT_EQ(Cli("run --case 10,10,30 --modes gain,xyz --out " + out.string(), &msg), 2);
+  EXPECT_EQ(Cli("run --case 10,10,30 --modes gain,pwm, --out " + out.string(), &msg), 2);
+  EXPECT_NE(msg.find("empty item"), std::string::npos) << msg;
+  EXPECT_EQ(Cli("run --case 10,10,30 --modes gain,gain --out " + out.string(), &msg), 2);
+  EXPECT_NE(msg.find("duplicate mode 'gain'"), std::string::npos) << msg;
+  EXPECT_EQ(Cli("run --case 10,nan,30 --out " + out.string(), &msg), 2);
+  EXPECT_NE(msg.find("'nan'"), std::string::npos) << msg;
+  EXPECT_EQ(Cli("run --case 10,10,30, --out " + out.string(), &msg), 2);
+  EXPECT_NE(msg.find("empty item"), std::string::npos) << msg;
+  const std::string exposure0 = Write("cli_exposure0.yaml", "vision: {exposure: 0}\n");
+  EXPECT_EQ(Cli("run " + exposure0 + " --case 10,10,30 --out " + out.string(), &msg), 2);
+  EXPECT_NE(msg.find("vision.exposure"), std::string::npos) << msg;
   EXPECT_EQ(Cli("table --format xml", &msg), 2);
   EXPECT_FALSE(fs::exists(out));
 }

@@ -51,16 +51,14 @@ void Run(const Args& a) {
       a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml" : a.scenario);
   if (!sc.vision) throw InputError(sc.path + ": vision: bench loop needs a vision section");
   sc.vision->dump_images_every = 0;
-  control::Modulation mode;
-  if (!control::ParseModulation(a.mode, &mode)) {
-    throw InputError("--mode: expected gain, pwm, pfm or pfm-grid, got '" + a.mode + "'");
-  }
+  std::vector<control::Modulation> modes;
+  const std::string problem = control::ParseModes({a.mode}, &modes);
+  if (!problem.empty()) throw InputError("--mode: " + problem);
+  const control::Modulation mode = modes.front();
   control::ExperimentOptions o = sc.options;
   std::unique_ptr<sim::VisionLoop> owned;
   sim::VisionLoop* loop = sim::MakeVisionLoop(sc, "", &o, nullptr, &owned);
-  const Pose X0 =
-      sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m)
-                    : sc.initial_pose.value_or(control::PaperInitialPose({10, 10, 180}, o.depth_m));
+  const Pose X0 = sim::InitialPose(sc);
   o.modes = {mode};
   TimedSource timed(loop);
   // Runs through the loop: the timed mode and, unless it is gain, the gain-tuning

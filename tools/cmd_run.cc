@@ -8,7 +8,6 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 
 #include "control/experiment.h"
@@ -92,19 +91,8 @@ void RunRun(const RunArgs& a) {
     sc.initial_pose.reset();
   }
   if (!a.modes.empty()) {
-    o.modes.clear();
-    std::stringstream ss(a.modes);
-    std::string m;
-    while (std::getline(ss, m, ',')) {
-      control::Modulation mod;
-      if (!control::ParseModulation(m, &mod)) {
-        throw InputError(
-            "--modes: expected a comma-separated list of gain, pwm, pfm, pfm-grid; "
-            "got '" +
-            m + "'");
-      }
-      o.modes.push_back(mod);
-    }
+    const std::string problem = control::ParseModes(io::SplitList(a.modes), &o.modes);
+    if (!problem.empty()) throw InputError("--modes: " + problem + " (in '" + a.modes + "')");
   }
   if (!a.refresh.empty() && !control::ParsePoseRefresh(a.refresh, &o.refresh)) {
     throw InputError("--pose-refresh: expected hold, every-tick or predict, got '" + a.refresh +
