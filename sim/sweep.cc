@@ -63,11 +63,9 @@ std::string Fnv1a(const std::string& s) {
 // An empty CSV field for values that do not exist (never "nan" or "null").
 std::string Field(double v) { return std::isfinite(v) ? io::Num(v) : std::string(); }
 
-std::string ShowNumber(double v) { return io::Num(v); }
-
-// A list of numbers under grid.<key>, each within [lo, hi], without duplicates.
-std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, double lo, double hi,
-                               double fallback, bool hi_open = false) {
+// grid.<key>: a non-empty list of distinct finite numbers; absent: {fallback}. Their
+// bounds are checked per grid point, as a run checks them (CheckGridPoints).
+std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, double fallback) {
   if (!g.Has(key)) {
     g.GetDouble(key, 0.0);  // marks the key as read
     return {fallback};
@@ -76,19 +74,10 @@ std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, dou
   if (v.empty()) g.Fail(key, "expected a non-empty list of numbers, got []");
   std::set<double> seen;
   for (double x : v) {
-    const bool ok = x >= lo && (hi_open ? x < hi : x <= hi);
-    if (!ok) {
-      std::string msg =
-          "expected values in [" + ShowNumber(lo) + ", " + ShowNumber(hi) + (hi_open ? ")" : "]");
-      msg += ", got ";
-      msg += ShowNumber(x);
-      g.Fail(key, msg);
-    }
-    if (!seen.insert(x).second) {
-      std::string msg = "duplicate value ";
-      msg += ShowNumber(x);
-      g.Fail(key, msg);
-    }
+    if (seen.insert(x).second) continue;
+    std::string msg = "duplicate value ";
+    msg += io::Num(x);
+    g.Fail(key, msg);
   }
   return v;
 }
@@ -97,9 +86,7 @@ bool IsWholeNumber(double x) { return std::floor(x) == x; }
 
 std::uint64_t ToSeed(const io::YamlMap& g, const std::string& key, double x) {
   if (!IsWholeNumber(x) || x < 0 || x > 2147483647.0) {
-    std::string msg = "expected non-negative integer seeds, got ";
-    msg += ShowNumber(x);
-    g.Fail(key, msg);
+    g.Fail(key, io::Expected("non-negative integer seeds up to 2147483647", x));
   }
   return static_cast<std::uint64_t>(x);
 }
@@ -259,7 +246,437 @@ std::string ManifestText(const Study& s, const std::vector<GridPoint>& grid) {
 
 bool IsTemporary(const fs::path& p) { return p.filename().string().starts_with("."); }
 
+// Steps of LoadStudy.
+
+// base: the scenario, relative to the study file, loaded (and so checked) now.
+void LoadBase(const io::YamlMap& root, Study* s) {
+  const std::string base_rel = root.GetString("base");
+  fs::path bp(base_rel);
+  if (bp.is_relative()) bp = fs::path(s->path).parent_path() / bp;
+  s->base_path = bp.lexically_normal().string();
+  if (!fs::is_regular_file(s->base_path)) {
+    root.Fail("base",
+              "no such scenario file '" + base_rel + "' (resolved to " + s->base_path + ")");
+  }
+  try {
+    s->base = LoadScenario(s->base_path);
+  } catch (const InputError& e) {
+    root.Fail("base", e.what());  // the study, then the base's file, key and value
+  }
+  s->base.path = s->base_path;
+}
+
+// Element `i` of grid.cases: [phi_xf, phi_yf, phi_z] in degrees.
+control::PaperCase ParseCase(const io::YamlMap& g, const YAML::Node& e, std::size_t i) {
+  std::vector<std::string> items;
+  bool ok = e.IsSequence() && e.size() == 3;
+  for (std::size_t k = 0; ok && k < 3; ++k) {
+    ok = e[k].IsScalar();
+    if (ok) items.push_back(e[k].Scalar());
+  }
+  std::vector<double> a;
+  if (!ok || !io::ParseFiniteNumbers(items, &a).empty()) {
+    YAML::Emitter em;
+    em << YAML::Flow << e;
+    g.Fail("cases", "expected element " + std::to_string(i) +
+                        " to be [phi_xf, phi_yf, phi_z] in degrees, got " + em.c_str());
+  }
+  return control::PaperCase{a[0], a[1], a[2]};
+}
+
+// grid.cases: distinct paper cases; absent: none (the base's initial pose, which it must have).
+std::vector<control::PaperCase> ParseCases(const io::YamlMap& g, const Study& s) {
+  if (!g.Has("cases")) {
+    g.GetDouble("cases", 0.0);  // marks the key as read
+    if (!s.base.paper_case && !s.base.initial_pose) {
+      g.Fail("cases", "missing: the base scenario " + s.base_path + " has no initial pose");
+    }
+    return {};
+  }
+  const YAML::Node n = g.GetNode("cases");
+  if (!n.IsSequence() || n.size() == 0) {
+    g.Fail("cases", "expected a non-empty list of [phi_xf, phi_yf, phi_z] (deg)");
+  }
+  std::vector<control::PaperCase> cases;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    const control::PaperCase c = ParseCase(g, n[i], i);
+    for (const control::PaperCase& o : cases) {
+      if (o.phi_xf_deg == c.phi_xf_deg && o.phi_yf_deg == c.phi_yf_deg &&
+          o.phi_z_deg == c.phi_z_deg) {
+        g.Fail("cases", "duplicate case " + CaseText(c));
+      }
+    }
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+// grid.modes (control::ParseModes); absent: the base's modes.
+std::vector<control::Modulation> ParseGridModes(const io::YamlMap& g, const ScenarioFile& base) {
+  if (!g.Has("modes")) {
+    g.GetString("modes", "");  // marks the key as read
+    return base.options.modes;
+  }
+  std::vector<control::Modulation> modes;
+  const std::string problem = control::ParseModes(g.GetStrings("modes"), &modes);
+  if (!problem.empty()) g.Fail("modes", problem);
+  return modes;
+}
+
+// grid.latency_frames: whole numbers of frames in [0, 1000].
+std::vector<int> LatencyAxis(const io::YamlMap& g, int fallback) {
+  std::vector<int> out;
+  for (double x : NumberAxis(g, "latency_frames", fallback)) {
+    if (!IsWholeNumber(x) || x < 0 || x > 1000) {
+      g.Fail("latency_frames", io::Expected("whole numbers of frames in [0, 1000]", x));
+    }
+    out.push_back(static_cast<int>(x));
+  }
+  return out;
+}
+
+// grid.seeds: a list or {first, count}; absent: the base's seed.
+std::vector<std::uint64_t> ParseSeeds(const io::YamlMap& g, std::uint64_t fallback) {
+  if (!g.Has("seeds")) {
+    g.GetDouble("seeds", 0.0);  // marks the key as read
+    return {fallback};
+  }
+  std::vector<std::uint64_t> seeds;
+  if (!g.GetNode("seeds").IsMap()) {
+    for (double x : NumberAxis(g, "seeds", 0.0)) seeds.push_back(ToSeed(g, "seeds", x));
+    return seeds;
+  }
+  const io::YamlMap sm = g.GetMap("seeds");
+  const int first = sm.GetInt("first");
+  const int count = sm.GetInt("count");
+  sm.CheckNoUnknownKeys();
+  if (first < 0) sm.Fail("first", "expected a non-negative seed, got " + std::to_string(first));
+  if (count < 1 || count > 1000000) {
+    sm.Fail("count", "expected 1 to 1000000 seeds, got " + std::to_string(count));
+  }
+  if (static_cast<long long>(first) + count - 1 > 2147483647LL) {
+    sm.Fail("count", "seeds beyond 2147483647");
+  }
+  for (int k = 0; k < count; ++k) seeds.push_back(static_cast<std::uint64_t>(first) + k);
+  return seeds;
+}
+
+// The grid: its axes, each a list of distinct values (absent: the base's value). The vision
+// values are checked per grid point (CheckGridPoints).
+void ParseGrid(const io::YamlMap& g, Study* s) {
+  s->cases = ParseCases(g, *s);
+  s->modes = ParseGridModes(g, s->base);
+  const bool vision = s->base.vision.has_value();
+  for (const char* key : {"noise_sigma", "blur_sigma_px", "drop_probability", "seeds"}) {
+    if (!vision && g.Has(key)) {
+      g.Fail(key, "the base scenario " + s->base_path +
+                      " has no vision section (image noise, blur, drops and seeds need one)");
+    }
+  }
+  const VisionSettings vdef = vision ? *s->base.vision : VisionSettings{};
+  s->noise_sigma = NumberAxis(g, "noise_sigma", vdef.noise_sigma);
+  s->blur_sigma_px = NumberAxis(g, "blur_sigma_px", vdef.blur_sigma_px);
+  s->drop_probability = NumberAxis(g, "drop_probability", vdef.drop_probability);
+  s->latency_frames = LatencyAxis(g, s->base.options.latency_frames);
+  s->seeds = ParseSeeds(g, vdef.seed);
+  g.CheckNoUnknownKeys();
+}
+
+// max_time_s: optional, in (0, 1e5] s.
+std::optional<double> ParseMaxTime(const io::YamlMap& root) {
+  if (!root.Has("max_time_s")) {
+    root.GetDouble("max_time_s", 0.0);  // marks the key as read
+    return std::nullopt;
+  }
+  const double t = root.GetDouble("max_time_s");
+  if (!(t > 0.0 && t <= 1e5)) {
+    root.Fail("max_time_s", io::Expected("a duration in (0, 1e5] s", t));
+  }
+  return t;
+}
+
+// The study key of a vision setting that the grid varies (ScenarioFor); empty for the others.
+std::string GridKeyOf(const std::string& vision_key) {
+  if (vision_key == "seed") return "seeds";
+  for (const char* k : {"noise_sigma", "blur_sigma_px", "drop_probability"}) {
+    if (vision_key == k) return k;
+  }
+  return "";
+}
+
+// Every grid point's scenario, checked as a run checks it (nothing is created on bad input):
+// the experiment's options and the vision settings (ValidateVision), a vision problem named
+// by its grid key.
+void CheckGridPoints(const Study& s, const io::YamlMap& g, const std::vector<GridPoint>& grid) {
+  if (grid.size() > 999999) {
+    throw InputError(s.path + ": grid: " + std::to_string(grid.size()) +
+                     " runs; at most 999999 per study");
+  }
+  for (const GridPoint& p : grid) {
+    const ScenarioFile sc = ScenarioFor(s, p);
+    const std::string problem = sc.options.Validate();
+    if (!problem.empty()) {
+      throw InputError(s.path + ": grid point " + GridLine(p) + ": " + problem);
+    }
+    std::string key;
+    const std::string vision = sc.vision ? ValidateVision(*sc.vision, &key) : "";
+    if (vision.empty()) continue;
+    const std::string grid_key = GridKeyOf(key);
+    if (!grid_key.empty()) g.Fail(grid_key, vision);
+    throw InputError(s.base_path + ": vision." + key + ": " + vision);
+  }
+}
+
+// Identifies the study and its base (file contents) and the program's columns, for --resume.
+std::string Fingerprint(const Study& s, const std::vector<GridPoint>& grid) {
+  std::string key = SweepCsvHeader();
+  key += ReadText(s.path);
+  key += '\0';
+  key += ReadText(s.base_path);
+  for (const GridPoint& p : grid) {
+    key += GridLine(p);
+    key += '\n';
+  }
+  return Fnv1a(key);
+}
+
+// Steps of RunSweep.
+
+// A non-empty DIR may only be continued (--resume) and only if it holds this sweep.
+void CheckResumable(const Study& s, const SweepOptions& o) {
+  const fs::path dir(o.out_dir);
+  if (!o.resume) {
+    throw InputError("sweep: --out " + o.out_dir +
+                     ": directory is not empty; give --resume to continue the sweep there, "
+                     "or an empty or new directory");
+  }
+  const fs::path mf = dir / "sweep.json";
+  if (!fs::is_regular_file(mf)) {
+    throw InputError("sweep: --resume: " + o.out_dir +
+                     " is not empty and has no sweep.json (not a sweep directory)");
+  }
+  nlohmann::json old;
+  try {
+    old = nlohmann::json::parse(ReadText(mf.string()));
+  } catch (const nlohmann::json::exception&) {
+    throw InputError("sweep: --resume: " + mf.string() + ": unreadable");
+  }
+  if (!old.contains("fingerprint") || old["fingerprint"] != s.fingerprint) {
+    throw InputError("sweep: --resume: " + o.out_dir +
+                     " holds a different sweep (the study, its base scenario or the "
+                     "program's columns changed since: fingerprint " +
+                     (old.contains("fingerprint") ? old["fingerprint"].dump() : "none") +
+                     ", now \"" + s.fingerprint + "\")");
+  }
+}
+
+// DIR new or empty (sweep.json is written) or a sweep to resume; DIR/parts without the
+// leftovers of runs killed while writing.
+void PrepareOutDir(const Study& s, const SweepOptions& o, const std::vector<GridPoint>& grid) {
+  const fs::path dir(o.out_dir);
+  std::error_code ec;
+  const bool exists = fs::exists(dir, ec);
+  if (exists && !fs::is_directory(dir, ec)) {
+    throw InputError("sweep: --out " + o.out_dir + ": exists and is not a directory");
+  }
+  const bool empty = !exists || fs::is_empty(dir, ec);
+  if (!empty) CheckResumable(s, o);
+  const std::string manifest = ManifestText(s, grid);
+  fs::create_directories(dir / "parts");
+  if (empty) io::WriteFileAtomic((dir / "sweep.json").string(), manifest);
+  for (const auto& e : fs::directory_iterator(dir / "parts")) {
+    if (IsTemporary(e.path())) fs::remove(e.path(), ec);
+  }
+}
+
+// What this process's workers run: the shard's grid points without a part on disk.
+struct Runs {
+  const Study* study = nullptr;
+  fs::path parts;
+  std::vector<const GridPoint*> mine, todo;  // the shard's points; those still to run
+  int skipped = 0;                           // finished before
+  bool progress = false;
+};
+
+Runs SelectRuns(const Study& s, const std::vector<GridPoint>& grid, const SweepOptions& o) {
+  Runs r;
+  r.study = &s;
+  r.parts = fs::path(o.out_dir) / "parts";
+  r.progress = o.progress;
+  for (const GridPoint& p : grid) {
+    if (p.index % o.shard_n != o.shard_k - 1) continue;
+    r.mine.push_back(&p);
+    if (fs::is_regular_file(r.parts / (RunId(p.index) + ".csv"))) {
+      ++r.skipped;
+    } else {
+      r.todo.push_back(&p);
+    }
+  }
+  return r;
+}
+
+// One worker: takes runs from the queue until none is left or a worker failed; writes each
+// run's part and timing. A failure is recorded in the queue, never thrown.
+void WorkOff(const Runs& runs, WorkQueue* q) {
+  VisionLoopCache loops;  // this worker's EGL context and texture, reused between runs
+  const int total = static_cast<int>(runs.todo.size());
+  try {
+    for (;;) {
+      if (q->failed.load() != 0) return;
+      const std::size_t i = q->next.fetch_add(1);
+      if (i >= runs.todo.size()) return;
+      const GridPoint& p = *runs.todo[i];
+      const auto w0 = std::chrono::steady_clock::now();
+      const double c0 = ThreadCpuSeconds();
+      RunRequest req;
+      req.scenario = ScenarioFor(*runs.study, p);
+      req.traces = false;
+      req.loops = &loops;
+      const RunOutcome r = RunScenario(req);
+      io::WriteFileAtomic((runs.parts / (RunId(p.index) + ".csv")).string(), RowsFor(p, r));
+      WorkQueue::Timing& t = q->timing()[i];
+      t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      t.cpu_s = ThreadCpuSeconds() - c0;
+      t.ran = 1;
+      const int n = q->done.fetch_add(1) + 1;
+      if (runs.progress) {  // one write(2) each: lines of different workers do not mix
+        char line[96];
+        std::snprintf(line, sizeof line, "\rsweep: %d/%d runs (%d done before)%s", n, total,
+                      runs.skipped, n == total ? "\n" : "");
+        std::fputs(line, stderr);
+      }
+    }
+  } catch (const InputError& e) {
+    q->Fail(WorkQueue::kInputError, e.what());
+  } catch (const std::exception& e) {
+    q->Fail(WorkQueue::kOtherError, e.what());
+  }
+}
+
+// CPU time and peak memory of the worker processes.
+struct WorkerUsage {
+  double cpu_s = 0.0;
+  long peak_rss_kib = 0;
+};
+
+// Waits for worker `pid`; how it ended goes to the queue (a failure) and *usage.
+void WaitWorker(pid_t pid, const fs::path& parts, WorkQueue* q, WorkerUsage* usage) {
+  int status = 0;
+  rusage u{};
+  pid_t got;
+  while ((got = ::wait4(pid, &status, 0, &u)) < 0 && errno == EINTR) {
+  }
+  if (got < 0) {
+    q->Fail(WorkQueue::kOtherError, "sweep: waiting for worker process " + std::to_string(pid) +
+                                        " failed: " + std::strerror(errno));
+    return;
+  }
+  usage->cpu_s += Seconds(u.ru_utime) + Seconds(u.ru_stime);
+  usage->peak_rss_kib = std::max(usage->peak_rss_kib, u.ru_maxrss);
+  if (WIFSIGNALED(status)) {
+    q->Fail(WorkQueue::kOtherError,
+            "sweep: worker process " + std::to_string(pid) + " was killed by signal " +
+                std::to_string(WTERMSIG(status)) + "; the finished runs are kept in " +
+                parts.string() + ", --resume continues");
+  } else if (WEXITSTATUS(status) != 0 && q->failed.load() == 0) {
+    q->Fail(WorkQueue::kOtherError, "sweep: worker process " + std::to_string(pid) +
+                                        " exited with status " +
+                                        std::to_string(WEXITSTATUS(status)));
+  }
+}
+
+// Runs `nworkers` forked worker processes (WorkOff) and waits for them all.
+// Workers are processes, not threads: a driver may serialise the contexts of one process
+// (llvmpipe rasterises all of a process's contexts through one queue, so two threads reached
+// only 1.3x one), while processes share nothing but `q`.
+WorkerUsage ForkWorkers(int nworkers, const Runs& runs, WorkQueue* q) {
+  PULSEVS_CHECK(!renderer::AnyDisplayInitialized());  // fork() before any EGL state
+  std::fflush(nullptr);
+  // Workers must stay waitable: an inherited SIG_IGN for SIGCHLD would have the kernel
+  // reap them, hiding how they ended.
+  struct sigaction old_chld {};
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  ::sigemptyset(&dfl.sa_mask);
+  ::sigaction(SIGCHLD, &dfl, &old_chld);
+  const pid_t parent = ::getpid();
+  std::vector<pid_t> pids;
+  for (int k = 0; k < nworkers; ++k) {
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      q->Fail(WorkQueue::kOtherError, std::string("sweep: fork failed: ") + std::strerror(errno));
+      break;
+    }
+    if (pid == 0) {
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // do not outlive a killed sweep
+      if (::getppid() != parent) ::_exit(1);
+      WorkOff(runs, q);
+      std::fflush(nullptr);
+      ::_exit(0);  // no atexit handlers or destructors of the parent's state
+    }
+    pids.push_back(pid);
+  }
+  WorkerUsage usage;
+  for (const pid_t pid : pids) WaitWorker(pid, runs.parts, q, &usage);
+  ::sigaction(SIGCHLD, &old_chld, nullptr);
+  return usage;
+}
+
+// The first failure of a worker, thrown as the kind it was.
+void ThrowIfFailed(const WorkQueue& q) {
+  const int failure = q.failed.load();
+  if (failure == 0) return;
+  // (Empty if the failing worker died between claiming the failure and writing it.)
+  const std::string message =
+      q.message[0] != '\0' ? std::string(q.message) : "sweep: a worker failed without a message";
+  if (failure == WorkQueue::kInputError) throw InputError(message);
+  throw std::runtime_error(message);
+}
+
+// DIR/results.csv: the shard's rows in run id order, from the parts on disk. Returns the
+// number of rows.
+int CollectParts(const Runs& runs, const fs::path& dir) {
+  std::string csv = SweepCsvHeader();
+  int rows = 0;
+  for (const GridPoint* p : runs.mine) {
+    const std::string part = ReadText((runs.parts / (RunId(p->index) + ".csv")).string());
+    for (char c : part) rows += c == '\n' ? 1 : 0;
+    csv += part;
+  }
+  io::WriteFileAtomic((dir / "results.csv").string(), csv);
+  return rows;
+}
+
+// DIR/timing.csv: wall and CPU seconds of each run made now, in run id order.
+void WriteTiming(const Runs& runs, WorkQueue* q, const fs::path& dir) {
+  std::map<int, WorkQueue::Timing> timings;
+  for (std::size_t i = 0; i < runs.todo.size(); ++i) {
+    if (q->timing()[i].ran) timings[runs.todo[i]->index] = q->timing()[i];
+  }
+  std::string tcsv = "run_id,wall_s,thread_cpu_s\n";
+  for (const auto& [index, t] : timings) {
+    tcsv += RunId(index);
+    tcsv += ',';
+    tcsv += io::Num(t.wall_s);
+    tcsv += ',';
+    tcsv += io::Num(t.cpu_s);
+    tcsv += '\n';
+  }
+  io::WriteFileAtomic((dir / "timing.csv").string(), tcsv);
+}
+
 }  // namespace
+
+std::string SweepOptions::Validate() const {
+  if (jobs < 1 || jobs > 256) {
+    return "sweep: --jobs: expected 1 to 256 workers, got " + std::to_string(jobs);
+  }
+  if (shard_n < 1 || shard_k < 1 || shard_k > shard_n) {
+    return "sweep: --shard: expected K/N with 1 <= K <= N, got " + std::to_string(shard_k) + "/" +
+           std::to_string(shard_n);
+  }
+  return "";
+}
 
 std::string RunId(int index) {
   char buf[16];
@@ -279,150 +696,19 @@ Study LoadStudy(const std::string& path) {
   const io::YamlMap root = io::YamlMap::LoadFile(path);
   Study s;
   s.path = path;
-  const std::string base_rel = root.GetString("base");
-  fs::path bp(base_rel);
-  if (bp.is_relative()) bp = fs::path(path).parent_path() / bp;
-  s.base_path = bp.lexically_normal().string();
-  if (!fs::is_regular_file(s.base_path)) {
-    root.Fail("base", "no such scenario file '" + base_rel + "' (resolved to " + s.base_path + ")");
-  }
-  s.base = LoadScenario(s.base_path);
-  s.base.path = s.base_path;
-  const bool vision = s.base.vision.has_value();
-
+  LoadBase(root, &s);
   const io::YamlMap g = root.GetMap("grid");
-  // cases
-  if (g.Has("cases")) {
-    const YAML::Node n = g.GetNode("cases");
-    if (!n.IsSequence() || n.size() == 0) {
-      g.Fail("cases", "expected a non-empty list of [phi_xf, phi_yf, phi_z] (deg)");
-    }
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      std::vector<double> a;
-      bool ok = n[i].IsSequence() && n[i].size() == 3;
-      for (std::size_t k = 0; ok && k < 3; ++k) {
-        double x = 0.0;
-        ok = n[i][k].IsScalar() && YAML::convert<double>::decode(n[i][k], x) && std::isfinite(x);
-        a.push_back(x);
-      }
-      if (!ok) {
-        YAML::Emitter e;
-        e << YAML::Flow << n[i];
-        g.Fail("cases", "expected element " + std::to_string(i) +
-                            " to be [phi_xf, phi_yf, phi_z] in degrees, got " + e.c_str());
-      }
-      const control::PaperCase c{a[0], a[1], a[2]};
-      for (const control::PaperCase& o : s.cases) {
-        if (o.phi_xf_deg == c.phi_xf_deg && o.phi_yf_deg == c.phi_yf_deg &&
-            o.phi_z_deg == c.phi_z_deg) {
-          g.Fail("cases", "duplicate case " + CaseText(c));
-        }
-      }
-      s.cases.push_back(c);
-    }
-  } else {
-    g.GetDouble("cases", 0.0);  // marks the key as read
-    if (!s.base.paper_case && !s.base.initial_pose) {
-      g.Fail("cases", "missing: the base scenario " + s.base_path + " has no initial pose");
-    }
-  }
-  // modes
-  if (g.Has("modes")) {
-    for (const std::string& m : g.GetStrings("modes")) {
-      control::Modulation mod;
-      if (!control::ParseModulation(m, &mod)) {
-        g.Fail("modes", "expected gain, pwm, pfm or pfm-grid, got '" + m + "'");
-      }
-      if (std::find(s.modes.begin(), s.modes.end(), mod) != s.modes.end()) {
-        g.Fail("modes", "duplicate mode '" + m + "'");
-      }
-      s.modes.push_back(mod);
-    }
-    if (s.modes.empty()) g.Fail("modes", "expected a non-empty list of modes");
-  } else {
-    g.GetString("modes", "");
-    s.modes = s.base.options.modes;
-  }
-  // vision axes
-  const VisionSettings vdef = vision ? *s.base.vision : VisionSettings{};
-  for (const char* key : {"noise_sigma", "blur_sigma_px", "drop_probability", "seeds"}) {
-    if (!vision && g.Has(key)) {
-      g.Fail(key, "the base scenario " + s.base_path +
-                      " has no vision section (image noise, blur, drops and seeds need one)");
-    }
-  }
-  s.noise_sigma = NumberAxis(g, "noise_sigma", 0.0, 255.0, vdef.noise_sigma);
-  s.blur_sigma_px = NumberAxis(g, "blur_sigma_px", 0.0, 20.0, vdef.blur_sigma_px);
-  s.drop_probability = NumberAxis(g, "drop_probability", 0.0, 1.0, vdef.drop_probability, true);
-  for (double x : NumberAxis(g, "latency_frames", 0.0, 1000.0, s.base.options.latency_frames)) {
-    if (!IsWholeNumber(x)) {
-      std::string msg = "expected whole numbers of frames, got ";
-      msg += ShowNumber(x);
-      g.Fail("latency_frames", msg);
-    }
-    s.latency_frames.push_back(static_cast<int>(x));
-  }
-  // seeds: a list or {first, count}
-  if (g.Has("seeds")) {
-    const YAML::Node n = g.GetNode("seeds");
-    if (n.IsMap()) {
-      const io::YamlMap sm = g.GetMap("seeds");
-      const int first = sm.GetInt("first");
-      const int count = sm.GetInt("count");
-      sm.CheckNoUnknownKeys();
-      if (first < 0) sm.Fail("first", "expected a non-negative seed, got " + std::to_string(first));
-      if (count < 1 || count > 1000000) {
-        sm.Fail("count", "expected 1 to 1000000 seeds, got " + std::to_string(count));
-      }
-      if (static_cast<long long>(first) + count - 1 > 2147483647LL) {
-        sm.Fail("count", "seeds beyond 2147483647");
-      }
-      for (int k = 0; k < count; ++k) s.seeds.push_back(static_cast<std::uint64_t>(first) + k);
-    } else {
-      for (double x : NumberAxis(g, "seeds", 0.0, 2147483647.0, 0.0)) {
-        s.seeds.push_back(ToSeed(g, "seeds", x));
-      }
-    }
-  } else {
-    g.GetDouble("seeds", 0.0);
-    s.seeds = {vdef.seed};
-  }
-  g.CheckNoUnknownKeys();
-  if (root.Has("max_time_s")) {
-    const double t = root.GetDouble("max_time_s");
-    if (!(t > 0.0 && t <= 1e5)) {
-      std::string msg = "expected a duration in (0, 1e5] s, got ";
-      msg += ShowNumber(t);
-      root.Fail("max_time_s", msg);
-    }
-    s.max_time_s = t;
-  } else {
-    root.GetDouble("max_time_s", 0.0);
-  }
+  ParseGrid(g, &s);
+  s.max_time_s = ParseMaxTime(root);
   root.CheckNoUnknownKeys();
-
   // Everything a run loads, checked now (nothing is created on bad input).
-  if (vision) {
+  if (s.base.vision) {
     io::LoadTarget(s.base.vision->target);
     io::LoadCamera(ResolveCameraPath(s.base.vision->camera));
   }
   const std::vector<GridPoint> grid = EnumerateGrid(s);
-  if (grid.size() > 999999) {
-    throw InputError(path + ": grid: " + std::to_string(grid.size()) +
-                     " runs; at most 999999 per study");
-  }
-  std::string key = SweepCsvHeader();
-  key += ReadText(path);
-  key += '\0';
-  key += ReadText(s.base_path);
-  for (const GridPoint& p : grid) {
-    const ScenarioFile sc = ScenarioFor(s, p);
-    const std::string problem = sc.options.Validate();
-    if (!problem.empty()) throw InputError(path + ": grid point " + GridLine(p) + ": " + problem);
-    key += GridLine(p);
-    key += '\n';
-  }
-  s.fingerprint = Fnv1a(key);
+  CheckGridPoints(s, g, grid);
+  s.fingerprint = Fingerprint(s, grid);
   return s;
 }
 
@@ -478,71 +764,16 @@ ScenarioFile ScenarioFor(const Study& s, const GridPoint& p) {
 }
 
 SweepReport RunSweep(const Study& s, const SweepOptions& o) {
-  if (o.jobs < 1 || o.jobs > 256) {
-    throw InputError("sweep: --jobs: expected 1 to 256 workers, got " + std::to_string(o.jobs));
-  }
-  if (o.shard_n < 1 || o.shard_k < 1 || o.shard_k > o.shard_n) {
-    throw InputError("sweep: --shard: expected K/N with 1 <= K <= N, got " +
-                     std::to_string(o.shard_k) + "/" + std::to_string(o.shard_n));
-  }
+  const std::string problem = o.Validate();
+  if (!problem.empty()) throw InputError(problem);
   const std::vector<GridPoint> grid = EnumerateGrid(s);
-  const std::string manifest = ManifestText(s, grid);
-  const fs::path dir(o.out_dir);
-  const fs::path parts = dir / "parts";
-  std::error_code ec;
-  const bool exists = fs::exists(dir, ec);
-  if (exists && !fs::is_directory(dir, ec)) {
-    throw InputError("sweep: --out " + o.out_dir + ": exists and is not a directory");
-  }
-  const bool empty = !exists || fs::is_empty(dir, ec);
-  if (!empty) {
-    if (!o.resume) {
-      throw InputError("sweep: --out " + o.out_dir +
-                       ": directory is not empty; give --resume to continue the sweep there, "
-                       "or an empty or new directory");
-    }
-    const fs::path mf = dir / "sweep.json";
-    if (!fs::is_regular_file(mf)) {
-      throw InputError("sweep: --resume: " + o.out_dir +
-                       " is not empty and has no sweep.json (not a sweep directory)");
-    }
-    nlohmann::json old;
-    try {
-      old = nlohmann::json::parse(ReadText(mf.string()));
-    } catch (const nlohmann::json::exception&) {
-      throw InputError("sweep: --resume: " + mf.string() + ": unreadable");
-    }
-    if (!old.contains("fingerprint") || old["fingerprint"] != s.fingerprint) {
-      throw InputError("sweep: --resume: " + o.out_dir +
-                       " holds a different sweep (the study, its base scenario or the "
-                       "program's columns changed since: fingerprint " +
-                       (old.contains("fingerprint") ? old["fingerprint"].dump() : "none") +
-                       ", now \"" + s.fingerprint + "\")");
-    }
-  }
-  fs::create_directories(parts);
-  if (empty) io::WriteFileAtomic((dir / "sweep.json").string(), manifest);
-  // Leftovers of runs killed while writing.
-  for (const auto& e : fs::directory_iterator(parts)) {
-    if (IsTemporary(e.path())) fs::remove(e.path(), ec);
-  }
-
+  PrepareOutDir(s, o, grid);
+  const Runs runs = SelectRuns(s, grid, o);
   SweepReport rep;
   rep.grid_points = static_cast<int>(grid.size());
-  std::vector<const GridPoint*> mine, todo;
-  for (const GridPoint& p : grid) {
-    if (p.index % o.shard_n != o.shard_k - 1) continue;
-    mine.push_back(&p);
-    if (fs::is_regular_file(parts / (RunId(p.index) + ".csv"))) {
-      ++rep.skipped;
-    } else {
-      todo.push_back(&p);
-    }
-  }
-  rep.shard_points = static_cast<int>(mine.size());
-
-  const int total = static_cast<int>(todo.size());
-  const int nworkers = std::min<int>(o.jobs, std::max(1, total));
+  rep.shard_points = static_cast<int>(runs.mine.size());
+  rep.skipped = runs.skipped;
+  const int nworkers = std::min<int>(o.jobs, std::max<int>(1, runs.todo.size()));
   // A worker is one core: its llvmpipe context rasterises on the worker's own thread
   // instead of spawning a rasteriser thread per core of the machine (which, in N workers
   // on an N-core node, oversubscribes the cores). Mesa reads LP_NUM_THREADS when the
@@ -550,140 +781,26 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o) {
   // depend on it (tests/sweep_test.cc compares a sweep run with LP_NUM_THREADS=2).
   ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
   const std::unique_ptr<WorkQueue, void (*)(WorkQueue*)> q(
-      WorkQueue::Create(todo.size(), /*shared=*/nworkers > 1), &WorkQueue::Destroy);
+      WorkQueue::Create(runs.todo.size(), /*shared=*/nworkers > 1), &WorkQueue::Destroy);
   const double cpu0 = ProcessCpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
-  const auto work = [&] {
-    VisionLoopCache loops;  // this worker's EGL context and texture, reused between runs
-    try {
-      for (;;) {
-        if (q->failed.load() != 0) return;
-        const std::size_t i = q->next.fetch_add(1);
-        if (i >= todo.size()) return;
-        const GridPoint& p = *todo[i];
-        const auto w0 = std::chrono::steady_clock::now();
-        const double c0 = ThreadCpuSeconds();
-        RunRequest req;
-        req.scenario = ScenarioFor(s, p);
-        req.traces = false;
-        req.loops = &loops;
-        const RunOutcome r = RunScenario(req);
-        io::WriteFileAtomic((parts / (RunId(p.index) + ".csv")).string(), RowsFor(p, r));
-        WorkQueue::Timing& t = q->timing()[i];
-        t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-        t.cpu_s = ThreadCpuSeconds() - c0;
-        t.ran = 1;
-        const int n = q->done.fetch_add(1) + 1;
-        if (o.progress) {  // one write(2) each: lines of different workers do not mix
-          char line[96];
-          std::snprintf(line, sizeof line, "\rsweep: %d/%d runs (%d done before)%s", n, total,
-                        rep.skipped, n == total ? "\n" : "");
-          std::fputs(line, stderr);
-        }
-      }
-    } catch (const InputError& e) {
-      q->Fail(WorkQueue::kInputError, e.what());
-    } catch (const std::exception& e) {
-      q->Fail(WorkQueue::kOtherError, e.what());
-    }
-  };
-  long worker_rss_kib = 0;
-  double children_cpu_s = 0.0;
+  WorkerUsage workers;
   if (nworkers == 1) {
-    work();
+    WorkOff(runs, q.get());
   } else {
-    // Workers are processes, not threads: a driver may serialise the contexts of one
-    // process (llvmpipe rasterises all of a process's contexts through one queue, so two
-    // threads reached only 1.3x one), while processes share nothing but `q`.
-    PULSEVS_CHECK(!renderer::AnyDisplayInitialized());  // fork() before any EGL state
-    std::fflush(nullptr);
-    // Workers must stay waitable: an inherited SIG_IGN for SIGCHLD would have the kernel
-    // reap them, hiding how they ended.
-    struct sigaction old_chld {};
-    struct sigaction dfl {};
-    dfl.sa_handler = SIG_DFL;
-    ::sigemptyset(&dfl.sa_mask);
-    ::sigaction(SIGCHLD, &dfl, &old_chld);
-    const pid_t parent = ::getpid();
-    std::vector<pid_t> pids;
-    for (int k = 0; k < nworkers; ++k) {
-      const pid_t pid = ::fork();
-      if (pid < 0) {
-        q->Fail(WorkQueue::kOtherError, std::string("sweep: fork failed: ") + std::strerror(errno));
-        break;
-      }
-      if (pid == 0) {
-        ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // do not outlive a killed sweep
-        if (::getppid() != parent) ::_exit(1);
-        work();
-        std::fflush(nullptr);
-        ::_exit(0);  // no atexit handlers or destructors of the parent's state
-      }
-      pids.push_back(pid);
-    }
-    for (const pid_t pid : pids) {
-      int status = 0;
-      rusage u{};
-      pid_t got;
-      while ((got = ::wait4(pid, &status, 0, &u)) < 0 && errno == EINTR) {
-      }
-      if (got < 0) {
-        q->Fail(WorkQueue::kOtherError, "sweep: waiting for worker process " + std::to_string(pid) +
-                                            " failed: " + std::strerror(errno));
-        continue;
-      }
-      children_cpu_s += Seconds(u.ru_utime) + Seconds(u.ru_stime);
-      worker_rss_kib = std::max(worker_rss_kib, u.ru_maxrss);
-      if (WIFSIGNALED(status)) {
-        q->Fail(WorkQueue::kOtherError,
-                "sweep: worker process " + std::to_string(pid) + " was killed by signal " +
-                    std::to_string(WTERMSIG(status)) + "; the finished runs are kept in " +
-                    parts.string() + ", --resume continues");
-      } else if (WEXITSTATUS(status) != 0 && q->failed.load() == 0) {
-        q->Fail(WorkQueue::kOtherError, "sweep: worker process " + std::to_string(pid) +
-                                            " exited with status " +
-                                            std::to_string(WEXITSTATUS(status)));
-      }
-    }
-    ::sigaction(SIGCHLD, &old_chld, nullptr);
+    workers = ForkWorkers(nworkers, runs, q.get());
   }
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  rep.cpu_s = ProcessCpuSeconds() - cpu0 + children_cpu_s;
+  rep.cpu_s = ProcessCpuSeconds() - cpu0 + workers.cpu_s;
   rep.ran = q->done.load();
-  std::map<int, WorkQueue::Timing> timings;
-  for (std::size_t i = 0; i < todo.size(); ++i) {
-    if (q->timing()[i].ran) timings[todo[i]->index] = q->timing()[i];
-  }
-  const int failure = q->failed.load();
-  // (Empty if the failing worker died between claiming the failure and writing it.)
-  const std::string message =
-      q->message[0] != '\0' ? std::string(q->message) : "sweep: a worker failed without a message";
-  if (failure == WorkQueue::kInputError) throw InputError(message);
-  if (failure != 0) throw std::runtime_error(message);
-
-  // results.csv: this shard's rows, in run id order, from the parts on disk.
-  std::string csv = SweepCsvHeader();
-  for (const GridPoint* p : mine) {
-    const std::string rows = ReadText((parts / (RunId(p->index) + ".csv")).string());
-    for (char c : rows) rep.rows += c == '\n' ? 1 : 0;
-    csv += rows;
-  }
-  io::WriteFileAtomic((dir / "results.csv").string(), csv);
-  std::string tcsv = "run_id,wall_s,thread_cpu_s\n";
-  for (const auto& [index, t] : timings) {
-    tcsv += RunId(index);
-    tcsv += ',';
-    tcsv += io::Num(t.wall_s);
-    tcsv += ',';
-    tcsv += io::Num(t.cpu_s);
-    tcsv += '\n';
-  }
-  io::WriteFileAtomic((dir / "timing.csv").string(), tcsv);
+  ThrowIfFailed(*q);
+  rep.rows = CollectParts(runs, o.out_dir);
+  WriteTiming(runs, q.get(), o.out_dir);
   rep.cpu_s_per_run = rep.ran > 0 ? rep.cpu_s / rep.ran : 0.0;
   rep.runs_per_minute = rep.wall_s > 0 ? 60.0 * rep.ran / rep.wall_s : 0.0;
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  rep.peak_rss_kib = std::max(worker_rss_kib, u.ru_maxrss);
+  rep.peak_rss_kib = std::max(workers.peak_rss_kib, u.ru_maxrss);
   rep.workers = nworkers;
   return rep;
 }

@@ -67,7 +67,8 @@ struct SweepOptions {
   int jobs = 1;                  // workers: this process if 1, else that many forked processes
   int shard_k = 1, shard_n = 1;  // 1-based K of N
   bool resume = false;
-  bool progress = false;  // a progress line on stderr
+  bool progress = false;         // a progress line on stderr
+  std::string Validate() const;  // "" or what is wrong with --jobs or --shard
 };
 
 struct SweepReport {

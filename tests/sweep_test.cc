@@ -221,6 +221,11 @@ TEST(SweepInput, MalformedStudiesExitTwoAndCreateNothing) {
       {"grid: {seeds: {first: 1, cnt: 3}}\n", "grid.seeds", "count"},
       {"grid: {seeds: {first: 1, count: 0}}\n", "grid.seeds.count", "0"},
       {"grid: {modes: [gain, pwn]}\n", "grid.modes", "pwn"},
+      {"grid: {modes: [gain, pwm, gain]}\n", "grid.modes", "duplicate mode 'gain'"},
+      {"grid: {modes: [gain, '']}\n", "grid.modes", "empty item"},
+      {"grid: {noise_sigma: [0, .nan]}\n", "grid.noise_sigma", ".nan"},
+      {"grid: {blur_sigma_px: [0.5, .inf]}\n", "grid.blur_sigma_px", ".inf"},
+      {"grid: {cases: [[10, .nan, 30]]}\n", "grid.cases", ".nan"},
       {"grid: {cases: [[10, 10]]}\n", "grid.cases", "[10, 10]"},
       {"grid: {cases: [[10, 10, x]]}\n", "grid.cases", "x"},
       {"grid: {noise: [1]}\n", "grid.noise", "unknown key"},
@@ -244,6 +249,21 @@ TEST(SweepInput, MalformedStudiesExitTwoAndCreateNothing) {
     EXPECT_NE(out.find(c.value), std::string::npos) << "value not named: " << out;
     EXPECT_FALSE(fs::exists(out_dir)) << text;
     ++i;
+  }
+  // A base scenario whose image formation the renderer would refuse (exposure 0) fails at
+  // load time, naming the study, the base, the key and the value.
+  const std::string base0 =
+      Write("exposure0_base.yaml", "initial: {paper_case: [10, 10, 30]}\nvision: {exposure: 0}\n");
+  const std::string study0 = Write("exposure0.yaml", "base: " + base0 + "\ngrid: {}\n");
+  const fs::path out0 = TempDir() / "exposure0_out";
+  {
+    std::string out;
+    EXPECT_EQ(Cli("sweep " + study0 + " --out " + out0.string(), &out), 2) << out;
+    for (const std::string& part :
+         {study0, base0, std::string("vision.exposure"), std::string("got 0")}) {
+      EXPECT_NE(out.find(part), std::string::npos) << part << " not named: " << out;
+    }
+    EXPECT_FALSE(fs::exists(out0));
   }
   // Bad options, too.
   std::string out;

@@ -54,9 +54,8 @@ void RunSweepCommand(const SweepArgs& a) {
   o.resume = a.resume;
   o.progress = ::isatty(2);
   if (!a.shard.empty()) ParseShard(a.shard, &o.shard_k, &o.shard_n);
-  if (o.jobs < 1 || o.jobs > 256) {
-    throw InputError("sweep: --jobs: expected 1 to 256 workers, got " + std::to_string(o.jobs));
-  }
+  const std::string problem = o.Validate();
+  if (!problem.empty()) throw InputError(problem);
   const sim::Study s = sim::LoadStudy(a.study);  // validates everything before anything is created
   const sim::SweepReport r = sim::RunSweep(s, o);
   nlohmann::ordered_json j;
