@@ -1,14 +1,22 @@
 #pragma once
 // Typed, validated reads from YAML documents. Every error is a one-line InputError that
 // names the file, the key path and the offending value, and says what was expected.
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 #include <vector>
-
-#include <yaml-cpp/yaml.h>
 
 #include "core/error.h"
 
 namespace pulsevs::io {
+
+// The one parser of numbers, for files and command-line lists alike, in YAML's syntax (what
+// yaml-cpp reads as a double: "1.5", "-2e3", ".5"): true and *out when all of `text` is a
+// finite number; false for anything else (empty, trailing characters, NaN, infinities).
+bool ParseFiniteNumber(const std::string& text, double* out);
+// Every item a finite number (ParseFiniteNumber). Returns "" and sets *out, or a message
+// naming the first bad item; the caller adds the file and key, or the option.
+std::string ParseFiniteNumbers(const std::vector<std::string>& items, std::vector<double>* out);
 
 // A YAML mapping being read, with the file name and key path used in error messages.
 // Keys are consumed as they are read; CheckNoUnknownKeys() then rejects the rest.
@@ -19,6 +27,7 @@ class YamlMap {
   YamlMap(YAML::Node node, std::string file, std::string path);
 
   bool Has(const std::string& key) const;
+  // Numbers are finite (ParseFiniteNumber), in lists too.
   double GetDouble(const std::string& key) const;
   double GetDouble(const std::string& key, double fallback) const;
   int GetInt(const std::string& key) const;
