@@ -83,8 +83,11 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
                      ", expected a regular file or a new path (outputs replace only files)");
   }
   const fs::path target(path);
-  const fs::path tmp = target.parent_path() /
-                       ("." + target.filename().string() + ".tmp" + std::to_string(::getpid()));
+  std::string name = ".";  // built with += (GCC 12 warns falsely on a "." + chain here)
+  name += target.filename().string();
+  name += ".tmp";
+  name += std::to_string(::getpid());
+  const fs::path tmp = target.parent_path() / name;
   Fd f{::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644)};
   if (f.fd < 0) throw InputError(Errno(path, "cannot create a file beside it"));
   std::size_t done = 0;

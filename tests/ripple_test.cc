@@ -78,7 +78,9 @@ TEST(Experiment, RunsKeepNoCentresWhateverTheirLength) {
     EXPECT_EQ(m.result.ticks, 2000);
     EXPECT_TRUE(m.result.p_ticks.empty());
     EXPECT_TRUE(m.result.p_samples.empty());
-    if (m.mode != Modulation::kGain) EXPECT_GT(m.ripple_table.samples, 0);
+    if (m.mode != Modulation::kGain) {
+      EXPECT_GT(m.ripple_table.samples, 0);
+    }
   }
 }
 
