@@ -9,6 +9,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# The command's engine is a loadable module (tools/), so every library is position
+# independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(PULSEVS_WERROR "Treat warnings as errors" OFF)
 option(PULSEVS_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)

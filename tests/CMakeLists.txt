@@ -83,3 +83,9 @@ if(PULSEVS_BUILD_BENCHMARKS)
                         pulsevs_warnings)
   target_compile_definitions(bench_robot PRIVATE PULSEVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The launcher and its engine.
+pulsevs_add_test(launcher_test launcher_test.cc LIBS ${CMAKE_DL_LIBS})
+target_compile_definitions(launcher_test PRIVATE PULSEVS_ENGINE="$<TARGET_FILE:pulsevs_cli>")
+target_include_directories(launcher_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(launcher_test pulsevs)

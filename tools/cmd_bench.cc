@@ -5,11 +5,7 @@
 namespace pulsevs::tools {
 
 CLI::App* BenchCommand(CLI::App& app) {
-  const auto found =
-      app.get_subcommands([](const CLI::App* s) { return s->get_name() == "bench"; });
-  if (!found.empty()) return found.front();
-  CLI::App* bench = app.add_subcommand(
-      "bench", "Speed measurements; each prints one JSON object on stdout");
+  CLI::App* bench = Subcommand(app, "bench");
   bench->require_subcommand(1);
   return bench;
 }

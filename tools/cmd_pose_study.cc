@@ -59,9 +59,7 @@ void RegisterPoseStudyCommand(CLI::App& app) {
     std::string output;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* c = app.add_subcommand(
-      "pose-study",
-      "Monte Carlo of pose estimators vs the Cramér–Rao bound (synthetic or rendered)");
+  CLI::App* c = Subcommand(app, "pose-study");
   c->add_option("--target", args->target,
                 "Target name under assets/targets (or 'paper-square', built in)")
       ->capture_default_str();

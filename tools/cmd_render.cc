@@ -110,8 +110,7 @@ void AddPoseOptions(CLI::App* c, RenderArgs* a) {
 
 void RegisterRenderCommand(CLI::App& app) {
   auto a = std::make_shared<RenderArgs>();
-  CLI::App* c = app.add_subcommand(
-      "render", "Render a target at a pose (X_CT) or a paper case to a PNG (headless EGL)");
+  CLI::App* c = Subcommand(app, "render");
   AddCommonOptions(c, a.get());
   AddPoseOptions(c, a.get());
   c->add_flag("--overlay", a->overlay,

@@ -130,10 +130,7 @@ void RunRun(const RunArgs& a) {
 
 void RegisterRunCommand(CLI::App& app) {
   auto args = std::make_shared<RunArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "run",
-      "Run one case in every requested mode (ideal pose, or through rendered images "
-      "when the scenario has a vision section); write traces and a summary");
+  CLI::App* cmd = Subcommand(app, "run");
   cmd->add_option("scenario", args->scenario_pos, "Scenario YAML (default: the paper scenario)");
   cmd->add_option("--scenario", args->scenario_opt, "Scenario YAML (same as the positional)");
   cmd->add_option("--case", args->case_text,

@@ -98,10 +98,7 @@ struct MergeArgs {
 
 void RegisterSweepCommand(CLI::App& app) {
   auto args = std::make_shared<SweepArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "sweep",
-      "Run a study: a grid of cases x modes x image noise x blur x latency x drops x "
-      "seeds through the vision loop; one CSV row per run and mode");
+  CLI::App* cmd = Subcommand(app, "sweep");
   cmd->add_option("study", args->study, "Study YAML (see assets/studies/noise.yaml)")->required();
   cmd->add_option("--out", args->out_dir, "Output directory (new or empty, or --resume)")
       ->required();
@@ -117,9 +114,7 @@ void RegisterSweepCommand(CLI::App& app) {
 
   auto margs = std::make_shared<MergeArgs>();
   CLI::App* merge =
-      app.add_subcommand("merge",
-                         "Join sweep results.csv files (shards) into one sorted by run id; refuses "
-                         "duplicate run ids and different headers");
+      Subcommand(app, "merge");
   merge->add_option("parts", margs->inputs, "results.csv files of the shards")->required();
   merge->add_option("--out", margs->out, "Merged CSV file")->required();
   merge->callback([margs] {

@@ -37,8 +37,7 @@ void RunTable(const TableArgs& a) {
 
 void RegisterTableCommand(CLI::App& app) {
   auto args = std::make_shared<TableArgs>();
-  CLI::App* cmd = app.add_subcommand(
-      "table", "Reproduce the paper's Tables 1-2 (ripple of PWM and PFM) with the ideal pose");
+  CLI::App* cmd = Subcommand(app, "table");
   cmd->add_option("--format", args->format, "Output format")
       ->check(CLI::IsMember({"markdown", "csv"}))
       ->capture_default_str();

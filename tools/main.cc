@@ -1,40 +1,56 @@
-// The pulsevs command line. Exit status: 0 success, 1 runtime failure, 2 usage or input
-// error (bad option, bad file, bad value: the message names which and why).
+// The pulsevs launcher. `pulsevs --help` is answered from the command table alone; every
+// other invocation loads the engine (lib/libpulsevs_cli.so beside bin/, with OpenCV, Ceres,
+// assimp, EGL and MuJoCo behind it) and hands it argv. Loading those libraries is most of a
+// process's start-up, so a help request (or a shell completion, a wrapper probing the
+// binary) does not pay for it.
+// Exit status: 0 success, 1 runtime failure, 2 usage or input error.
+#include <dlfcn.h>
+#include <unistd.h>
+
 #include <cstdio>
-#include <exception>
+#include <cstring>
+#include <string>
 
-#include <CLI/CLI.hpp>
-
-#include "core/error.h"
 #include "tools/commands.h"
 
+namespace {
+
+bool IsTopLevelHelp(int argc, char** argv) {
+  return argc == 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0);
+}
+
+// <folder of this executable>/../lib/libpulsevs_cli.so
+std::string EnginePath() {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) return "libpulsevs_cli.so";
+  std::string dir(self, static_cast<std::size_t>(n));
+  dir.erase(dir.find_last_of('/'));
+  return dir + "/../lib/libpulsevs_cli.so";
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"pulsevs: pulse-modulated (PWM/PFM) visual servoing laboratory"};
-  app.require_subcommand(1);
-  app.set_help_all_flag("--help-all", "Print help for every command");
-  pulsevs::tools::RegisterTableCommand(app);
-  pulsevs::tools::RegisterRunCommand(app);
-  pulsevs::tools::RegisterRenderCommand(app);
-  pulsevs::tools::RegisterBenchRenderCommand(app);
-  pulsevs::tools::RegisterPoseStudyCommand(app);
-  pulsevs::tools::RegisterBenchVisionCommand(app);
-  pulsevs::tools::RegisterBenchLoopCommand(app);
-  pulsevs::tools::RegisterSweepCommand(app);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    app.exit(e);
-    return 2;
-  } catch (const pulsevs::InputError& e) {
-    std::fprintf(stderr, "pulsevs: error: %s\n", e.what());
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "pulsevs: failure: %s\n", e.what());
+  if (IsTopLevelHelp(argc, argv)) {
+    CLI::App app{pulsevs::tools::kAppDescription};
+    pulsevs::tools::AddTopLevel(app);
+    app.name(argv[0]);
+    std::fputs(app.help().c_str(), stdout);
+    return 0;
+  }
+  const std::string path = EnginePath();
+  void* engine = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (engine == nullptr) {
+    std::fprintf(stderr, "pulsevs: failure: cannot load the engine %s: %s\n", path.c_str(),
+                 dlerror());
     return 1;
   }
-  return 0;
+  using Main = int (*)(int, char**);
+  const auto run = reinterpret_cast<Main>(dlsym(engine, "pulsevs_cli_main"));
+  if (run == nullptr) {
+    std::fprintf(stderr, "pulsevs: failure: %s has no pulsevs_cli_main\n", path.c_str());
+    return 1;
+  }
+  return run(argc, argv);
 }

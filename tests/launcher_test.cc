@@ -1,0 +1,70 @@
+// tools/main.cc: the launcher answers `pulsevs --help` from the command table without
+// loading the engine, with the same text the engine prints; everything else reaches the
+// engine (lib/libpulsevs_cli.so).
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "tests/test_util.h"
+
+namespace pulsevs {
+namespace {
+
+// What the engine itself prints for argv, read from a redirected stdout.
+std::string EngineOutput(std::vector<std::string> args, int* status) {
+  void* engine = dlopen(PULSEVS_ENGINE, RTLD_NOW | RTLD_LOCAL);
+  EXPECT_NE(engine, nullptr) << dlerror();
+  if (engine == nullptr) return "";
+  using Main = int (*)(int, char**);
+  const auto run = reinterpret_cast<Main>(dlsym(engine, "pulsevs_cli_main"));
+  EXPECT_NE(run, nullptr);
+  const std::string path = (test::TempDir("launcher_test") / "engine.out").string();
+  std::fflush(stdout);
+  std::cout.flush();
+  const int saved = dup(STDOUT_FILENO);
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  dup2(fileno(f), STDOUT_FILENO);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  *status = run(static_cast<int>(args.size()), argv.data());
+  std::cout.flush();
+  std::fflush(stdout);
+  dup2(saved, STDOUT_FILENO);
+  close(saved);
+  std::fclose(f);
+  return test::ReadFile(path);
+}
+
+TEST(Launcher, TopLevelHelpIsTheEnginesHelp) {
+  std::string out;
+  const auto dir = test::TempDir("launcher_test");
+  ASSERT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " --help", dir, &out), 0);
+  int status = -1;
+  const std::string engine = EngineOutput({PULSEVS_BINARY, "--help"}, &status);
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(out, engine);
+  for (const char* name : {"table", "run", "render", "bench", "pose-study", "sweep", "merge"}) {
+    EXPECT_NE(out.find(std::string("\n  ") + name + " "), std::string::npos) << name;
+  }
+}
+
+TEST(Launcher, CommandsReachTheEngine) {
+  std::string out, err;
+  const auto dir = test::TempDir("launcher_test");
+  // Subcommand help needs the engine's option definitions.
+  ASSERT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " run --help", dir, &out), 0);
+  EXPECT_NE(out.find("--no-timing"), std::string::npos) << out;
+  // Usage errors keep exit status 2.
+  EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " no-such-command", dir, &out, &err), 2);
+  EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY), dir, &out, &err), 2);
+  EXPECT_NE(err.find("A subcommand is required"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace pulsevs

@@ -1,0 +1,46 @@
+// The engine of the `pulsevs` command line (libpulsevs_cli.so, loaded by main.cc): every
+// command registered, argv parsed, the command run.
+#include <cstdio>
+#include <exception>
+
+#include "core/error.h"
+#include "tools/commands.h"
+
+namespace pulsevs::tools {
+
+int RunCommandLine(int argc, char** argv) {
+  CLI::App app{kAppDescription};
+  AddTopLevel(app);
+  RegisterTableCommand(app);
+  RegisterRunCommand(app);
+  RegisterRenderCommand(app);
+  RegisterBenchRenderCommand(app);
+  RegisterPoseStudyCommand(app);
+  RegisterBenchVisionCommand(app);
+  RegisterBenchLoopCommand(app);
+  RegisterSweepCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const pulsevs::InputError& e) {
+    std::fprintf(stderr, "pulsevs: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "pulsevs: failure: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace pulsevs::tools
+
+// The symbol main.cc looks up with dlsym.
+extern "C" __attribute__((visibility("default"))) int pulsevs_cli_main(int argc, char** argv) {
+  return pulsevs::tools::RunCommandLine(argc, argv);
+}
