@@ -237,113 +237,149 @@ void Arm::StepIdeal(const Eigen::VectorXd& qd_cmd, double dt) {
   }
 }
 
-void Arm::StepDynamics(const Eigen::VectorXd& qd_cmd, int steps) {
+namespace {
+
+int BadStateWarnings(const mjData* d) {
+  return d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
+         d->warning[mjWARN_BADQACC].number;
+}
+
+}  // namespace
+
+// Compensation: gravity from the subtree centres of mass (cheap and exact), or the whole
+// bias force, or none.
+void Arm::Compensation() {
   Impl& s = *impl_;
   const mjModel* m = s.m;
+  const mjData* d = s.d;
+  if (options_.gravity_compensation == GravityCompensation::kBias) {
+    for (int i = 0; i < s.n; ++i) s.comp[i] = d->qfrc_bias[i];
+    return;
+  }
+  if (options_.gravity_compensation == GravityCompensation::kNone) {
+    s.comp.setZero();
+    return;
+  }
+  const Eigen::Map<const Eigen::Vector3d> gravity(m->opt.gravity);
+  for (int i = 0; i < s.n; ++i) {
+    const int b = model_->mujoco().body[i];
+    const Eigen::Map<const Eigen::Vector3d> axis(d->xaxis + 3 * i);
+    const Eigen::Vector3d force = m->body_subtreemass[b] * gravity;
+    if (m->jnt_type[i] == mjJNT_HINGE) {
+      const Eigen::Map<const Eigen::Vector3d> anchor(d->xanchor + 3 * i);
+      const Eigen::Map<const Eigen::Vector3d> com(d->subtree_com + 3 * b);
+      s.comp[i] = -axis.dot((com - anchor).cross(force));
+    } else {
+      s.comp[i] = -axis.dot(force);
+    }
+  }
+}
+
+// The drive torque τ (PI with anti-windup, plus compensation, clamped to ±τ_max); keeps
+// the velocity before the step in qd0.
+void Arm::DriveTorques(const Eigen::VectorXd& qd_cmd, double h) {
+  Impl& s = *impl_;
+  const bool pi = options_.drive == DriveMode::kPi;
+  for (int i = 0; i < s.n; ++i) {
+    const double qd = s.d->qvel[i];
+    s.qd0[i] = qd;
+    double u = s.comp[i];
+    if (pi) {
+      const double e = qd_cmd[i] - qd;
+      u += s.kp[i] * e + s.integral[i];
+      const bool over = std::abs(u) > s.tau_max[i];
+      if (!over || e * u < 0.0) s.integral[i] += s.ki[i] * h * e;
+    }
+    if (std::abs(u) > s.tau_max[i]) {
+      u = std::copysign(s.tau_max[i], u);
+      report_.saturated[i] = true;
+    }
+    s.tau[i] = u;
+  }
+}
+
+// The friction force τ_f and the stuck joints of the implicit solve (friction.h), for the
+// applied force rhs = τ + τ_ext.
+void Arm::FrictionForces(double h) {
+  Impl& s = *impl_;
+  s.tau_f.setZero();
+  s.stuck.setConstant(false);
+  if (!(options_.friction_scale > 0.0)) return;
+  mj_fullM(s.m, s.M.data(), s.d->qM);
+  for (int i = 0; i < s.n; ++i) s.b[i] = s.rhs[i] - s.d->qfrc_bias[i];
+  // x = M⁻¹ (τ − c) with MuJoCo's factorisation from mj_step1.
+  mj_solveM(s.m, s.d, s.x.data(), s.b.data(), 1);
+  s.b = s.qd0 + h * s.x;
+  const FrictionSolution sol =
+      SolveFrictionStep(s.M, h, s.qd0, s.b, s.friction.data(), options_.friction_scale,
+                        options_.friction_solver, &s.v, &s.tau_f, &s.stuck);
+  report_.friction_sweeps_max = std::max(report_.friction_sweeps_max, sol.sweeps);
+}
+
+// One physics step (arm.h, steps 1–4). Returns false when it latched a fault.
+bool Arm::PhysicsStep(const Eigen::VectorXd& qd_cmd) {
+  Impl& s = *impl_;
   mjData* d = s.d;
   const int n = s.n;
-  const double h = m->opt.timestep;
-  const bool pi = options_.drive == DriveMode::kPi;
-  const bool friction = options_.friction_scale > 0.0;
-  const int bad_before = d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
-                         d->warning[mjWARN_BADQACC].number;
+  const double h = s.m->opt.timestep;
+  const int bad_before = BadStateWarnings(d);
+  for (int i = 0; i < n; ++i) {
+    s.q_save[i] = d->qpos[i];
+    s.qd_save[i] = d->qvel[i];
+  }
+  mj_step1(s.m, d);
+  Compensation();
+  DriveTorques(qd_cmd, h);
+  s.ext.setZero();
+  if (s.external) s.external(t_, q_, qd_, &s.ext);
+  s.rhs = s.tau + s.ext;
+  FrictionForces(h);
+  bool finite = true;
+  for (int i = 0; i < n; ++i) {
+    d->qfrc_applied[i] = s.rhs[i] + s.tau_f[i];
+    finite = finite && std::isfinite(d->qfrc_applied[i]);
+  }
+  if (finite) mj_step2(s.m, d);
+  for (int i = 0; i < n; ++i) {
+    if (s.stuck[i]) d->qvel[i] = 0.0;
+    finite = finite && std::isfinite(d->qpos[i]) && std::isfinite(d->qvel[i]);
+  }
+  if (!finite || BadStateWarnings(d) != bad_before) {
+    for (int i = 0; i < n; ++i) d->qpos[i] = s.q_save[i];
+    q_ = s.q_save;
+    Latch(ArmFault::kNonFinite, -1);
+    return false;
+  }
+  ++report_.physics_steps;
+  t_ += h;
+  report_.tau = s.tau;
+  report_.tau_mean += s.tau;
+  report_.tau_squared_dt += (s.tau.array().square() * h).matrix();
+  report_.tau_friction_mean += s.tau_f;
+  for (int i = 0; i < n; ++i) {
+    q_[i] = d->qpos[i];
+    qd_[i] = d->qvel[i];
+  }
+  return !CheckLimits();
+}
+
+// Latches kJointLimit (holding q at the boundary) when some q_i reached a limit.
+bool Arm::CheckLimits() {
+  Impl& s = *impl_;
+  int joint = -1;
+  for (int i = 0; i < s.n && joint < 0; ++i) {
+    if (q_[i] <= s.lower[i] || q_[i] >= s.upper[i]) joint = i;
+  }
+  if (joint < 0) return false;
+  q_ = q_.cwiseMax(s.lower).cwiseMin(s.upper);
+  for (int i = 0; i < s.n; ++i) s.d->qpos[i] = q_[i];
+  Latch(ArmFault::kJointLimit, joint);
+  return true;
+}
+
+void Arm::StepDynamics(const Eigen::VectorXd& qd_cmd, int steps) {
   for (int k = 0; k < steps; ++k) {
-    for (int i = 0; i < n; ++i) {
-      s.q_save[i] = d->qpos[i];
-      s.qd_save[i] = d->qvel[i];
-    }
-    mj_step1(m, d);
-    // Compensation: gravity from the subtree centres of mass (cheap and exact), or the
-    // whole bias force.
-    if (options_.gravity_compensation == GravityCompensation::kBias) {
-      for (int i = 0; i < n; ++i) s.comp[i] = d->qfrc_bias[i];
-    } else if (options_.gravity_compensation == GravityCompensation::kGravity) {
-      for (int i = 0; i < n; ++i) {
-        const int b = model_->mujoco().body[i];
-        const Eigen::Map<const Eigen::Vector3d> axis(d->xaxis + 3 * i);
-        const Eigen::Map<const Eigen::Vector3d> gravity(m->opt.gravity);
-        const Eigen::Vector3d force = m->body_subtreemass[b] * gravity;
-        if (m->jnt_type[i] == mjJNT_HINGE) {
-          const Eigen::Map<const Eigen::Vector3d> anchor(d->xanchor + 3 * i);
-          const Eigen::Map<const Eigen::Vector3d> com(d->subtree_com + 3 * b);
-          s.comp[i] = -axis.dot((com - anchor).cross(force));
-        } else {
-          s.comp[i] = -axis.dot(force);
-        }
-      }
-    } else {
-      s.comp.setZero();
-    }
-    for (int i = 0; i < n; ++i) {
-      const double qd = d->qvel[i];
-      s.qd0[i] = qd;
-      double u = s.comp[i];
-      if (pi) {
-        const double e = qd_cmd[i] - qd;
-        u += s.kp[i] * e + s.integral[i];
-        const bool over = std::abs(u) > s.tau_max[i];
-        if (!over || e * u < 0.0) s.integral[i] += s.ki[i] * h * e;
-      }
-      if (std::abs(u) > s.tau_max[i]) {
-        u = std::copysign(s.tau_max[i], u);
-        report_.saturated[i] = true;
-      }
-      s.tau[i] = u;
-    }
-    s.ext.setZero();
-    if (s.external) s.external(t_, q_, qd_, &s.ext);
-    for (int i = 0; i < n; ++i) s.rhs[i] = s.tau[i] + s.ext[i];
-    s.tau_f.setZero();
-    s.stuck.setConstant(false);
-    if (friction) {
-      mj_fullM(m, s.M.data(), d->qM);
-      for (int i = 0; i < n; ++i) s.b[i] = s.rhs[i] - d->qfrc_bias[i];
-      // x = M⁻¹ (τ − c) with MuJoCo's factorisation from mj_step1.
-      mj_solveM(m, d, s.x.data(), s.b.data(), 1);
-      s.b = s.qd0 + h * s.x;
-      const FrictionSolution sol =
-          SolveFrictionStep(s.M, h, s.qd0, s.b, s.friction.data(), options_.friction_scale,
-                            options_.friction_solver, &s.v, &s.tau_f, &s.stuck);
-      report_.friction_sweeps_max = std::max(report_.friction_sweeps_max, sol.sweeps);
-    }
-    bool finite = true;
-    for (int i = 0; i < n; ++i) {
-      d->qfrc_applied[i] = s.rhs[i] + s.tau_f[i];
-      finite = finite && std::isfinite(d->qfrc_applied[i]);
-    }
-    if (finite) mj_step2(m, d);
-    for (int i = 0; i < n; ++i) {
-      if (s.stuck[i]) d->qvel[i] = 0.0;
-      finite = finite && std::isfinite(d->qpos[i]) && std::isfinite(d->qvel[i]);
-    }
-    const int bad_after = d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
-                          d->warning[mjWARN_BADQACC].number;
-    if (!finite || bad_after != bad_before) {
-      for (int i = 0; i < n; ++i) d->qpos[i] = s.q_save[i];
-      q_ = s.q_save;
-      Latch(ArmFault::kNonFinite, -1);
-      return;
-    }
-    ++report_.physics_steps;
-    t_ += h;
-    report_.tau = s.tau;
-    report_.tau_mean += s.tau;
-    report_.tau_squared_dt += (s.tau.array().square() * h).matrix();
-    report_.tau_friction_mean += s.tau_f;
-    for (int i = 0; i < n; ++i) {
-      q_[i] = d->qpos[i];
-      qd_[i] = d->qvel[i];
-    }
-    int joint = -1;
-    for (int i = 0; i < n && joint < 0; ++i) {
-      if (q_[i] <= s.lower[i] || q_[i] >= s.upper[i]) joint = i;
-    }
-    if (joint >= 0) {
-      q_ = q_.cwiseMax(s.lower).cwiseMin(s.upper);
-      for (int i = 0; i < n; ++i) d->qpos[i] = q_[i];
-      Latch(ArmFault::kJointLimit, joint);
-      break;
-    }
+    if (!PhysicsStep(qd_cmd)) break;
   }
   if (report_.physics_steps > 0) {
     report_.tau_mean /= report_.physics_steps;

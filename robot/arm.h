@@ -106,6 +106,11 @@ class Arm {
   struct Impl;
   void StepIdeal(const Eigen::VectorXd& qd_cmd, double dt);
   void StepDynamics(const Eigen::VectorXd& qd_cmd, int steps);
+  bool PhysicsStep(const Eigen::VectorXd& qd_cmd);
+  void Compensation();
+  void DriveTorques(const Eigen::VectorXd& qd_cmd, double h);
+  void FrictionForces(double h);
+  bool CheckLimits();
   void Latch(ArmFault f, int joint);
   std::shared_ptr<const ArmModel> model_;
   ArmOptions options_;

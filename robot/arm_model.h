@@ -1,10 +1,12 @@
 #pragma once
 // An arm's immutable description, shared by every run: the DH kinematics, per-joint limits,
-// drive and friction parameters (robot.yaml), and the MuJoCo model of its dynamics (the MJCF
-// file robot.yaml names). Per-run state lives in robot::Arm (arm.h), like MuJoCo's
-// mjModel / mjData split. No MuJoCo types here (pimpl).
+// drive and friction parameters (an ArmDescription, usually read from robot.yaml by
+// sim/robot_file.h), and the MuJoCo model of its dynamics (the MJCF file it names). Per-run
+// state lives in robot::Arm (arm.h), like MuJoCo's mjModel / mjData split. No MuJoCo types
+// here (pimpl). robot/ reads no files but the MJCF.
 //
-// robot.yaml (every key required unless marked optional; unknown keys are errors):
+// robot.yaml, the file form of ArmDescription (every key required unless marked optional;
+// unknown keys are errors; read by sim::ReadArmDescription):
 //   name: ur5e
 //   mjcf: ur5e.xml              # relative to robot.yaml
 //   flange_site: flange         # MJCF site at DH frame n
@@ -29,10 +31,11 @@
 // For ζ = 1 the step response is 1 − (1 − ωt) e^{−ωt}: 10–90 % rise time 0.7295/ω,
 // overshoot e^{−2} = 13.5 % at t = 2/ω, −3 dB bandwidth 2.48 ω.
 //
-// Load checks (InputError "FILE: KEY: VALUE: what was expected"): types and ranges of every
-// value, the MJCF loads, has one joint per DH row with the same name and type, in chain
-// order, and the flange site; and MuJoCo's flange site pose equals the DH forward kinematics
-// to 1e-9 m / rad at q = 0, at home and at two fixed configurations.
+// Load checks (InputError "SOURCE: KEY: VALUE: what was expected", SOURCE the description's
+// file): home within the limits, the MJCF loads, has one joint per DH row with the same name
+// and type, in chain order, and the flange site; MuJoCo's flange site pose equals the DH
+// forward kinematics to 1e-9 m / rad at q = 0, at home and at two fixed configurations; the
+// drive bandwidths suit the physics step. (Types and ranges of each value are the reader's.)
 #include <Eigen/Core>
 #include <memory>
 #include <string>
@@ -70,18 +73,32 @@ struct LinkInertia {
   Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();
 };
 
+// The description ArmModel::Load builds a model from (robot.yaml's fields; the JointSpec's
+// derived fields are ignored).
+struct ArmDescription {
+  std::string source;  // where it came from (robot.yaml's path), for messages
+  std::string name;
+  std::string mjcf;         // the MJCF as the source names it (for messages)
+  std::string mjcf_path;    // the MJCF file, resolved
+  std::string flange_site;  // MJCF site at DH frame n
+  double physics_step = 0.0005;
+  Pose X_B0;
+  Eigen::VectorXd home;
+  std::vector<JointSpec> joints;  // base to flange
+};
+
 struct ArmModelMujoco;  // robot/mujoco_internal.h
 
 class ArmModel {
  public:
-  // Reads robot.yaml and its MJCF; throws InputError on bad input (see above).
-  static std::shared_ptr<const ArmModel> Load(const std::string& yaml_path);
+  // Loads the description's MJCF and checks it; throws InputError on bad input (see above).
+  static std::shared_ptr<const ArmModel> Load(const ArmDescription& description);
   ~ArmModel();
   ArmModel(const ArmModel&) = delete;
   ArmModel& operator=(const ArmModel&) = delete;
 
   const std::string& name() const { return name_; }
-  const std::string& yaml_path() const { return yaml_path_; }
+  const std::string& yaml_path() const { return yaml_path_; }  // the description's source
   int dof() const { return chain_.dof(); }
   const DhChain& chain() const { return chain_; }
   const std::vector<JointSpec>& joints() const { return joints_; }
@@ -105,6 +122,7 @@ class ArmModel {
 
  private:
   ArmModel();
+  void SetDriveGains(const ArmDescription& description);
   std::string name_, yaml_path_;
   DhChain chain_;
   std::vector<JointSpec> joints_;

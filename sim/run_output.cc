@@ -1,10 +1,13 @@
 #include "sim/run_output.h"
 
+#include <cmath>
+
 #include "control/pbvs.h"
 #include "core/camera.h"
 #include "io/file.h"
 #include "io/yaml_util.h"
 #include "io/text.h"
+#include "sim/robot_settings.h"
 
 namespace pulsevs::sim {
 
@@ -15,13 +18,18 @@ std::vector<Eigen::Vector3d> PointsInDesiredFrame(const control::ExperimentOptio
   return out;
 }
 
-TraceWriter::TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name)
+TraceWriter::TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name,
+                         const std::vector<std::string>& plant_columns)
     : points_Cs_(std::move(points_Cs)), status_name_(status_name) {
   csv_ = "t,tx,ty,tz,rx,ry,rz,vx,vy,vz,wx,wy,wz,gain_v,gain_w,px,py";
   for (std::size_t i = 0; i < points_Cs_.size(); ++i) {
     csv_ += ",x" + std::to_string(i) + ",y" + std::to_string(i);
   }
   if (status_name_) csv_ += ",est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status";
+  for (const std::string& c : plant_columns) {
+    csv_ += ',';
+    csv_ += c;
+  }
   csv_ += "\n";
 }
 
@@ -62,16 +70,20 @@ void TraceWriter::OnTick(const control::TickRecord& r) {
     row += ',';
     row += r.measurement ? status_name_(r.measurement->status) : "none";
   }
+  for (double v : r.plant_values) add(v);
   row += '\n';
   csv_ += row;
 }
 
-TraceSet::TraceSet(const control::ExperimentOptions& o, StatusNamer status_name)
-    : points_Cs_(PointsInDesiredFrame(o)), status_name_(status_name) {}
+TraceSet::TraceSet(const control::ExperimentOptions& o, StatusNamer status_name,
+                   std::vector<std::string> plant_columns)
+    : points_Cs_(PointsInDesiredFrame(o)),
+      status_name_(status_name),
+      plant_columns_(std::move(plant_columns)) {}
 
 control::TickObserver* TraceSet::For(control::Modulation m) {
   auto& w = writers_[control::ToString(m)];
-  w = std::make_unique<TraceWriter>(points_Cs_, status_name_);
+  w = std::make_unique<TraceWriter>(points_Cs_, status_name_, plant_columns_);
   return w.get();
 }
 
@@ -112,6 +124,7 @@ nlohmann::ordered_json SummaryInputs(const ScenarioFile& sc, const Pose& X0) {
   nlohmann::ordered_json modes = nlohmann::ordered_json::array();
   for (control::Modulation m : o.modes) modes.push_back(control::ToString(m));
   in["modes"] = modes;
+  if (sc.robot) in["robot"] = RobotJson(*sc.robot);
   nlohmann::ordered_json j;
   j["inputs"] = in;
   return j;
@@ -162,6 +175,65 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
     j["epsilon_literal_vs_ideal_gain"] = m.ripple_literal_vs_ideal.epsilon;
     j["delta_literal_vs_ideal_gain"] = m.ripple_literal_vs_ideal.delta;
   }
+  for (const auto& [name, value] : m.result.plant_summary) {
+    const bool undefined = !std::isfinite(value) ||
+                           (name.find("convergence_time") != std::string::npos && value < 0.0);
+    if (undefined) {
+      j[name] = nullptr;
+    } else {
+      j[name] = value;
+    }
+  }
+  return j;
+}
+
+namespace {
+
+nlohmann::ordered_json PoseJson(const Pose& X) {
+  const Eigen::Vector3d t = X.translation(), tu = X.ThetaU();
+  return {t.x(), t.y(), t.z(), tu.x(), tu.y(), tu.z()};
+}
+
+nlohmann::ordered_json JointJson(const robot::JointSpec& j) {
+  nlohmann::ordered_json o;
+  o["name"] = j.name;
+  o["type"] = robot::ToString(j.dh.type);
+  o["limits"] = {j.dh.lower, j.dh.upper};
+  o["max_speed"] = j.max_speed;
+  o["max_torque"] = j.max_torque;
+  o["armature"] = j.armature;
+  o["drive"] = {{"bandwidth_hz", j.drive.bandwidth_hz}, {"damping_ratio", j.drive.damping_ratio}};
+  o["friction"] = {{"coulomb", j.friction.coulomb},
+                   {"breakaway", j.friction.breakaway},
+                   {"viscous", j.friction.viscous},
+                   {"stribeck_velocity", j.friction.stribeck_velocity}};
+  return o;
+}
+
+}  // namespace
+
+nlohmann::ordered_json RobotJson(const RobotSettings& r) {
+  const robot::ArmDescription d = DescriptionFor(r);
+  nlohmann::ordered_json j;
+  j["model"] = d.name;
+  j["model_file"] = r.model_path;
+  j["dof"] = d.joints.size();
+  j["X_EC"] = PoseJson(r.X_EC);
+  j["camera_at_flange"] = r.camera_at_flange;
+  std::vector<robot::DhJoint> dh;
+  for (const robot::JointSpec& s : d.joints) dh.push_back(s.dh);
+  const Pose X_BE_home = robot::DhChain(dh, d.X_B0).Fk(d.home);
+  j["base_placement"] = r.X_CsB ? "given" : "goal_at_home";
+  j["base_X_CsB"] = PoseJson(r.X_CsB ? *r.X_CsB : DefaultBasePlacement(X_BE_home, r.X_EC));
+  j["physics_step"] = d.physics_step;
+  j["drive"] = robot::ToString(r.drive);
+  j["friction_scale"] = r.friction_scale;
+  j["jacobian_refresh"] = ToString(r.jacobian_refresh);
+  j["gravity_compensation"] = robot::ToString(r.gravity_compensation);
+  j["singular_sigma"] = r.singular_sigma;
+  nlohmann::ordered_json joints = nlohmann::ordered_json::array();
+  for (const robot::JointSpec& s : d.joints) joints.push_back(JointJson(s));
+  j["joints"] = joints;
   return j;
 }
 

@@ -21,11 +21,13 @@ namespace pulsevs::sim {
 // With a status namer (the loop through images) the rows go on with
 //   est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status
 // : the estimate the command at t was computed from (empty before the first one), its
-// centre, and the status of the latest frame ("none" before the first).
+// centre, and the status of the latest frame ("none" before the first). Then the plant's
+// columns, if any (a robot: q_1..q_n,qd_1..qd_n,qd_cmd_1..qd_cmd_n,tau_1..tau_n).
 using StatusNamer = const char* (*)(int);
 class TraceWriter final : public control::TickObserver {
  public:
-  TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name = nullptr);
+  TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name = nullptr,
+              const std::vector<std::string>& plant_columns = {});
   void OnTick(const control::TickRecord& r) override;
   const std::string& csv() const { return csv_; }
 
@@ -37,7 +39,8 @@ class TraceWriter final : public control::TickObserver {
 
 class TraceSet {
  public:
-  explicit TraceSet(const control::ExperimentOptions& o, StatusNamer status_name = nullptr);
+  explicit TraceSet(const control::ExperimentOptions& o, StatusNamer status_name = nullptr,
+                    std::vector<std::string> plant_columns = {});
   control::TickObserver* For(control::Modulation m);
   // Writes DIR/trace_<mode>.csv for every mode seen (atomically, one file at a time).
   void WriteAll(const std::string& dir) const;
@@ -45,12 +48,20 @@ class TraceSet {
  private:
   std::vector<Eigen::Vector3d> points_Cs_;
   StatusNamer status_name_;
+  std::vector<std::string> plant_columns_;
   std::map<std::string, std::unique_ptr<TraceWriter>> writers_;
 };
 
 std::vector<Eigen::Vector3d> PointsInDesiredFrame(const control::ExperimentOptions& o);
+// With a robot section, inputs.robot (RobotJson).
 nlohmann::ordered_json SummaryInputs(const ScenarioFile& sc, const Pose& X0);
 nlohmann::ordered_json TuningJson(const control::GainTuning& g);
+// Today's fields, then the run's plant summary (RunResult::plant_summary: a robot's fields and
+// the free-flying comparison, run_scenario.h), non-finite or negative convergence times as
+// null.
 nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates);
+// The robot as run: model, joints and their drive and friction parameters, X_EC as
+// [tx, ty, tz, rx, ry, rz], base placement, physics step, plant options.
+nlohmann::ordered_json RobotJson(const RobotSettings& r);
 
 }  // namespace pulsevs::sim

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
+#include <optional>
 
 #include "control/pbvs.h"
 #include "core/error.h"
@@ -11,6 +13,8 @@
 #include "io/target_io.h"
 #include "io/yaml_util.h"
 #include "io/text.h"
+#include "sim/robot_plant.h"
+#include "sim/robot_settings.h"
 
 namespace pulsevs::sim {
 namespace {
@@ -35,6 +39,125 @@ class Progress final : public control::TickObserver {
   std::string label_;
   int total_;
 };
+
+// Per-channel convergence from the tick records: the first instant from which the true
+// translation (rotation) error norm stays at or below the threshold; −1: never.
+class ChannelConvergence final : public control::TickObserver {
+ public:
+  ChannelConvergence(control::TickObserver* inner, double threshold)
+      : inner_(inner), threshold_(threshold) {}
+  void OnTick(const control::TickRecord& r) override {
+    if (inner_) inner_->OnTick(r);
+    const control::ErrorNorms e = control::ErrorNormsOf(r.X_CsC);
+    Update(e.translation_m, r.t, &t_v);
+    Update(e.rotation_rad, r.t, &t_w);
+  }
+  double t_v = -1.0, t_w = -1.0;
+
+ private:
+  void Update(double e, double t, double* since) const {
+    if (!(e <= threshold_)) {
+      *since = -1.0;
+    } else if (*since < 0.0) {
+      *since = t;
+    }
+  }
+  control::TickObserver* inner_;
+  double threshold_;
+};
+
+// The robot of a scenario: one ArmModel shared by every run, one RobotPlant (one Arm) per
+// run, and the per-channel convergence of each mode's run.
+class RobotRig {
+ public:
+  RobotRig(const RobotSettings& s, const control::ExperimentOptions& o)
+      : model_(robot::ArmModel::Load(DescriptionFor(s))),
+        options_(PlantOptionsFor(s, o.time.ts)),
+        threshold_(o.ConvergeThreshold()) {
+    RobotPlant probe(model_, options_);  // validates the options before anything runs
+  }
+  int dof() const { return model_->dof(); }
+  std::function<control::Plant*(control::Modulation)> PlantHook() {
+    return [this](control::Modulation) -> control::Plant* {
+      plants_.push_back(std::make_unique<RobotPlant>(model_, options_));
+      return plants_.back().get();
+    };
+  }
+  // An observer for mode m that records its channels' convergence and forwards to inner.
+  control::TickObserver* Track(std::map<std::string, std::unique_ptr<ChannelConvergence>>* by_mode,
+                               control::Modulation m, control::TickObserver* inner) const {
+    auto& c = (*by_mode)[control::ToString(m)];
+    c = std::make_unique<ChannelConvergence>(inner, threshold_);
+    return c.get();
+  }
+
+ private:
+  std::shared_ptr<const robot::ArmModel> model_;
+  RobotPlantOptions options_;
+  double threshold_;
+  std::vector<std::unique_ptr<RobotPlant>> plants_;
+};
+
+using ChannelsByMode = std::map<std::string, std::unique_ptr<ChannelConvergence>>;
+
+double Ratio(double a, double b) {
+  return b != 0.0 ? a / b : std::numeric_limits<double>::quiet_NaN();
+}
+
+// Adds to each robot run's summary its channels' convergence and the same mode run with the
+// free-flying camera: ε and Δ, their ratios robot / free-flying (the arm's filtering),
+// final errors and convergence times.
+void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& robot_channels,
+                   const ChannelsByMode& ff_channels, control::ExperimentResult* robot) {
+  for (control::ModeRun& m : robot->runs) {
+    const std::string mode = control::ToString(m.mode);
+    const control::ModeRun* f = ff.Find(m.mode);
+    auto& fields = m.result.plant_summary;
+    const ChannelConvergence* rc = robot_channels.count(mode) ? robot_channels.at(mode).get() : nullptr;
+    const ChannelConvergence* fc = ff_channels.count(mode) ? ff_channels.at(mode).get() : nullptr;
+    fields.emplace_back("convergence_time_translation_s", rc ? rc->t_v : -1.0);
+    fields.emplace_back("convergence_time_rotation_s", rc ? rc->t_w : -1.0);
+    if (f == nullptr) continue;
+    fields.emplace_back("free_flying_epsilon_table", f->ripple_table.epsilon);
+    fields.emplace_back("free_flying_delta_table", f->ripple_table.delta);
+    fields.emplace_back("free_flying_epsilon_literal", f->ripple_literal.epsilon);
+    fields.emplace_back("free_flying_delta_literal", f->ripple_literal.delta);
+    fields.emplace_back("epsilon_table_ratio", Ratio(m.ripple_table.epsilon, f->ripple_table.epsilon));
+    fields.emplace_back("delta_table_ratio", Ratio(m.ripple_table.delta, f->ripple_table.delta));
+    fields.emplace_back("epsilon_literal_ratio",
+                        Ratio(m.ripple_literal.epsilon, f->ripple_literal.epsilon));
+    const control::ErrorNorms e = control::ErrorNormsOf(f->result.X_CsC_final);
+    fields.emplace_back("free_flying_final_translation_error_m", e.translation_m);
+    fields.emplace_back("free_flying_final_rotation_error_rad", e.rotation_rad);
+    fields.emplace_back("free_flying_convergence_time_s", f->result.convergence_time_s);
+    fields.emplace_back("free_flying_convergence_time_translation_s", fc ? fc->t_v : -1.0);
+    fields.emplace_back("free_flying_convergence_time_rotation_s", fc ? fc->t_w : -1.0);
+  }
+}
+
+// The same experiment with the free-flying camera (same source and seeds, no outputs).
+control::ExperimentResult RunFreeFlying(const ScenarioFile& sc, const Pose& X0, VisionLoop* loop,
+                                        const RobotRig& rig, ChannelsByMode* channels) {
+  control::ExperimentHooks hooks;
+  if (loop) {
+    hooks.source = [&](control::Modulation m) -> control::PoseSource* {
+      loop->Reset(sc.vision->seed, control::ToString(m));
+      return loop;
+    };
+  }
+  hooks.observer = [&](control::Modulation m) { return rig.Track(channels, m, nullptr); };
+  return control::RunExperiment(sc.options, X0, hooks);
+}
+
+// Run length for the progress bar only.
+int ExpectedTicks(const control::ExperimentOptions& o, const Pose& X0) {
+  const control::ErrorNorms e0 = control::ErrorNormsOf(X0);
+  const control::GainTuning g = control::TuneGains(
+      e0.translation_m, e0.rotation_rad,
+      control::GainTuningOptions{o.lambda, o.e_final, o.time.ts, o.time.TicksPerPeriod(),
+                                 o.quantization});
+  return o.max_time_s > 0 ? static_cast<int>(std::llround(o.max_time_s / o.time.ts)) : g.n_ticks;
+}
 
 }  // namespace
 
@@ -98,8 +221,12 @@ RunOutcome RunScenario(const RunRequest& req) {
   RunOutcome out;
   out.X0 = sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m)
                          : *sc.initial_pose;
+  std::optional<RobotRig> rig;
+  if (sc.robot) rig.emplace(*sc.robot, o);
   if (req.traces) {
-    out.traces = std::make_shared<TraceSet>(o, loop ? &FrameStatusName : nullptr);
+    out.traces = std::make_shared<TraceSet>(o, loop ? &FrameStatusName : nullptr,
+                                            rig ? RobotTraceColumns(rig->dof())
+                                                : std::vector<std::string>{});
   }
   const auto start = std::chrono::steady_clock::now();
   control::ExperimentHooks hooks;
@@ -122,20 +249,13 @@ RunOutcome RunScenario(const RunRequest& req) {
     };
   }
   std::vector<std::unique_ptr<Progress>> bars;
-  int expected_ticks = 0;
-  {
-    // Run length for the progress bar only.
-    const control::ErrorNorms e0 = control::ErrorNormsOf(out.X0);
-    const control::GainTuning g = control::TuneGains(
-        e0.translation_m, e0.rotation_rad,
-        control::GainTuningOptions{o.lambda, o.e_final, o.time.ts, o.time.TicksPerPeriod(),
-                                   o.quantization});
-    expected_ticks = o.max_time_s > 0 ? static_cast<int>(std::llround(o.max_time_s / o.time.ts))
-                                      : g.n_ticks;
-  }
-  if (req.traces || req.progress) {
+  const int expected_ticks = ExpectedTicks(o, out.X0);
+  ChannelsByMode robot_channels;
+  if (rig) hooks.plant = rig->PlantHook();
+  if (req.traces || req.progress || rig) {
     hooks.observer = [&](control::Modulation m) -> control::TickObserver* {
       control::TickObserver* inner = req.traces ? out.traces->For(m) : nullptr;
+      if (rig) inner = rig->Track(&robot_channels, m, inner);
       if (!req.progress) return inner;
       bars.push_back(std::make_unique<Progress>(inner, control::ToString(m), expected_ticks));
       return bars.back().get();
@@ -145,6 +265,11 @@ RunOutcome RunScenario(const RunRequest& req) {
   const double vision0 = loop ? loop->vision_seconds() : 0.0;
   out.experiment = control::RunExperiment(o, out.X0, hooks);
   keep_frames();
+  if (rig) {
+    ChannelsByMode ff_channels;
+    const control::ExperimentResult ff = RunFreeFlying(sc, out.X0, loop, *rig, &ff_channels);
+    AddComparison(ff, robot_channels, ff_channels, &out.experiment);
+  }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const control::ModeRun& m : out.experiment.runs) {
     out.simulated_s += m.result.ticks * o.time.ts;

@@ -192,6 +192,7 @@ ScenarioFile LoadScenario(const std::string& path) {
     v.CheckNoUnknownKeys();
     s.vision = vs;
   }
+  if (root.Has("robot")) s.robot = LoadRobotSection(root.GetMap("robot"));
   root.CheckNoUnknownKeys();
   const std::string p = o.Validate();
   if (!p.empty()) throw InputError(path + ": " + p);

@@ -38,6 +38,7 @@
 
 #include "control/experiment.h"
 #include "core/pose.h"
+#include "sim/robot_settings.h"
 
 namespace pulsevs::sim {
 
@@ -62,6 +63,7 @@ struct ScenarioFile {
   std::optional<control::PaperCase> paper_case;
   std::optional<Pose> initial_pose;
   std::optional<VisionSettings> vision;  // absent: the ideal pose
+  std::optional<RobotSettings> robot;    // absent: the free-flying camera (robot_settings.h)
 };
 
 // The paper scenario with its defaults (identical to assets/scenarios/paper.yaml).

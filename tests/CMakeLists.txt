@@ -80,3 +80,13 @@ if(PULSEVS_BUILD_BENCHMARKS)
                         pulsevs_warnings)
   target_compile_definitions(bench_robot PRIVATE PULSEVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The robot tests read robot.yaml through sim/ (sim/robot_file.h); the robot as the plant of
+# the loop (sim/robot_plant.h) and the scenario's robot section.
+foreach(t robot_kinematics_test robot_model_test robot_dynamics_test joint_law_test)
+  target_link_libraries(${t} PRIVATE pulsevs_sim)
+endforeach()
+pulsevs_add_test(robot_plant_test robot_plant_test.cc LIBS pulsevs_sim)
+if(PULSEVS_BUILD_BENCHMARKS)
+  target_link_libraries(bench_robot PRIVATE pulsevs_sim)
+endif()

@@ -4,6 +4,7 @@
 
 #include "control/joint_law.h"
 #include "robot/arm.h"
+#include "sim/robot_file.h"
 
 namespace {
 
@@ -11,7 +12,7 @@ using namespace pulsevs;
 
 void BM_Ur5eControlTick(benchmark::State& state) {
   const auto model =
-      robot::ArmModel::Load(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
+      sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
   robot::Arm arm(model, robot::ArmOptions{}, model->home());
   const Pose X_EC =
       Pose::FromTranslationThetaU(Eigen::Vector3d(0, 0, 0.05), Eigen::Vector3d::Zero());
@@ -39,7 +40,7 @@ BENCHMARK(BM_Ur5eControlTick)->Repetitions(5)->ReportAggregatesOnly(true);
 
 void BM_Ur5eJacobian(benchmark::State& state) {
   const auto model =
-      robot::ArmModel::Load(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
+      sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
   robot::Matrix6Xd J(6, 6);
   Pose X;
   const Eigen::VectorXd q = model->home();
@@ -52,7 +53,7 @@ BENCHMARK(BM_Ur5eJacobian);
 
 void BM_JointLaw(benchmark::State& state) {
   const auto model =
-      robot::ArmModel::Load(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
+      sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
   const robot::Matrix6Xd J = model->JacobianE(model->home());
   control::JointLawOptions law;
   law.max_speed = model->max_speed();

@@ -10,12 +10,13 @@
 #include "robot/arm.h"
 #include "robot/arm_model.h"
 #include "test_util.h"
+#include "sim/robot_file.h"
 
 namespace pulsevs::robot {
 namespace {
 
 std::shared_ptr<const ArmModel> LoadArm(const std::string& name) {
-  return ArmModel::Load(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
+  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
 }
 
 struct OneJoint {
@@ -51,7 +52,7 @@ std::shared_ptr<const ArmModel> MakeOneJoint(const OneJoint& o, const std::strin
                 "stribeck_velocity: %.17g}\n",
                 o.step, o.prismatic ? "prismatic" : "revolute", o.armature, o.bandwidth_hz,
                 o.coulomb, o.breakaway, o.viscous, o.stribeck);
-  return ArmModel::Load(test::WriteFile(dir, "robot.yaml", yaml));
+  return sim::LoadArmModel(test::WriteFile(dir, "robot.yaml", yaml));
 }
 
 Eigen::VectorXd V1(double x) { return Eigen::VectorXd::Constant(1, x); }

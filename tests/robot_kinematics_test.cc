@@ -11,12 +11,13 @@
 
 #include "robot/arm_model.h"
 #include "robot/kinematics.h"
+#include "sim/robot_file.h"
 
 namespace pulsevs::robot {
 namespace {
 
 std::shared_ptr<const ArmModel> LoadArm(const std::string& name) {
-  return ArmModel::Load(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
+  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
 }
 
 Eigen::VectorXd RandomQ(const ArmModel& arm, std::mt19937_64& rng) {

@@ -6,6 +6,7 @@
 
 #include "robot/arm_model.h"
 #include "test_util.h"
+#include "sim/robot_file.h"
 
 namespace pulsevs::robot {
 namespace {
@@ -27,13 +28,13 @@ std::string Variant(const std::string& name, const std::string& from, const std:
 }
 
 std::string LoadError(const std::string& path) {
-  return test::ErrorOf([&] { ArmModel::Load(path); });
+  return test::ErrorOf([&] { sim::LoadArmModel(path); });
 }
 
 TEST(RobotModel, LoadsTheCommittedArms) {
   for (const char* name : {"ur5e", "gantry-wrist"}) {
     const auto arm =
-        ArmModel::Load(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
+        sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
     EXPECT_EQ(arm->name(), name);
     EXPECT_EQ(arm->dof(), 6);
     EXPECT_DOUBLE_EQ(arm->physics_step(), 0.0005);
@@ -46,7 +47,7 @@ TEST(RobotModel, LoadsTheCommittedArms) {
       EXPECT_NEAR(j.ki, w * w * j.reference_inertia, 1e-9 * j.ki);
     }
   }
-  const auto ur = ArmModel::Load(kAssets + "robot.yaml");
+  const auto ur = sim::LoadArmModel(kAssets + "robot.yaml");
   EXPECT_DOUBLE_EQ(ur->joints()[2].dh.upper, M_PI);
   EXPECT_DOUBLE_EQ(ur->joints()[0].max_torque, 150.0);
   EXPECT_DOUBLE_EQ(ur->joints()[3].max_torque, 28.0);

@@ -1,0 +1,214 @@
+#include "sim/robot_plant.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.h"
+
+namespace pulsevs::sim {
+
+using control::PlantFault;
+
+const char* ToString(JacobianRefresh r) { return r == JacobianRefresh::kTick ? "tick" : "physics"; }
+
+bool ParseJacobianRefresh(const std::string& s, JacobianRefresh* out) {
+  if (s == "tick") {
+    *out = JacobianRefresh::kTick;
+  } else if (s == "physics") {
+    *out = JacobianRefresh::kPhysics;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+std::string RobotPlantOptions::Validate() const {
+  if (!(ts > 0.0)) return "robot plant: ts must be > 0";
+  if (!(singular_sigma >= 0.0)) return "robot plant: singular_sigma must be >= 0";
+  if (!(stuck_speed > 0.0)) return "robot plant: stuck_speed must be > 0";
+  std::string p = arm.Validate();
+  if (p.empty()) p = law.Validate();
+  if (p.empty()) p = ik.Validate();
+  return p;
+}
+
+Pose DefaultBasePlacement(const Pose& X_BE_home, const Pose& X_EC) {
+  return X_EC.inverse() * X_BE_home.inverse();
+}
+
+RobotPlant::RobotPlant(std::shared_ptr<const robot::ArmModel> model,
+                       const RobotPlantOptions& options)
+    : model_(std::move(model)), o_(options), arm_(model_, options.arm, model_->home()) {
+  const std::string p = o_.Validate();
+  if (!p.empty()) throw InputError(p);
+  if (o_.law.max_speed.size() == 0) o_.law.max_speed = model_->max_speed();
+  X_CsB_ = o_.X_CsB ? *o_.X_CsB : DefaultBasePlacement(model_->X_BE(model_->home()), o_.X_EC);
+  h_ = model_->physics_step();
+  const int n = model_->dof();
+  J_.resize(6, n);
+  qd_cmd_.setZero(n);
+  tau_sq_dt_.setZero(n);
+}
+
+void RobotPlant::Reset(const Pose& X_CsC0) {
+  const Pose X_BE0 = X_CsB_.inverse() * X_CsC0 * o_.X_EC.inverse();
+  const robot::IkResult ik = robot::SolveIk(model_->chain(), X_BE0, model_->home(), o_.ik);
+  if (!ik.converged) {
+    throw InputError("robot " + model_->name() +
+                     ": the initial camera pose is out of reach (inverse kinematics: " +
+                     ik.message + "); move the base (robot.base) or the start");
+  }
+  arm_.Reset(ik.q);
+  X_CsC_ = X_CsB_ * arm_.X_BE() * o_.X_EC;
+  t_ = 0.0;
+  steps_ = 0;
+  acc_.setZero();
+  jacobian_tick_ = -1;
+  jacobian_fresh_ = false;
+  last_xi_.setZero();
+  qd_cmd_.setZero();
+  fault_ = PlantFault::kNone;
+  fault_message_.clear();
+  tau_sq_dt_.setZero();
+  time_ = stuck_s_ = speed_saturated_s_ = torque_saturated_s_ = 0.0;
+  sigma_min_ = std::numeric_limits<double>::infinity();
+  last_speed_saturated_ = false;
+}
+
+PlantFault RobotPlant::Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& w, double tau) {
+  if (fault_ != PlantFault::kNone) return fault_;
+  Vector6d xi;
+  xi << v, w;
+  const double t1 = t_ + tau;
+  const double tol = 1e-9 * h_;
+  double t0 = t_;
+  // Every physics step the pieces complete (to round-off) runs on the mean twist over it.
+  for (double b = (steps_ + 1) * h_; b <= t1 + tol; b = (steps_ + 1) * h_) {
+    acc_ += xi * std::max(0.0, b - t0);
+    t0 = b;
+    const PlantFault f = PhysicsStep(acc_ / h_);
+    acc_.setZero();
+    ++steps_;
+    if (f != PlantFault::kNone) return f;
+  }
+  acc_ += xi * std::max(0.0, t1 - t0);
+  t_ = t1;
+  return PlantFault::kNone;
+}
+
+void RobotPlant::RefreshJacobian() {
+  Pose X_BE;
+  arm_.JacobianE(&J_, &X_BE);
+  jacobian_fresh_ = true;
+}
+
+// Eq. 22 for the step's mean twist, with the Jacobian of the current refresh.
+PlantFault RobotPlant::JointCommand(const Vector6d& xi) {
+  const bool tick = o_.jacobian_refresh == JacobianRefresh::kTick;
+  const long tick_index = static_cast<long>(std::floor(steps_ * h_ / o_.ts + 1e-9));
+  if (!tick || tick_index != jacobian_tick_) {
+    RefreshJacobian();
+    jacobian_tick_ = tick_index;
+  }
+  // The joint law is a function of (ξ, J) only: reuse the last command when neither changed.
+  if (jacobian_fresh_ || xi != last_xi_) {
+    const control::JointLawResult law = control::JointVelocities(xi, o_.X_EC, J_, o_.law);
+    qd_cmd_ = law.qd;
+    last_xi_ = xi;
+    last_speed_saturated_ = law.saturated;
+    jacobian_fresh_ = false;
+    sigma_min_ = std::min(sigma_min_, law.sigma_min);
+    if (law.sigma_min < o_.singular_sigma) {
+      char buf[160];
+      std::snprintf(buf, sizeof(buf),
+                    "robot %s: singular configuration at t = %.6g s: sigma_min(cV_e eJ_e) = %.3g "
+                    "< %.3g",
+                    model_->name().c_str(), steps_ * h_, law.sigma_min, o_.singular_sigma);
+      return Fault(PlantFault::kSingular, buf);
+    }
+  }
+  return PlantFault::kNone;
+}
+
+PlantFault RobotPlant::Fault(PlantFault f, std::string message) {
+  fault_ = f;
+  fault_message_ = std::move(message);
+  return f;
+}
+
+PlantFault RobotPlant::PhysicsStep(const Vector6d& xi) {
+  if (!xi.allFinite()) return Fault(PlantFault::kNonFinite, "robot: non-finite camera twist");
+  const PlantFault law = JointCommand(xi);
+  if (law != PlantFault::kNone) return law;
+  const robot::ArmStepReport& r = arm_.Step(qd_cmd_, h_);
+  Account(r, h_);
+  if (r.fault == robot::ArmFault::kJointLimit) {
+    const int j = r.fault_joint;
+    const robot::DhJoint& dh = model_->chain().joints()[j];
+    const bool upper = r.q[j] >= dh.upper;
+    char buf[200];
+    std::snprintf(buf, sizeof(buf), "robot %s: joint %d (%s) reached its %s limit %.6g at t = %.6g s",
+                  model_->name().c_str(), j + 1, model_->joints()[j].name.c_str(),
+                  upper ? "upper" : "lower", upper ? dh.upper : dh.lower, time_);
+    X_CsC_ = X_CsB_ * arm_.X_BE() * o_.X_EC;
+    return Fault(PlantFault::kJointLimit, buf);
+  }
+  if (r.fault == robot::ArmFault::kNonFinite) {
+    return Fault(PlantFault::kNonFinite, "robot " + model_->name() + ": non-finite joint state");
+  }
+  const Pose X = X_CsB_ * arm_.X_BE() * o_.X_EC;
+  if (!X.translation().allFinite() || !X.rotation().allFinite()) {
+    return Fault(PlantFault::kNonFinite, "robot " + model_->name() + ": non-finite camera pose");
+  }
+  X_CsC_ = X;
+  return PlantFault::kNone;
+}
+
+void RobotPlant::Account(const robot::ArmStepReport& r, double h) {
+  time_ += h;
+  tau_sq_dt_ += r.tau_squared_dt;
+  if (last_speed_saturated_) speed_saturated_s_ += h;
+  if (r.saturated.any()) torque_saturated_s_ += h;
+  for (int i = 0; i < qd_cmd_.size(); ++i) {
+    if (std::abs(qd_cmd_[i]) > o_.stuck_speed && std::abs(r.qd[i]) < o_.stuck_speed) {
+      stuck_s_ += h;
+      break;
+    }
+  }
+}
+
+std::vector<std::string> RobotPlant::TraceColumns() const { return RobotTraceColumns(model_->dof()); }
+
+std::vector<std::string> RobotTraceColumns(int n) {
+  std::vector<std::string> c;
+  for (const char* prefix : {"q_", "qd_", "qd_cmd_", "tau_"}) {
+    for (int i = 1; i <= n; ++i) c.push_back(prefix + std::to_string(i));
+  }
+  return c;
+}
+
+void RobotPlant::AppendTraceValues(std::vector<double>* values) const {
+  const robot::ArmStepReport& r = arm_.last_report();
+  for (const Eigen::VectorXd* x : {&arm_.q(), &arm_.qd(), &qd_cmd_, &r.tau}) {
+    for (int i = 0; i < x->size(); ++i) values->push_back((*x)[i]);
+  }
+}
+
+std::vector<std::pair<std::string, double>> RobotPlant::SummaryFields() const {
+  const int n = model_->dof();
+  const double T = std::max(time_, 1e-300);
+  std::vector<std::pair<std::string, double>> f;
+  f.emplace_back("robot_tau_rms", std::sqrt(tau_sq_dt_.sum() / (n * T)));
+  f.emplace_back("robot_tau_squared_dt", tau_sq_dt_.sum());
+  for (int i = 0; i < n; ++i) {
+    f.emplace_back("robot_tau_rms_" + std::to_string(i + 1), std::sqrt(tau_sq_dt_[i] / T));
+  }
+  f.emplace_back("robot_time_stuck_s", stuck_s_);
+  f.emplace_back("robot_speed_saturated_s", speed_saturated_s_);
+  f.emplace_back("robot_torque_saturated_s", torque_saturated_s_);
+  f.emplace_back("robot_sigma_min", std::isfinite(sigma_min_) ? sigma_min_ : 0.0);
+  f.emplace_back("robot_physics_steps", static_cast<double>(steps_));
+  return f;
+}
+
+}  // namespace pulsevs::sim

@@ -1,0 +1,129 @@
+#pragma once
+// The robot as the plant of the servo loop (control/plant.h): an eye-in-hand arm carries
+// the camera.
+//
+// Chain: commanded camera twist ξ_C → eq. 22, q̇_cmd = (ᶜV_e ᵉJ_e)⁺ ξ_C with damping and
+// speed saturation (control/joint_law.h) → the joint drives and the arm's physics
+// (robot/arm.h, step h, 0.5 ms by default) → forward kinematics → the true camera pose
+//     X_C*C = X_C*B · X_BE(q) · X_EC.
+//
+// Multirate: ᵉJ_e (and so A = ᶜV_e ᵉJ_e) is evaluated at the measured joints at the start
+// of every control tick Ts (JacobianRefresh::kTick, the default: the robot's own
+// information is faster than vision, T̄ = 20 Ts) or at every physics step (kPhysics).
+//
+// Pieces and physics steps. The loop's pieces of constant twist do not line up with the
+// physics step (PFM pulses start at k·T̄/n). Each physics step [k h, (k+1) h) is driven
+// by the time-weighted mean of the twists commanded over it (the drive samples a
+// zero-order hold of the command), i.e. by (1/h) ∫ ξ_C dt over the step; eq. 22 is applied
+// to that mean. The step runs once the pieces have covered it, so X_CsC() is the pose at
+// the last completed physics step (it lags the loop's time by less than h; at tick ends,
+// multiples of h when Ts is, it is current).
+//
+// Reset(X_C*C0): the flange must be at X_BE0 = X_C*B⁻¹ · X_C*C0 · X_EC⁻¹; robot::SolveIk
+// from home (its multi-start picks the solution farthest from singularities and joint
+// limits). The base placement X_C*B defaults to the goal at home: at the desired camera
+// pose C* the arm is in its home configuration, X_C*B = X_EC⁻¹ · X_BE(home)⁻¹. The home
+// configurations are chosen mid-range and well-conditioned, and the servo moves the camera
+// from X_C*C0 to C*, so the whole motion stays near the home configuration, within a paper
+// case's reach (about D = 0.5 m about the target centre). An unreachable start is an
+// InputError.
+//
+// Faults end the run: a joint reaching a limit → kJointLimit; σ_min(A) below
+// singular_sigma (A is the matrix eq. 22 inverts; the damped inverse already blends in
+// below the joint law's singular_threshold, so this is the point where the arm cannot
+// follow the command at all) → kSingular; a non-finite state or pose → kNonFinite.
+//
+// Deterministic: the same model, options and command sequence give bit-identical results.
+#include <memory>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "control/joint_law.h"
+#include "control/plant.h"
+#include "robot/arm.h"
+#include "robot/kinematics.h"
+
+namespace pulsevs::sim {
+
+enum class JacobianRefresh { kTick, kPhysics };
+const char* ToString(JacobianRefresh r);                          // tick|physics
+bool ParseJacobianRefresh(const std::string& s, JacobianRefresh* out);
+
+struct RobotPlantOptions {
+  robot::ArmOptions arm;           // drive, gravity compensation, friction scale
+  Pose X_EC;                       // the camera mount: C in the flange frame E
+  std::optional<Pose> X_CsB;       // the base in C*; default: the goal at home (above)
+  JacobianRefresh jacobian_refresh = JacobianRefresh::kTick;
+  double ts = 0.002;               // the control tick (the kTick refresh period), s
+  control::JointLawOptions law;    // max_speed empty: the model's joint speeds
+  double singular_sigma = 1e-3;    // σ_min(A) below this ends the run (kSingular)
+  double stuck_speed = 1e-3;       // rad/s or m/s: |q̇_i| below it while |q̇_cmd,i| above is stuck
+  robot::IkOptions ik;
+  std::string Validate() const;
+};
+
+// The trace columns of a RobotPlant of n joints (RobotPlant::TraceColumns).
+std::vector<std::string> RobotTraceColumns(int n);
+
+// X_C*B = X_EC⁻¹ · X_BE(home)⁻¹: the arm at home when the camera is at C*.
+Pose DefaultBasePlacement(const Pose& X_BE_home, const Pose& X_EC);
+
+class RobotPlant final : public control::Plant {
+ public:
+  // Throws InputError on invalid options.
+  RobotPlant(std::shared_ptr<const robot::ArmModel> model, const RobotPlantOptions& options);
+
+  void Reset(const Pose& X_CsC0) override;
+  control::PlantFault Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& w,
+                              double tau) override;
+  const Pose& X_CsC() const override { return X_CsC_; }
+
+  // q_1..q_n, qd_1..qd_n, qd_cmd_1..qd_cmd_n, tau_1..tau_n (the drive torque of the last
+  // physics step).
+  std::vector<std::string> TraceColumns() const override;
+  void AppendTraceValues(std::vector<double>* values) const override;
+  // robot_tau_rms (over joints and time), robot_tau_squared_dt (Σ_i ∫τ_i² dt),
+  // robot_tau_rms_i, robot_time_stuck_s (some joint stuck while commanded to move),
+  // robot_speed_saturated_s (eq. 22's speed scaling active), robot_torque_saturated_s,
+  // robot_sigma_min (smallest σ_min(A) seen), robot_physics_steps.
+  std::vector<std::pair<std::string, double>> SummaryFields() const override;
+  std::string FaultMessage() const override { return fault_message_; }
+
+  const robot::Arm& arm() const { return arm_; }
+  const Pose& X_CsB() const { return X_CsB_; }
+  const Eigen::VectorXd& qd_cmd() const { return qd_cmd_; }
+
+ private:
+  control::PlantFault PhysicsStep(const Vector6d& xi);
+  void RefreshJacobian();
+  control::PlantFault JointCommand(const Vector6d& xi);
+  control::PlantFault Fault(control::PlantFault f, std::string message);
+  void Account(const robot::ArmStepReport& r, double h);
+
+  std::shared_ptr<const robot::ArmModel> model_;
+  RobotPlantOptions o_;
+  robot::Arm arm_;
+  Pose X_CsB_, X_CsC_;
+  double h_ = 0.0;
+  // Pieces: the time they reached, completed physics steps, ∫ξ dt over the current step.
+  double t_ = 0.0;
+  long steps_ = 0;
+  Vector6d acc_ = Vector6d::Zero();
+  // Joint law state: ᵉJ_e at the last refresh and the tick it belongs to; the last command.
+  robot::Matrix6Xd J_;
+  long jacobian_tick_ = -1;
+  bool jacobian_fresh_ = false;
+  Vector6d last_xi_ = Vector6d::Zero();
+  Eigen::VectorXd qd_cmd_;
+  control::PlantFault fault_ = control::PlantFault::kNone;
+  std::string fault_message_;
+  // Summary.
+  Eigen::VectorXd tau_sq_dt_;
+  double time_ = 0.0, stuck_s_ = 0.0, speed_saturated_s_ = 0.0, torque_saturated_s_ = 0.0;
+  double sigma_min_ = 0.0;
+  bool last_speed_saturated_ = false;
+};
+
+}  // namespace pulsevs::sim
