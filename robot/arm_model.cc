@@ -111,7 +111,8 @@ void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
     if (id < 0) Fail(desc, "mjcf", mjcf, "expected a joint named '" + js.name + "' (" + key + ")");
     const int want = js.dh.type == JointType::kRevolute ? mjJNT_HINGE : mjJNT_SLIDE;
     if (m->jnt_type[id] != want) {
-      Fail(desc, "mjcf", mjcf, "joint '" + js.name + "' is not a " + ToString(js.dh.type) + " joint");
+      Fail(desc, "mjcf", mjcf,
+           "joint '" + js.name + "' is not a " + ToString(js.dh.type) + " joint");
     }
     const int body = m->jnt_bodyid[id];
     if (m->body_parentid[body] != previous_body) {
@@ -214,10 +215,10 @@ void ArmModel::SetDriveGains(const ArmDescription& desc) {
     js.kp = 2.0 * js.drive.damping_ratio * w * M(i, i);
     js.ki = w * w * M(i, i);
     if (w * physics_step_ > 0.5) {
-      Fail(desc, "joints[" + std::to_string(i) + "].drive.bandwidth_hz",
-           Shown(js.drive.bandwidth_hz),
-           "joint '" + js.name +
-               "': too high for the physics step (need 2π·bandwidth·step <= 0.5)");
+      Fail(
+          desc, "joints[" + std::to_string(i) + "].drive.bandwidth_hz",
+          Shown(js.drive.bandwidth_hz),
+          "joint '" + js.name + "': too high for the physics step (need 2π·bandwidth·step <= 0.5)");
     }
   }
 }

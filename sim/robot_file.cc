@@ -58,9 +58,9 @@ class Reader {
   }
   std::vector<double> Numbers(const std::string& key, int size) const {
     const YAML::Node n = Get(key);
-    const std::string want = size < 0 ? "expected a list of finite numbers"
-                                      : "expected a list of " + std::to_string(size) +
-                                            " finite numbers";
+    const std::string want = size < 0
+                                 ? "expected a list of finite numbers"
+                                 : "expected a list of " + std::to_string(size) + " finite numbers";
     if (!n.IsSequence() || (size >= 0 && static_cast<int>(n.size()) != size)) Fail(key, n, want);
     std::vector<double> out;
     for (const YAML::Node& e : n) {
@@ -154,7 +154,8 @@ robot::ArmDescription ReadArmDescription(const std::string& yaml_path) {
       (std::filesystem::path(yaml_path).parent_path() / d.mjcf).lexically_normal().string();
   d.flange_site = y.String("flange_site");
   d.physics_step = y.Positive("physics_step");
-  if (d.physics_step > 0.01) y.Fail("physics_step", y.Get("physics_step"), "expected a step <= 0.01 s");
+  if (d.physics_step > 0.01)
+    y.Fail("physics_step", y.Get("physics_step"), "expected a step <= 0.01 s");
   if (y.Has("base")) {
     const Reader base = y.Map("base");
     const std::vector<double> t = base.Numbers("translation", 3);

@@ -32,8 +32,12 @@ std::string RobotPlantOptions::Validate() const {
   return p;
 }
 
-Pose DefaultBasePlacement(const Pose& X_BE_home, const Pose& X_EC) {
-  return X_EC.inverse() * X_BE_home.inverse();
+Pose DefaultBasePlacement(const Pose& X_BE_home, const Pose& X_EC, const Pose& X_CsC0) {
+  const Pose X_CsE_goal = X_EC.inverse();
+  const Pose X_CsE0 = X_CsC0 * X_EC.inverse();
+  const Eigen::Matrix3d R = X_CsE_goal.rotation() * X_BE_home.rotation().transpose();
+  const Eigen::Vector3d mid = 0.5 * (X_CsE0.translation() + X_CsE_goal.translation());
+  return Pose(R, mid - R * X_BE_home.translation());
 }
 
 RobotPlant::RobotPlant(std::shared_ptr<const robot::ArmModel> model,
@@ -42,7 +46,6 @@ RobotPlant::RobotPlant(std::shared_ptr<const robot::ArmModel> model,
   const std::string p = o_.Validate();
   if (!p.empty()) throw InputError(p);
   if (o_.law.max_speed.size() == 0) o_.law.max_speed = model_->max_speed();
-  X_CsB_ = o_.X_CsB ? *o_.X_CsB : DefaultBasePlacement(model_->X_BE(model_->home()), o_.X_EC);
   h_ = model_->physics_step();
   const int n = model_->dof();
   J_.resize(6, n);
@@ -51,6 +54,8 @@ RobotPlant::RobotPlant(std::shared_ptr<const robot::ArmModel> model,
 }
 
 void RobotPlant::Reset(const Pose& X_CsC0) {
+  X_CsB_ =
+      o_.X_CsB ? *o_.X_CsB : DefaultBasePlacement(model_->X_BE(model_->home()), o_.X_EC, X_CsC0);
   const Pose X_BE0 = X_CsB_.inverse() * X_CsC0 * o_.X_EC.inverse();
   const robot::IkResult ik = robot::SolveIk(model_->chain(), X_BE0, model_->home(), o_.ik);
   if (!ik.converged) {
@@ -147,7 +152,8 @@ PlantFault RobotPlant::PhysicsStep(const Vector6d& xi) {
     const robot::DhJoint& dh = model_->chain().joints()[j];
     const bool upper = r.q[j] >= dh.upper;
     char buf[200];
-    std::snprintf(buf, sizeof(buf), "robot %s: joint %d (%s) reached its %s limit %.6g at t = %.6g s",
+    std::snprintf(buf, sizeof(buf),
+                  "robot %s: joint %d (%s) reached its %s limit %.6g at t = %.6g s",
                   model_->name().c_str(), j + 1, model_->joints()[j].name.c_str(),
                   upper ? "upper" : "lower", upper ? dh.upper : dh.lower, time_);
     X_CsC_ = X_CsB_ * arm_.X_BE() * o_.X_EC;
@@ -177,7 +183,9 @@ void RobotPlant::Account(const robot::ArmStepReport& r, double h) {
   }
 }
 
-std::vector<std::string> RobotPlant::TraceColumns() const { return RobotTraceColumns(model_->dof()); }
+std::vector<std::string> RobotPlant::TraceColumns() const {
+  return RobotTraceColumns(model_->dof());
+}
 
 std::vector<std::string> RobotTraceColumns(int n) {
   std::vector<std::string> c;

@@ -21,12 +21,14 @@
 //
 // Reset(X_C*C0): the flange must be at X_BE0 = X_C*B⁻¹ · X_C*C0 · X_EC⁻¹; robot::SolveIk
 // from home (its multi-start picks the solution farthest from singularities and joint
-// limits). The base placement X_C*B defaults to the goal at home: at the desired camera
-// pose C* the arm is in its home configuration, X_C*B = X_EC⁻¹ · X_BE(home)⁻¹. The home
-// configurations are chosen mid-range and well-conditioned, and the servo moves the camera
-// from X_C*C0 to C*, so the whole motion stays near the home configuration, within a paper
-// case's reach (about D = 0.5 m about the target centre). An unreachable start is an
-// InputError.
+// limits). The base placement X_C*B, unless given, is chosen at Reset so that the arm's
+// home configuration sits in the middle of the motion: the flange at home has the goal's
+// orientation (that of E when C is at C*, X_C*E* = X_EC⁻¹) and lies halfway between the
+// flange positions at the start and at the goal. The fully decoupled law moves the camera
+// centre on the straight line from its start to C* (e_v = c*t_c decays along itself), so the
+// flange stays within half the start–goal distance (plus the mount offset |p_EC|) of its
+// home position, each joint travelling both ways from a mid-range home. An unreachable start
+// is an InputError.
 //
 // Faults end the run: a joint reaching a limit → kJointLimit; σ_min(A) below
 // singular_sigma (A is the matrix eq. 22 inverts; the damped inverse already blends in
@@ -48,18 +50,18 @@
 namespace pulsevs::sim {
 
 enum class JacobianRefresh { kTick, kPhysics };
-const char* ToString(JacobianRefresh r);                          // tick|physics
+const char* ToString(JacobianRefresh r);  // tick|physics
 bool ParseJacobianRefresh(const std::string& s, JacobianRefresh* out);
 
 struct RobotPlantOptions {
-  robot::ArmOptions arm;           // drive, gravity compensation, friction scale
-  Pose X_EC;                       // the camera mount: C in the flange frame E
-  std::optional<Pose> X_CsB;       // the base in C*; default: the goal at home (above)
+  robot::ArmOptions arm;      // drive, gravity compensation, friction scale
+  Pose X_EC;                  // the camera mount: C in the flange frame E
+  std::optional<Pose> X_CsB;  // the base in C*; default: home mid-motion (above)
   JacobianRefresh jacobian_refresh = JacobianRefresh::kTick;
-  double ts = 0.002;               // the control tick (the kTick refresh period), s
-  control::JointLawOptions law;    // max_speed empty: the model's joint speeds
-  double singular_sigma = 1e-3;    // σ_min(A) below this ends the run (kSingular)
-  double stuck_speed = 1e-3;       // rad/s or m/s: |q̇_i| below it while |q̇_cmd,i| above is stuck
+  double ts = 0.002;             // the control tick (the kTick refresh period), s
+  control::JointLawOptions law;  // max_speed empty: the model's joint speeds
+  double singular_sigma = 1e-3;  // σ_min(A) below this ends the run (kSingular)
+  double stuck_speed = 1e-3;     // rad/s or m/s: |q̇_i| below it while |q̇_cmd,i| above is stuck
   robot::IkOptions ik;
   std::string Validate() const;
 };
@@ -67,8 +69,9 @@ struct RobotPlantOptions {
 // The trace columns of a RobotPlant of n joints (RobotPlant::TraceColumns).
 std::vector<std::string> RobotTraceColumns(int n);
 
-// X_C*B = X_EC⁻¹ · X_BE(home)⁻¹: the arm at home when the camera is at C*.
-Pose DefaultBasePlacement(const Pose& X_BE_home, const Pose& X_EC);
+// The default base placement for a run from X_C*C0 (above): R_C*B = R_C*E* R_BE(home)ᵀ,
+// X_C*B · p_BE(home) = (p_C*E0 + p_C*E*) / 2.
+Pose DefaultBasePlacement(const Pose& X_BE_home, const Pose& X_EC, const Pose& X_CsC0);
 
 class RobotPlant final : public control::Plant {
  public:

@@ -5,8 +5,8 @@
 #include "control/pbvs.h"
 #include "core/camera.h"
 #include "io/file.h"
-#include "io/yaml_util.h"
 #include "io/text.h"
+#include "io/yaml_util.h"
 #include "sim/robot_settings.h"
 
 namespace pulsevs::sim {
@@ -25,7 +25,8 @@ TraceWriter::TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer sta
   for (std::size_t i = 0; i < points_Cs_.size(); ++i) {
     csv_ += ",x" + std::to_string(i) + ",y" + std::to_string(i);
   }
-  if (status_name_) csv_ += ",est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status";
+  if (status_name_)
+    csv_ += ",est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status";
   for (const std::string& c : plant_columns) {
     csv_ += ',';
     csv_ += c;
@@ -124,7 +125,7 @@ nlohmann::ordered_json SummaryInputs(const ScenarioFile& sc, const Pose& X0) {
   nlohmann::ordered_json modes = nlohmann::ordered_json::array();
   for (control::Modulation m : o.modes) modes.push_back(control::ToString(m));
   in["modes"] = modes;
-  if (sc.robot) in["robot"] = RobotJson(*sc.robot);
+  if (sc.robot) in["robot"] = RobotJson(*sc.robot, X0);
   nlohmann::ordered_json j;
   j["inputs"] = in;
   return j;
@@ -212,7 +213,7 @@ nlohmann::ordered_json JointJson(const robot::JointSpec& j) {
 
 }  // namespace
 
-nlohmann::ordered_json RobotJson(const RobotSettings& r) {
+nlohmann::ordered_json RobotJson(const RobotSettings& r, const Pose& X0) {
   const robot::ArmDescription d = DescriptionFor(r);
   nlohmann::ordered_json j;
   j["model"] = d.name;
@@ -223,8 +224,8 @@ nlohmann::ordered_json RobotJson(const RobotSettings& r) {
   std::vector<robot::DhJoint> dh;
   for (const robot::JointSpec& s : d.joints) dh.push_back(s.dh);
   const Pose X_BE_home = robot::DhChain(dh, d.X_B0).Fk(d.home);
-  j["base_placement"] = r.X_CsB ? "given" : "goal_at_home";
-  j["base_X_CsB"] = PoseJson(r.X_CsB ? *r.X_CsB : DefaultBasePlacement(X_BE_home, r.X_EC));
+  j["base_placement"] = r.X_CsB ? "given" : "home_mid_motion";
+  j["base_X_CsB"] = PoseJson(r.X_CsB ? *r.X_CsB : DefaultBasePlacement(X_BE_home, r.X_EC, X0));
   j["physics_step"] = d.physics_step;
   j["drive"] = robot::ToString(r.drive);
   j["friction_scale"] = r.friction_scale;

@@ -3,10 +3,9 @@
 // summary blocks.
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "control/experiment.h"
 #include "sim/scenario.h"
@@ -62,6 +61,6 @@ nlohmann::ordered_json TuningJson(const control::GainTuning& g);
 nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates);
 // The robot as run: model, joints and their drive and friction parameters, X_EC as
 // [tx, ty, tz, rx, ry, rz], base placement, physics step, plant options.
-nlohmann::ordered_json RobotJson(const RobotSettings& r);
+nlohmann::ordered_json RobotJson(const RobotSettings& r, const Pose& X0);
 
 }  // namespace pulsevs::sim

@@ -8,11 +8,11 @@
 
 #include "control/pbvs.h"
 #include "core/error.h"
-#include "io/file.h"
 #include "io/camera_io.h"
+#include "io/file.h"
 #include "io/target_io.h"
-#include "io/yaml_util.h"
 #include "io/text.h"
+#include "io/yaml_util.h"
 #include "sim/robot_plant.h"
 #include "sim/robot_settings.h"
 
@@ -113,7 +113,8 @@ void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& ro
     const std::string mode = control::ToString(m.mode);
     const control::ModeRun* f = ff.Find(m.mode);
     auto& fields = m.result.plant_summary;
-    const ChannelConvergence* rc = robot_channels.count(mode) ? robot_channels.at(mode).get() : nullptr;
+    const ChannelConvergence* rc =
+        robot_channels.count(mode) ? robot_channels.at(mode).get() : nullptr;
     const ChannelConvergence* fc = ff_channels.count(mode) ? ff_channels.at(mode).get() : nullptr;
     fields.emplace_back("convergence_time_translation_s", rc ? rc->t_v : -1.0);
     fields.emplace_back("convergence_time_rotation_s", rc ? rc->t_w : -1.0);
@@ -122,7 +123,8 @@ void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& ro
     fields.emplace_back("free_flying_delta_table", f->ripple_table.delta);
     fields.emplace_back("free_flying_epsilon_literal", f->ripple_literal.epsilon);
     fields.emplace_back("free_flying_delta_literal", f->ripple_literal.delta);
-    fields.emplace_back("epsilon_table_ratio", Ratio(m.ripple_table.epsilon, f->ripple_table.epsilon));
+    fields.emplace_back("epsilon_table_ratio",
+                        Ratio(m.ripple_table.epsilon, f->ripple_table.epsilon));
     fields.emplace_back("delta_table_ratio", Ratio(m.ripple_table.delta, f->ripple_table.delta));
     fields.emplace_back("epsilon_literal_ratio",
                         Ratio(m.ripple_literal.epsilon, f->ripple_literal.epsilon));
@@ -152,10 +154,10 @@ control::ExperimentResult RunFreeFlying(const ScenarioFile& sc, const Pose& X0, 
 // Run length for the progress bar only.
 int ExpectedTicks(const control::ExperimentOptions& o, const Pose& X0) {
   const control::ErrorNorms e0 = control::ErrorNormsOf(X0);
-  const control::GainTuning g = control::TuneGains(
-      e0.translation_m, e0.rotation_rad,
-      control::GainTuningOptions{o.lambda, o.e_final, o.time.ts, o.time.TicksPerPeriod(),
-                                 o.quantization});
+  const control::GainTuning g =
+      control::TuneGains(e0.translation_m, e0.rotation_rad,
+                         control::GainTuningOptions{o.lambda, o.e_final, o.time.ts,
+                                                    o.time.TicksPerPeriod(), o.quantization});
   return o.max_time_s > 0 ? static_cast<int>(std::llround(o.max_time_s / o.time.ts)) : g.n_ticks;
 }
 
@@ -190,8 +192,8 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
   ro.platform = renderer::ParseEglPlatform(vs.egl_platform);
   ro.background_gray = 0;
   // MSAA is a property of the framebuffer, so it is part of the key.
-  const std::string key = ta.yaml_path + "|" + camera_path + "|" + vs.egl_platform + "|" +
-                          std::to_string(vs.msaa);
+  const std::string key =
+      ta.yaml_path + "|" + camera_path + "|" + vs.egl_platform + "|" + std::to_string(vs.msaa);
   if (cache && cache->loop && cache->key == key) {
     cache->loop->Configure(lo, o->X_CsT());
     return cache->loop.get();
@@ -210,8 +212,9 @@ RunOutcome RunScenario(const RunRequest& req) {
   ScenarioFile sc = req.scenario;
   control::ExperimentOptions& o = sc.options;
   if (!sc.paper_case && !sc.initial_pose) {
-    throw InputError("run: no initial pose: give --case PHI_XF,PHI_YF,PHI_Z (degrees) or a "
-                     "scenario with initial.paper_case or initial.pose");
+    throw InputError(
+        "run: no initial pose: give --case PHI_XF,PHI_YF,PHI_Z (degrees) or a "
+        "scenario with initial.paper_case or initial.pose");
   }
   std::unique_ptr<VisionLoop> owned;
   VisionLoop* loop = sc.vision ? MakeVisionLoop(sc, req.out_dir, &o, req.loops, &owned) : nullptr;
@@ -219,14 +222,13 @@ RunOutcome RunScenario(const RunRequest& req) {
   if (!problem.empty()) throw InputError("run: " + problem);
 
   RunOutcome out;
-  out.X0 = sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m)
-                         : *sc.initial_pose;
+  out.X0 = sc.paper_case ? control::PaperInitialPose(*sc.paper_case, o.depth_m) : *sc.initial_pose;
   std::optional<RobotRig> rig;
   if (sc.robot) rig.emplace(*sc.robot, o);
   if (req.traces) {
-    out.traces = std::make_shared<TraceSet>(o, loop ? &FrameStatusName : nullptr,
-                                            rig ? RobotTraceColumns(rig->dof())
-                                                : std::vector<std::string>{});
+    out.traces = std::make_shared<TraceSet>(
+        o, loop ? &FrameStatusName : nullptr,
+        rig ? RobotTraceColumns(rig->dof()) : std::vector<std::string>{});
   }
   const auto start = std::chrono::steady_clock::now();
   control::ExperimentHooks hooks;

@@ -9,14 +9,15 @@
 
 #include "robot/arm.h"
 #include "robot/arm_model.h"
-#include "test_util.h"
 #include "sim/robot_file.h"
+#include "test_util.h"
 
 namespace pulsevs::robot {
 namespace {
 
 std::shared_ptr<const ArmModel> LoadArm(const std::string& name) {
-  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
+  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name +
+                           "/robot.yaml");
 }
 
 struct OneJoint {

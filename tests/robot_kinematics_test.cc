@@ -17,7 +17,8 @@ namespace pulsevs::robot {
 namespace {
 
 std::shared_ptr<const ArmModel> LoadArm(const std::string& name) {
-  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
+  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name +
+                           "/robot.yaml");
 }
 
 Eigen::VectorXd RandomQ(const ArmModel& arm, std::mt19937_64& rng) {

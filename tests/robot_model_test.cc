@@ -5,8 +5,8 @@
 #include <string>
 
 #include "robot/arm_model.h"
-#include "test_util.h"
 #include "sim/robot_file.h"
+#include "test_util.h"
 
 namespace pulsevs::robot {
 namespace {
@@ -33,8 +33,8 @@ std::string LoadError(const std::string& path) {
 
 TEST(RobotModel, LoadsTheCommittedArms) {
   for (const char* name : {"ur5e", "gantry-wrist"}) {
-    const auto arm =
-        sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
+    const auto arm = sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name +
+                                       "/robot.yaml");
     EXPECT_EQ(arm->name(), name);
     EXPECT_EQ(arm->dof(), 6);
     EXPECT_DOUBLE_EQ(arm->physics_step(), 0.0005);

@@ -1,0 +1,267 @@
+// The robot as the plant of the loop (sim/robot_plant.h) and the scenario's robot section.
+#include "sim/robot_plant.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "control/experiment.h"
+#include "control/pbvs.h"
+#include "sim/robot_file.h"
+#include "sim/robot_settings.h"
+#include "test_util.h"
+
+namespace pulsevs::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string RobotYaml(const std::string& name) {
+  return std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml";
+}
+
+std::shared_ptr<const robot::ArmModel> Model(const std::string& name, double physics_step = 0.0) {
+  robot::ArmDescription d = ReadArmDescription(RobotYaml(name));
+  if (physics_step > 0.0) d.physics_step = physics_step;
+  return robot::ArmModel::Load(d);
+}
+
+// The free-flying limit: ideal drive, no friction, ᵉJ_e at every physics step, C at E.
+RobotPlantOptions LimitOptions() {
+  RobotPlantOptions o;
+  o.arm.drive = robot::DriveMode::kIdeal;
+  o.arm.friction_scale = 0.0;
+  o.jacobian_refresh = JacobianRefresh::kPhysics;
+  o.X_EC = Pose::Identity();
+  return o;
+}
+
+// Records the true pose at every tick.
+class PoseLog final : public control::TickObserver {
+ public:
+  void OnTick(const control::TickRecord& r) override { poses.push_back(r.X_CsC); }
+  std::vector<Pose> poses;
+};
+
+control::ExperimentOptions PwmRun() {
+  control::ExperimentOptions o;
+  o.modes = {control::Modulation::kPwm};
+  o.max_time_s = 1.0;
+  return o;
+}
+
+// The largest deviation (m, rad) of the camera trajectory on the plant from the free-flying
+// one, over a PWM run of (10, 10, 30) deg.
+std::pair<double, double> DeviationFromFreeFlying(double physics_step) {
+  const control::ExperimentOptions o = PwmRun();
+  const Pose X0 = control::PaperInitialPose({10, 10, 30}, o.depth_m);
+  PoseLog free_log, robot_log;
+  control::ExperimentHooks ff;
+  ff.observer = [&](control::Modulation) { return &free_log; };
+  control::RunExperiment(o, X0, ff);
+  RobotPlant plant(Model("ur5e", physics_step), LimitOptions());
+  control::ExperimentHooks rh;
+  rh.observer = [&](control::Modulation) { return &robot_log; };
+  rh.plant = [&](control::Modulation) { return &plant; };
+  const control::ExperimentResult r = control::RunExperiment(o, X0, rh);
+  EXPECT_EQ(r.runs[0].result.status, control::RunStatus::kTimeLimit) << r.runs[0].result.message;
+  EXPECT_EQ(free_log.poses.size(), robot_log.poses.size());
+  double dt = 0.0, dr = 0.0;
+  for (std::size_t i = 0; i < std::min(free_log.poses.size(), robot_log.poses.size()); ++i) {
+    const Pose D = free_log.poses[i].inverse() * robot_log.poses[i];
+    dt = std::max(dt, (free_log.poses[i].translation() - robot_log.poses[i].translation()).norm());
+    dr = std::max(dr, D.ThetaU().norm());
+  }
+  return {dt, dr};
+}
+
+TEST(RobotPlant, FreeFlyingLimitConvergesAtTheIntegratorsOrder) {
+  std::vector<std::pair<double, double>> dev;
+  for (double h : {0.001, 0.0005, 0.00025}) {
+    dev.push_back(DeviationFromFreeFlying(h));
+    std::printf("physics step %.5g s: deviation %.3e m, %.3e rad\n", h, dev.back().first,
+                dev.back().second);
+  }
+  // The joint-space Euler step with ᵉJ_e held over it is first order: halving h halves the
+  // deviation.
+  for (int k = 0; k + 1 < 3; ++k) {
+    EXPECT_NEAR(dev[k].first / dev[k + 1].first, 2.0, 0.3) << k;
+    EXPECT_NEAR(dev[k].second / dev[k + 1].second, 2.0, 0.3) << k;
+  }
+  EXPECT_LT(dev[2].first, 1e-5);
+  EXPECT_LT(dev[2].second, 1e-5);
+}
+
+// Forwards to a RobotPlant and checks, after every piece with one channel off that covers
+// a whole physics step, that eq. 22 sent nothing to that channel's joints.
+class ChannelCheck final : public control::Plant {
+ public:
+  explicit ChannelCheck(RobotPlant* p) : p_(p) {}
+  void Reset(const Pose& X) override { p_->Reset(X); }
+  control::PlantFault Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& w,
+                              double tau) override {
+    const control::PlantFault f = p_->Advance(v, w, tau);
+    if (tau >= p_->arm().model().physics_step()) {
+      const Eigen::VectorXd& qd = p_->qd_cmd();
+      if (v.isZero(0.0) && !w.isZero(0.0)) {
+        ++v_off;
+        max_leak = std::max(max_leak, qd.head<3>().cwiseAbs().maxCoeff());
+        EXPECT_GT(qd.tail<3>().cwiseAbs().maxCoeff(), 0.0);
+      }
+      if (w.isZero(0.0) && !v.isZero(0.0)) {
+        ++w_off;
+        max_leak = std::max(max_leak, qd.tail<3>().cwiseAbs().maxCoeff());
+        EXPECT_GT(qd.head<3>().cwiseAbs().maxCoeff(), 0.0);
+      }
+    }
+    return f;
+  }
+  const Pose& X_CsC() const override { return p_->X_CsC(); }
+  RobotPlant* p_;
+  int v_off = 0, w_off = 0;
+  double max_leak = 0.0;
+};
+
+TEST(RobotPlant, GantryWithTheCameraAtTheWristCentreKeepsThePulsesPerChannel) {
+  RobotPlantOptions po;
+  po.X_EC = Pose::Identity();
+  RobotPlant plant(Model("gantry-wrist"), po);
+  // Direct: a translation-only and a rotation-only twist.
+  plant.Reset(control::PaperInitialPose({10, 10, 30}, 0.5));
+  plant.Advance({0.01, -0.02, 0.01}, Eigen::Vector3d::Zero(), 0.002);
+  EXPECT_LT(plant.qd_cmd().tail<3>().cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT(plant.qd_cmd().head<3>().cwiseAbs().maxCoeff(), 1e-3);
+  plant.Advance(Eigen::Vector3d::Zero(), {0.05, 0.02, -0.03}, 0.002);
+  EXPECT_LT(plant.qd_cmd().head<3>().cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT(plant.qd_cmd().tail<3>().cwiseAbs().maxCoeff(), 1e-3);
+  // In a PWM run of the paper case, whenever one channel's pulse is off.
+  ChannelCheck check(&plant);
+  control::ExperimentOptions o = PwmRun();
+  control::ExperimentHooks hooks;
+  hooks.plant = [&](control::Modulation) { return &check; };
+  const control::ExperimentResult r =
+      control::RunExperiment(o, control::PaperInitialPose({10, 60, 100}, o.depth_m), hooks);
+  EXPECT_NE(r.runs[0].result.status, control::RunStatus::kJointLimit) << r.runs[0].result.message;
+  EXPECT_GT(check.v_off + check.w_off, 20);
+  EXPECT_LT(check.max_leak, 1e-12);
+}
+
+TEST(RobotPlant, ARunIntoAJointLimitEndsJointLimit) {
+  // The goal is placed with the gantry's x carriage 2 cm beyond its upper limit (1.2 m), the
+  // start 10 cm before the goal along x: the run must stop at the limit.
+  const auto model = Model("gantry-wrist");
+  Eigen::VectorXd q_goal = model->home();
+  q_goal[0] = 1.22;
+  RobotPlantOptions po;
+  po.X_EC = Pose::Identity();
+  po.X_CsB = DefaultBasePlacement(model->X_BE(q_goal), po.X_EC, Pose::Identity());
+  RobotPlant plant(model, po);
+  const Eigen::Vector3d x_B = po.X_CsB->rotation().col(0);  // B's x in C*
+  const Pose X0(Eigen::Matrix3d::Identity(), -0.1 * x_B);
+  control::ExperimentOptions o;
+  o.modes = {control::Modulation::kGain};
+  o.max_time_s = 5.0;
+  control::ExperimentHooks hooks;
+  hooks.plant = [&](control::Modulation) { return &plant; };
+  const control::RunResult r = control::RunExperiment(o, X0, hooks).runs[0].result;
+  EXPECT_EQ(r.status, control::RunStatus::kJointLimit) << r.message;
+  EXPECT_NE(r.message.find("joint 1 (x)"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("upper limit 1.2"), std::string::npos) << r.message;
+  EXPECT_NEAR(plant.arm().q()[0], 1.2, 1e-12);
+}
+
+TEST(RobotPlant, DeterministicAndPiecesNeedNotLineUpWithThePhysicsStep) {
+  // The same command in pieces of 0.3 ms and 0.7 ms against one piece: the mean twist
+  // over each physics step is the same, so the poses agree to round-off.
+  RobotPlantOptions po;
+  auto run = [&](const std::vector<double>& pieces) {
+    RobotPlant p(Model("ur5e"), po);
+    p.Reset(control::PaperInitialPose({10, 10, 30}, 0.5));
+    for (int k = 0; k < 50; ++k) {
+      for (double tau : pieces) p.Advance({0.01, 0.0, -0.01}, {0.02, 0.01, 0.0}, tau);
+    }
+    return p.X_CsC();
+  };
+  const Pose a = run({0.001}), b = run({0.0003, 0.0007}), c = run({0.001});
+  EXPECT_LT((a.translation() - b.translation()).norm(), 1e-12);
+  EXPECT_EQ(a.translation(), c.translation());
+  EXPECT_EQ(a.rotation(), c.rotation());
+}
+
+// The binary on robot scenarios.
+std::string Bin() { return PULSEVS_BINARY; }
+fs::path Tmp() { return test::TempDir("robot_plant_test"); }
+
+TEST(RobotScenario, RunWritesRobotColumnsAndFieldsWithoutNaN) {
+  const std::string out = (Tmp() / "ur5e").string();
+  std::string log;
+  const std::string scenario =
+      std::string(PULSEVS_SOURCE_DIR) + "/assets/scenarios/robot-ur5e.yaml";
+  ASSERT_EQ(test::Shell(Bin() + " run " + scenario + " --no-timing --out " + out, Tmp(), &log), 0)
+      << log;
+  for (const char* mode : {"gain", "pwm", "pfm"}) {
+    const std::string csv = test::ReadFile(out + "/trace_" + mode + ".csv");
+    ASSERT_FALSE(csv.empty()) << mode;
+    const std::string header = csv.substr(0, csv.find('\n'));
+    EXPECT_NE(header.find(",q_1,"), std::string::npos) << header;
+    EXPECT_NE(header.find(",qd_cmd_6,"), std::string::npos) << header;
+    EXPECT_TRUE(header.ends_with(",tau_6")) << header;
+    EXPECT_EQ(csv.find("nan"), std::string::npos) << mode;
+    EXPECT_EQ(csv.find("inf"), std::string::npos) << mode;
+  }
+  const std::string summary = test::ReadFile(out + "/summary.json");
+  for (const char* key : {"\"robot\"", "\"X_EC\"", "\"robot_tau_rms\"", "\"robot_time_stuck_s\"",
+                          "\"free_flying_epsilon_table\"", "\"epsilon_table_ratio\"",
+                          "\"convergence_time_translation_s\"", "\"robot_tau_squared_dt\""}) {
+    EXPECT_NE(summary.find(key), std::string::npos) << key;
+  }
+  EXPECT_EQ(summary.find("nan"), std::string::npos);
+}
+
+TEST(RobotScenario, BadRobotSectionExitsTwoNamingFileAndKey) {
+  struct Case {
+    const char* section;
+    const char* key;
+  };
+  for (const Case& c :
+       {Case{"{model: ur5e, jacobian_refresh: sometimes}", "robot.jacobian_refresh"},
+        Case{"{model: ur5e, frction_scale: 1}", "robot.frction_scale"},
+        Case{"{model: no-such-robot}", "robot.model"}, Case{"{X_EC: [0, 0, 0.1]}", "robot.X_EC"},
+        Case{"{drive: {mode: magic}}", "robot.drive.mode"},
+        Case{"{physics_step: -1}", "robot.physics_step"}}) {
+    const std::string path = test::WriteFile(
+        Tmp(), "bad.yaml",
+        std::string("initial: {paper_case: [10, 10, 30]}\nrobot: ") + c.section + "\n");
+    std::string out, err;
+    EXPECT_EQ(test::Shell(Bin() + " run " + path + " --no-timing --out " + (Tmp() / "bad").string(),
+                          Tmp(), &out, &err),
+              2)
+        << c.section;
+    EXPECT_NE(err.find(path + ": " + c.key), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(Tmp() / "bad" / "summary.json"));
+  }
+}
+
+TEST(RobotScenario, SweepOfARobotStudyIsByteIdenticalForOneAndTwoJobs) {
+  const std::string study = test::WriteFile(
+      Tmp(), "study.yaml",
+      "base: " + std::string(PULSEVS_SOURCE_DIR) +
+          "/assets/scenarios/robot-gantry.yaml\n"
+          "grid:\n  cases: [[10, 10, 30], [10, 30, 60]]\n  modes: [gain, pwm]\nmax_time_s: 0.5\n");
+  std::string log;
+  const std::string a = (Tmp() / "sweep1").string(), b = (Tmp() / "sweep2").string();
+  ASSERT_EQ(test::Shell(Bin() + " sweep " + study + " --out " + a + " --jobs 1", Tmp(), &log), 0)
+      << log;
+  ASSERT_EQ(test::Shell(Bin() + " sweep " + study + " --out " + b + " --jobs 2", Tmp(), &log), 0)
+      << log;
+  const std::string ra = test::ReadFile(a + "/results.csv");
+  EXPECT_FALSE(ra.empty());
+  EXPECT_EQ(ra, test::ReadFile(b + "/results.csv"));
+}
+
+}  // namespace
+}  // namespace pulsevs::sim
