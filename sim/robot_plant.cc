@@ -87,6 +87,7 @@ PlantFault RobotPlant::Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& 
   const double t1 = t_ + tau;
   const double tol = 1e-9 * h_;
   double t0 = t_;
+  const long steps0 = steps_;
   // Every physics step the pieces complete (to round-off) runs on the mean twist over it.
   for (double b = (steps_ + 1) * h_; b <= t1 + tol; b = (steps_ + 1) * h_) {
     acc_ += xi * std::max(0.0, b - t0);
@@ -98,7 +99,7 @@ PlantFault RobotPlant::Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& 
   }
   acc_ += xi * std::max(0.0, t1 - t0);
   t_ = t1;
-  return PlantFault::kNone;
+  return steps_ > steps0 ? UpdatePose() : PlantFault::kNone;
 }
 
 void RobotPlant::RefreshJacobian() {
@@ -162,6 +163,11 @@ PlantFault RobotPlant::PhysicsStep(const Vector6d& xi) {
   if (r.fault == robot::ArmFault::kNonFinite) {
     return Fault(PlantFault::kNonFinite, "robot " + model_->name() + ": non-finite joint state");
   }
+  return PlantFault::kNone;
+}
+
+// The camera pose at the current joints (once per Advance: the steps in between need none).
+PlantFault RobotPlant::UpdatePose() {
   const Pose X = X_CsB_ * arm_.X_BE() * o_.X_EC;
   if (!X.translation().allFinite() || !X.rotation().allFinite()) {
     return Fault(PlantFault::kNonFinite, "robot " + model_->name() + ": non-finite camera pose");

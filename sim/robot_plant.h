@@ -101,6 +101,7 @@ class RobotPlant final : public control::Plant {
  private:
   control::PlantFault PhysicsStep(const Vector6d& xi);
   void RefreshJacobian();
+  control::PlantFault UpdatePose();
   control::PlantFault JointCommand(const Vector6d& xi);
   control::PlantFault Fault(control::PlantFault f, std::string message);
   void Account(const robot::ArmStepReport& r, double h);

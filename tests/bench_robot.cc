@@ -5,6 +5,7 @@
 #include "control/joint_law.h"
 #include "robot/arm.h"
 #include "sim/robot_file.h"
+#include "sim/robot_plant.h"
 
 namespace {
 
@@ -37,6 +38,30 @@ void BM_Ur5eControlTick(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Ur5eControlTick)->Repetitions(5)->ReportAggregatesOnly(true);
+
+// One control tick of the UR5e *plant* (sim/robot_plant.h): 4 physics steps with PI drives,
+// gravity compensation and friction, ᵉJ_e at the tick, eq. 22 (offset mount), forward
+// kinematics; a PWM-like command in two pieces per tick (2 ms).
+void BM_Ur5ePlantTick(benchmark::State& state) {
+  const auto model =
+      sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
+  sim::RobotPlantOptions o;
+  o.X_EC = Pose::FromTranslationThetaU(Eigen::Vector3d(0, 0.05, 0.08), Eigen::Vector3d::Zero());
+  sim::RobotPlant plant(model, o);
+  const Pose X0 = Pose::FromTranslationThetaU(Eigen::Vector3d(0.05, -0.03, 0.02),
+                                              Eigen::Vector3d(0.1, -0.05, 0.2));
+  plant.Reset(X0);
+  const Eigen::Vector3d v(-0.01, 0.006, -0.004), w(-0.02, 0.01, -0.04);
+  int k = 0;
+  for (auto _ : state) {
+    const bool on = (k / 10) % 2 == 0;
+    plant.Advance(v, on ? w : Eigen::Vector3d::Zero(), 0.0012);
+    plant.Advance(v, Eigen::Vector3d::Zero(), 0.0008);
+    benchmark::DoNotOptimize(plant.X_CsC().translation().data());
+    if (++k % 2000 == 0) plant.Reset(X0);  // stay in the workspace
+  }
+}
+BENCHMARK(BM_Ur5ePlantTick)->Repetitions(5)->ReportAggregatesOnly(true);
 
 void BM_Ur5eJacobian(benchmark::State& state) {
   const auto model =
