@@ -48,8 +48,13 @@ struct RunOutcome {
 // Resolves a camera name (assets/cameras/<name>.yaml) or path.
 std::string ResolveCameraPath(const std::string& name_or_path);
 
-// Validates and loads every input (target, camera) before anything is run or written;
+// Validates and loads every input (target, camera, robot) before anything is run or written;
 // throws InputError on bad input and renderer::RendererError when no EGL context exists.
+// With a robot section every run's plant is a RobotPlant (one ArmModel, one Arm per run) and
+// the experiment is run again with the free-flying camera; each robot run's
+// result.plant_summary then holds the plant's fields, the per-channel convergence times
+// (convergence_time_translation_s, convergence_time_rotation_s) and the free-flying run's
+// free_flying_* figures with the ratios robot / free-flying (*_ratio; NaN when undefined).
 RunOutcome RunScenario(const RunRequest& request);
 
 // A VisionLoop for the scenario's vision section (one per worker thread). Sets
