@@ -252,6 +252,7 @@ ScenarioFile LoadScenario(const std::string& path) {
     if (!p.empty()) root.Fail("modes", p);
   }
   if (root.Has("vision")) s.vision = LoadVisionSection(root.GetMap("vision"));
+  if (root.Has("robot")) s.robot = LoadRobotSection(root.GetMap("robot"));
   root.CheckNoUnknownKeys();
   const std::string p = o.Validate();
   if (!p.empty()) throw InputError(path + ": " + p);

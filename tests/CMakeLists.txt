@@ -89,3 +89,13 @@ pulsevs_add_test(launcher_test launcher_test.cc LIBS ${CMAKE_DL_LIBS})
 target_compile_definitions(launcher_test PRIVATE PULSEVS_ENGINE="$<TARGET_FILE:pulsevs_cli>")
 target_include_directories(launcher_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(launcher_test pulsevs)
+
+# The robot tests read robot.yaml through sim/ (sim/robot_file.h); the robot as the plant of
+# the loop (sim/robot_plant.h) and the scenario's robot section.
+foreach(t robot_kinematics_test robot_model_test robot_dynamics_test joint_law_test)
+  target_link_libraries(${t} PRIVATE pulsevs_sim)
+endforeach()
+pulsevs_add_test(robot_plant_test robot_plant_test.cc LIBS pulsevs_sim)
+if(PULSEVS_BUILD_BENCHMARKS)
+  target_link_libraries(bench_robot PRIVATE pulsevs_sim)
+endif()
