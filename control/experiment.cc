@@ -33,8 +33,7 @@ std::string ExperimentOptions::Validate() const {
     os << "latency_frames must be in [0, 1000], got " << latency_frames;
   } else if (!std::isfinite(max_time_s) || max_time_s < 0.0 || max_time_s > 1e5) {
     os << "max_time_s must be in [0, 1e5] (0: the paper's N ticks), got " << max_time_s;
-  } else if (!DutyOk(duty_v, time.TicksPerPeriod()) ||
-             !DutyOk(duty_w, time.TicksPerPeriod())) {
+  } else if (!DutyOk(duty_v, time.TicksPerPeriod()) || !DutyOk(duty_w, time.TicksPerPeriod())) {
     os << "duty cycles must be 0 (tuned) or multiples of ts/tbar = 1/" << time.TicksPerPeriod()
        << " in (0, 1], got duty_v=" << duty_v << " duty_w=" << duty_w;
   } else if (!std::isfinite(converge_threshold) || converge_threshold < 0.0) {
@@ -178,7 +177,11 @@ class ModeRunner {
  public:
   ModeRunner(const ExperimentOptions& o, const Pose& X_CsC0, const ExperimentHooks& hooks,
              const ExperimentResult& out)
-      : o_(o), X_CsC0_(X_CsC0), hooks_(hooks), g_(out.tuning), run_ticks_(out.run_ticks),
+      : o_(o),
+        X_CsC0_(X_CsC0),
+        hooks_(hooks),
+        g_(out.tuning),
+        run_ticks_(out.run_ticks),
         pfm_offsets_(PfmSampleOffsets(out.tuning, o)) {
     const Pose X_CsT = o.X_CsT();
     for (const Eigen::Vector3d& p : o.PointsT()) points_Cs_.push_back(X_CsT * p);
@@ -208,9 +211,9 @@ class ModeRunner {
     PoseSource* src = with_hooks && hooks_.source ? hooks_.source(mode) : nullptr;
     TickObserver* obs = with_hooks && hooks_.observer ? hooks_.observer(mode) : nullptr;
     Plant* plant = hooks_.plant ? hooks_.plant(mode) : nullptr;
-    mr.result = RunServo(X_CsC0_, ScheduleFor(mode, g_.pulses_v, o_),
-                         ScheduleFor(mode, g_.pulses_w, o_), points_Cs_, so,
-                         src ? src : &ideal_, obs, plant, centres);
+    mr.result =
+        RunServo(X_CsC0_, ScheduleFor(mode, g_.pulses_v, o_), ScheduleFor(mode, g_.pulses_w, o_),
+                 points_Cs_, so, src ? src : &ideal_, obs, plant, centres);
     return mr;
   }
 

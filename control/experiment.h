@@ -6,11 +6,10 @@
 // The paper scenario (spec §7) is the default: 4 points on a 0.1 m square, desired pose
 // X_C*T = (I, (0, 0, D)) with D = 0.5 m, λ = 1 s⁻¹, e_N = 1e-3, round-to-nearest duty,
 // Ts = 2 ms, T̄ = 40 ms, command held for T̄, and a run of exactly the N ticks of eq. 15.
+#include <Eigen/Core>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "control/gain_tuning.h"
 #include "control/ripple.h"
@@ -39,7 +38,9 @@ struct ExperimentOptions {
   // and rad); 0 means 2·e_final: the discrete model of eq. 13 reaches e_N at tick N, the
   // continuous-time camera a little later, so a run of exactly N ticks ends just above e_N.
   double converge_threshold = 0.0;
-  double ConvergeThreshold() const { return converge_threshold > 0.0 ? converge_threshold : 2.0 * e_final; }
+  double ConvergeThreshold() const {
+    return converge_threshold > 0.0 ? converge_threshold : 2.0 * e_final;
+  }
   std::vector<Modulation> modes = {Modulation::kGain, Modulation::kPwm, Modulation::kPfm};
   // Duty cycles fixed by hand instead of tuned (0: tuned); multiples of Ts/T̄ in (0, 1].
   double duty_v = 0.0, duty_w = 0.0;
@@ -80,7 +81,8 @@ struct ExperimentResult {
   GainTuning tuning;
   int run_ticks = 0;
   std::vector<ModeRun> runs;  // in the order of options.modes
-  bool has_estimates = false;  // a source hook was given: the *_estimated and *_vs_ideal fields are set
+  bool has_estimates =
+      false;  // a source hook was given: the *_estimated and *_vs_ideal fields are set
   const ModeRun* Find(Modulation m) const;
 };
 

@@ -18,8 +18,7 @@ std::string GainTuningOptions::Validate() const {
   } else if (!std::isfinite(ts) || ts <= 0.0) {
     os << "ts must be finite and positive, got " << ts;
   } else if (lambda * ts >= 1.0) {
-    os << "lambda * ts must be below 1 for the discrete model to converge, got "
-       << lambda * ts;
+    os << "lambda * ts must be below 1 for the discrete model to converge, got " << lambda * ts;
   } else if (resolution < 1) {
     os << "the duty resolution T̄/Ts must be at least 1, got " << resolution;
   }
@@ -28,9 +27,12 @@ std::string GainTuningOptions::Validate() const {
 
 const char* ToString(Quantization q) {
   switch (q) {
-    case Quantization::kNearest: return "nearest";
-    case Quantization::kFloor: return "floor";
-    case Quantization::kCeil: return "ceil";
+    case Quantization::kNearest:
+      return "nearest";
+    case Quantization::kFloor:
+      return "floor";
+    case Quantization::kCeil:
+      return "ceil";
   }
   return "?";
 }
@@ -40,8 +42,8 @@ GainTuning TuneGains(double e_v0, double e_w0, const GainTuningOptions& o) {
   if (!problem.empty()) throw InputError("gain tuning: " + problem);
   if (!(std::isfinite(e_v0) && e_v0 >= 0.0 && std::isfinite(e_w0) && e_w0 >= 0.0)) {
     std::ostringstream os;
-    os << "gain tuning: initial error norms must be finite and non-negative, got e_v0="
-       << e_v0 << " e_w0=" << e_w0;
+    os << "gain tuning: initial error norms must be finite and non-negative, got e_v0=" << e_v0
+       << " e_w0=" << e_w0;
     throw InputError(os.str());
   }
   GainTuning g;
@@ -64,9 +66,15 @@ GainTuning TuneGains(double e_v0, double e_w0, const GainTuningOptions& o) {
   }
   double scaled = w * M;
   switch (o.quantization) {
-    case Quantization::kNearest: scaled = std::round(scaled); break;
-    case Quantization::kFloor: scaled = std::floor(scaled + 1e-9); break;
-    case Quantization::kCeil: scaled = std::ceil(scaled - 1e-9); break;
+    case Quantization::kNearest:
+      scaled = std::round(scaled);
+      break;
+    case Quantization::kFloor:
+      scaled = std::floor(scaled + 1e-9);
+      break;
+    case Quantization::kCeil:
+      scaled = std::ceil(scaled - 1e-9);
+      break;
   }
   const int n = std::clamp(static_cast<int>(scaled), 1, M);
   if (v_is_max) {

@@ -17,22 +17,22 @@ namespace pulsevs::control {
 enum class Quantization { kNearest, kFloor, kCeil };
 
 struct GainTuningOptions {
-  double lambda = 1.0;         // λ, 1/s (also the pulse amplitude)
-  double e_final = 1e-3;       // e_N, the common final threshold (m and rad)
-  double ts = 0.002;           // control period, s
-  int resolution = 20;         // M = T̄/Ts: duty cycles are multiples of 1/M
+  double lambda = 1.0;    // λ, 1/s (also the pulse amplitude)
+  double e_final = 1e-3;  // e_N, the common final threshold (m and rad)
+  double ts = 0.002;      // control period, s
+  int resolution = 20;    // M = T̄/Ts: duty cycles are multiples of 1/M
   Quantization quantization = Quantization::kNearest;
 
   std::string Validate() const;
 };
 
 struct GainTuning {
-  double e_v0 = 0.0, e_w0 = 0.0;      // initial error norms (m, rad)
-  double n_real = 0.0;                // eq. 15 before rounding up
-  int n_ticks = 0;                    // N
+  double e_v0 = 0.0, e_w0 = 0.0;          // initial error norms (m, rad)
+  double n_real = 0.0;                    // eq. 15 before rounding up
+  int n_ticks = 0;                        // N
   double weight_v = 1.0, weight_w = 1.0;  // eq. 16 weights before quantisation
-  int pulses_v = 0, pulses_w = 0;     // n = d·M for each channel
-  double duty_v = 1.0, duty_w = 1.0;  // d = n / M
+  int pulses_v = 0, pulses_w = 0;         // n = d·M for each channel
+  double duty_v = 1.0, duty_w = 1.0;      // d = n / M
   double lambda = 1.0;
   double lambda_v() const { return lambda * duty_v; }
   double lambda_w() const { return lambda * duty_w; }

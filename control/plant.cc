@@ -4,10 +4,14 @@ namespace pulsevs::control {
 
 const char* ToString(PlantFault f) {
   switch (f) {
-    case PlantFault::kNone: return "none";
-    case PlantFault::kJointLimit: return "joint_limit";
-    case PlantFault::kSingular: return "singular";
-    case PlantFault::kNonFinite: return "non_finite";
+    case PlantFault::kNone:
+      return "none";
+    case PlantFault::kJointLimit:
+      return "joint_limit";
+    case PlantFault::kSingular:
+      return "singular";
+    case PlantFault::kNonFinite:
+      return "non_finite";
   }
   return "?";
 }

@@ -12,11 +12,10 @@
 // A plant may add columns to the per-tick trace (TraceColumns / AppendTraceValues, sampled
 // at the start of every control tick) and fields to the run summary (SummaryFields, at the
 // end of the run), and may end a run with a fault (a joint limit, a singularity).
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/pose.h"
 

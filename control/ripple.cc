@@ -24,8 +24,8 @@ RippleIndices RippleAccumulator::Result(double divisor) const {
   return r;
 }
 
-RippleIndices Ripple(const std::vector<Eigen::Vector2d>& a,
-                     const std::vector<Eigen::Vector2d>& b, double divisor) {
+RippleIndices Ripple(const std::vector<Eigen::Vector2d>& a, const std::vector<Eigen::Vector2d>& b,
+                     double divisor) {
   RippleAccumulator acc;
   const std::size_t n = std::min(a.size(), b.size());
   for (std::size_t i = 0; i < n; ++i) acc.Add(a[i], b[i]);

@@ -7,11 +7,10 @@
 //  - Table convention (reproduces the published tables): PWM sampled every tick, PFM once
 //    per pulse period at t = (j + k/n)·T̄, k = 1…n; ε = Σ d_i / ⌊N/M⌋ (completed vision
 //    periods), Δ = max d_i.
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdio>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace pulsevs::control {
 

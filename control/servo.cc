@@ -14,9 +14,12 @@ namespace pulsevs::control {
 
 const char* ToString(PoseRefresh r) {
   switch (r) {
-    case PoseRefresh::kHold: return "hold";
-    case PoseRefresh::kEveryTick: return "every-tick";
-    case PoseRefresh::kPredict: return "predict";
+    case PoseRefresh::kHold:
+      return "hold";
+    case PoseRefresh::kEveryTick:
+      return "every-tick";
+    case PoseRefresh::kPredict:
+      return "predict";
   }
   return "?";
 }
@@ -33,9 +36,12 @@ bool ParsePoseRefresh(const std::string& s, PoseRefresh* out) {
 
 const char* ToString(LostPolicy p) {
   switch (p) {
-    case LostPolicy::kHoldLast: return "hold";
-    case LostPolicy::kPredict: return "predict";
-    case LostPolicy::kStop: return "stop";
+    case LostPolicy::kHoldLast:
+      return "hold";
+    case LostPolicy::kPredict:
+      return "predict";
+    case LostPolicy::kStop:
+      return "stop";
   }
   return "?";
 }
@@ -52,12 +58,18 @@ bool ParseLostPolicy(const std::string& s, LostPolicy* out) {
 
 const char* ToString(RunStatus s) {
   switch (s) {
-    case RunStatus::kConverged: return "converged";
-    case RunStatus::kTimeLimit: return "time_limit";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kFeaturesLost: return "features_lost";
-    case RunStatus::kJointLimit: return "joint_limit";
-    case RunStatus::kSingular: return "singular";
+    case RunStatus::kConverged:
+      return "converged";
+    case RunStatus::kTimeLimit:
+      return "time_limit";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kFeaturesLost:
+      return "features_lost";
+    case RunStatus::kJointLimit:
+      return "joint_limit";
+    case RunStatus::kSingular:
+      return "singular";
   }
   return "?";
 }
@@ -120,8 +132,7 @@ struct PeriodPlan {
   std::vector<SegmentClass> classes;
 };
 
-PeriodPlan MakePlan(const ChannelSchedule& sv, const ChannelSchedule& sw,
-                    const ServoOptions& o) {
+PeriodPlan MakePlan(const ChannelSchedule& sv, const ChannelSchedule& sw, const ServoOptions& o) {
   const double ts = o.time.ts, tbar = o.time.tbar;
   const int M = o.time.TicksPerPeriod();
   const double tol = 1e-12 * tbar;
@@ -199,8 +210,14 @@ class ServoLoop {
   ServoLoop(const PeriodPlan& plan, const std::vector<Eigen::Vector3d>& points_Cs,
             const ServoOptions& o, PoseSource* source, Plant* plant, TickObserver* observer,
             CentreSink* centres)
-      : plan_(plan), points_Cs_(points_Cs), o_(o), source_(source), plant_(plant),
-        observer_(observer), centres_(centres), class_exp_(plan.classes.size()) {}
+      : plan_(plan),
+        points_Cs_(points_Cs),
+        o_(o),
+        source_(source),
+        plant_(plant),
+        observer_(observer),
+        centres_(centres),
+        class_exp_(plan.classes.size()) {}
 
   RunResult Run(const Pose& X_CsC0);
 
@@ -351,7 +368,8 @@ bool ServoLoop::AdvanceSegment(const Segment& s, double t0, bool use_cache) {
   // equal pieces integrate to bit-identical motions.
   const double tau = use_cache ? plan_.classes[s.cls].dur : s.dur;
   const PlantFault fault = plant_->Advance(v, w, tau);
-  if (NeedsOdometry()) odometry_ = odometry_ * (use_cache ? class_exp_[s.cls] : Pose::Exp(v, w, tau));
+  if (NeedsOdometry())
+    odometry_ = odometry_ * (use_cache ? class_exp_[s.cls] : Pose::Exp(v, w, tau));
   if (fault != PlantFault::kNone) {
     r_.status = fault == PlantFault::kJointLimit ? RunStatus::kJointLimit
                 : fault == PlantFault::kSingular ? RunStatus::kSingular
@@ -383,7 +401,8 @@ void ServoLoop::EmitCentre(bool tick) {
   const Eigen::Vector2d p_est = o_.record_estimates ? EstimatedCentre() : Eigen::Vector2d(nan, nan);
   if (o_.keep_centres) {
     (tick ? r_.p_ticks : r_.p_samples).push_back(p);
-    if (o_.record_estimates) (tick ? r_.p_ticks_estimated : r_.p_samples_estimated).push_back(p_est);
+    if (o_.record_estimates)
+      (tick ? r_.p_ticks_estimated : r_.p_samples_estimated).push_back(p_est);
   }
   if (centres_ != nullptr) {
     if (tick) {
@@ -457,8 +476,7 @@ RunResult ServoLoop::Run(const Pose& X_CsC0) {
 
 RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelSchedule& sw,
                    const std::vector<Eigen::Vector3d>& points_Cs, const ServoOptions& o,
-                   PoseSource* source, TickObserver* observer, Plant* plant,
-                   CentreSink* centres) {
+                   PoseSource* source, TickObserver* observer, Plant* plant, CentreSink* centres) {
   const std::string problem = o.Validate();
   if (!problem.empty()) throw InputError("servo options: " + problem);
   const int M = o.time.TicksPerPeriod();

@@ -18,11 +18,10 @@
 //    measurement propagated with the twists commanded since its capture.
 // A measurement captured at t is used from t + latency_frames·T̄ on. Before the first one
 // arrives the camera is held still.
+#include <Eigen/Core>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "control/plant.h"
 #include "control/schedule.h"
@@ -159,9 +158,9 @@ Eigen::Vector2d FeatureCentre(const Pose& X_CsC, const std::vector<Eigen::Vector
 // `centres`, if given, receives every centre as it is produced.
 // Throws InputError on invalid options.
 RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& schedule_v,
-                   const ChannelSchedule& schedule_w,
-                   const std::vector<Eigen::Vector3d>& points_Cs, const ServoOptions& options,
-                   PoseSource* source, TickObserver* observer = nullptr, Plant* plant = nullptr,
+                   const ChannelSchedule& schedule_w, const std::vector<Eigen::Vector3d>& points_Cs,
+                   const ServoOptions& options, PoseSource* source,
+                   TickObserver* observer = nullptr, Plant* plant = nullptr,
                    CentreSink* centres = nullptr);
 
 }  // namespace pulsevs::control

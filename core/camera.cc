@@ -10,14 +10,12 @@ std::string PinholeCamera::Validate() const {
   if (width <= 0 || height <= 0) {
     os << "image_width and image_height must be positive, got " << width << "x" << height;
   } else if (!(std::isfinite(fx) && fx > 0) || !(std::isfinite(fy) && fy > 0)) {
-    os << "camera_matrix focal lengths must be finite and positive, got fx=" << fx
-       << " fy=" << fy;
+    os << "camera_matrix focal lengths must be finite and positive, got fx=" << fx << " fy=" << fy;
   } else if (!std::isfinite(cx) || !std::isfinite(cy)) {
     os << "camera_matrix principal point must be finite, got cx=" << cx << " cy=" << cy;
   } else if (distortion_model != "plumb_bob" && distortion_model != "radtan" &&
              distortion_model != "none") {
-    os << "distortion_model must be plumb_bob, radtan or none, got '" << distortion_model
-       << "'";
+    os << "distortion_model must be plumb_bob, radtan or none, got '" << distortion_model << "'";
   } else {
     for (double k : distortion) {
       if (!std::isfinite(k)) {

@@ -10,7 +10,7 @@ namespace pulsevs {
 struct Image8 {
   int width = 0;
   int height = 0;
-  int channels = 1;  // 1 = gray, 3 = RGB
+  int channels = 1;                // 1 = gray, 3 = RGB
   std::vector<std::uint8_t> data;  // width * height * channels bytes
 
   void Resize(int w, int h, int c = 1) {

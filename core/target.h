@@ -5,10 +5,9 @@
 // origin; the printed face is seen from the −z side, so X_CT = (I, (0, 0, D)) is the
 // fronto-parallel view at distance D. In the target frame +x is "right" and +y "down" on
 // the printed face as the camera sees it at that pose.
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace pulsevs {
 

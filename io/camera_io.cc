@@ -7,8 +7,8 @@
 namespace pulsevs::io {
 namespace {
 
-std::vector<double> MatrixData(const YamlMap& root, const std::string& key, int rows,
-                               int cols_min, int cols_max) {
+std::vector<double> MatrixData(const YamlMap& root, const std::string& key, int rows, int cols_min,
+                               int cols_max) {
   const YamlMap m = root.GetMap(key);
   const int r = m.GetInt("rows", rows);
   const int c = m.GetInt("cols", cols_min);
@@ -32,8 +32,10 @@ PinholeCamera LoadCamera(const std::string& path) {
   PinholeCamera cam;
   cam.width = root.GetInt("image_width");
   cam.height = root.GetInt("image_height");
-  if (cam.width <= 0) root.Fail("image_width", "expected a positive size, got " + std::to_string(cam.width));
-  if (cam.height <= 0) root.Fail("image_height", "expected a positive size, got " + std::to_string(cam.height));
+  if (cam.width <= 0)
+    root.Fail("image_width", "expected a positive size, got " + std::to_string(cam.width));
+  if (cam.height <= 0)
+    root.Fail("image_height", "expected a positive size, got " + std::to_string(cam.height));
   root.GetString("camera_name", "");
   const std::vector<double> K = MatrixData(root, "camera_matrix", 3, 3, 3);
   if (K[1] != 0.0 || K[3] != 0.0 || K[6] != 0.0 || K[7] != 0.0 || K[8] != 1.0) {

@@ -21,8 +21,7 @@ void BeginRead(const std::string& path, const std::string& bytes, png_image* ima
     throw InputError(path + ": cannot read as PNG (" + why + ")");
   }
   if (image->width == 0 || image->height == 0 || image->width > kMaxPngSide ||
-      image->height > kMaxPngSide ||
-      std::uint64_t{image->width} * image->height > kMaxPngPixels) {
+      image->height > kMaxPngSide || std::uint64_t{image->width} * image->height > kMaxPngPixels) {
     const std::string size = std::to_string(image->width) + "x" + std::to_string(image->height);
     png_image_free(image);
     throw InputError(path + ": PNG of " + size + " pixels, expected 1 to " +

@@ -7,8 +7,8 @@
 namespace pulsevs::io {
 
 struct ProgramResult {
-  int exit_status = -1;  // the program's exit status; -1 if it did not exit normally
-  int signal = 0;        // the signal that ended it, if any
+  int exit_status = -1;          // the program's exit status; -1 if it did not exit normally
+  int signal = 0;                // the signal that ended it, if any
   std::string Describe() const;  // "exit status 3", "killed by signal 9"
 };
 

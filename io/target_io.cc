@@ -116,14 +116,16 @@ TargetFeature ReadFeature(const YamlMap& m, const std::string& key, std::string*
   if (kind == "disc") {
     f.kind = FeatureKind::kDisc;
     f.radius_m = m.GetDouble("radius");
-    if (!(f.radius_m > 0.0)) m.Fail("radius", "expected a positive disc radius, got " + Num(f.radius_m));
+    if (!(f.radius_m > 0.0))
+      m.Fail("radius", "expected a positive disc radius, got " + Num(f.radius_m));
   } else if (kind == "corner") {
     f.kind = FeatureKind::kCorner;
   } else {
     m.Fail("kind", "expected disc or corner, got '" + kind + "'");
   }
   const std::vector<double> p = m.GetDoubles("p");
-  if (p.size() != 3) m.Fail("p", "expected [x, y, z] in metres, got " + std::to_string(p.size()) + " values");
+  if (p.size() != 3)
+    m.Fail("p", "expected [x, y, z] in metres, got " + std::to_string(p.size()) + " values");
   f.p_TF_T = Eigen::Vector3d(p[0], p[1], p[2]);
   if (std::abs(p[2]) > kPlaneTol) {
     m.Fail("p", "z = " + Num(p[2]) + ": feature points must lie on the target plane z = 0");
@@ -238,9 +240,9 @@ void CheckMeshIsThePlate(const TargetAsset& a) {
   const double hw = 0.5 * t.plate_width_m, hh = 0.5 * t.plate_height_m;
   if (std::abs(b.xmin + hw) > kPlaneTol || std::abs(b.xmax - hw) > kPlaneTol ||
       std::abs(b.ymin + hh) > kPlaneTol || std::abs(b.ymax - hh) > kPlaneTol) {
-    throw InputError(a.mesh_path + ": mesh spans x [" + Num(b.xmin) + ", " + Num(b.xmax) +
-                     "] y [" + Num(b.ymin) + ", " + Num(b.ymax) + "] but " + a.yaml_path +
-                     " plate_size is " + Num(t.plate_width_m) + " x " + Num(t.plate_height_m) +
+    throw InputError(a.mesh_path + ": mesh spans x [" + Num(b.xmin) + ", " + Num(b.xmax) + "] y [" +
+                     Num(b.ymin) + ", " + Num(b.ymax) + "] but " + a.yaml_path + " plate_size is " +
+                     Num(t.plate_width_m) + " x " + Num(t.plate_height_m) +
                      " centred on the origin");
   }
   auto check_on_plate = [&](const std::vector<TargetFeature>& list, const char* key) {
@@ -269,8 +271,8 @@ void ReadTextureSize(const std::vector<int>& tex_size, TargetAsset* a) {
   if (s.width <= 0 || s.height <= 0) {
     throw InputError(a->texture_path + ": texture has a zero image size");
   }
-  if (!tex_size.empty() && (tex_size.size() != 2 || tex_size[0] != s.width ||
-                            tex_size[1] != s.height)) {
+  if (!tex_size.empty() &&
+      (tex_size.size() != 2 || tex_size[0] != s.width || tex_size[1] != s.height)) {
     throw InputError(a->yaml_path + ": texture_size does not match " + a->texture_path + " (" +
                      std::to_string(s.width) + "x" + std::to_string(s.height) + ")");
   }

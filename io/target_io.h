@@ -23,9 +23,9 @@ namespace pulsevs::io {
 
 struct TargetAsset {
   PlanarTarget target;
-  std::string dir;           // folder of target.yaml
+  std::string dir;  // folder of target.yaml
   std::string yaml_path;
-  std::string mesh_path;     // absolute or relative to the working directory
+  std::string mesh_path;  // absolute or relative to the working directory
   std::string texture_path;
   int texture_width = 0, texture_height = 0;
   // Texture level-of-detail bias to render this print with (mip levels; `lod_bias` key,

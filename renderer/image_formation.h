@@ -29,8 +29,8 @@ class ImageFormationPass {
   std::vector<float> kernel_;  // w[0..r], symmetric
   std::vector<float> normal_;  // 4096 standard-normal quantiles (× σ), (k + 0.5) / 4096
   std::vector<std::int32_t> normal_int_;  // the same rounded to gray levels (no-blur path)
-  std::vector<float> tmp_;     // horizontally blurred frame
-  std::vector<float> row_;     // one output row before response and noise
+  std::vector<float> tmp_;                // horizontally blurred frame
+  std::vector<float> row_;                // one output row before response and noise
   std::vector<std::uint16_t> noise_idx_;  // one row's indices into the normal table
   // Per row of the input: its first pixel's value and the span [a, b] of other values.
   std::vector<int> row_z_, row_a_, row_b_;

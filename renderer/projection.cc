@@ -1,9 +1,8 @@
 #include "renderer/projection.h"
 
-#include <cmath>
-
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <cmath>
 
 namespace pulsevs::renderer {
 
@@ -19,7 +18,6 @@ Eigen::Matrix4d GlProjection(const PinholeCamera& camera, double near_m, double 
   P(3, 2) = 1.0;
   return P;
 }
-
 
 bool ImageEllipse::Contains(double u, double v, double margin_px) const {
   if (!valid) return false;

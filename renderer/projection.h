@@ -26,11 +26,11 @@ Eigen::Matrix4d GlProjection(const PinholeCamera& camera, double near_m, double 
 // infinity): (C*(0,2), C*(1,2)) / C*(2,2). Under perspective it is NOT the projection of
 // the disc's centre (the offset grows with the radius squared).
 struct ImageEllipse {
-  Eigen::Matrix3d conic;    // point conic, x^T conic x < 0 inside the ellipse
-  Eigen::Vector2d centre;   // ellipse centre, pixels
-  Eigen::Vector2d axes;     // semi-axes (major, minor), pixels
-  double angle_rad = 0.0;   // direction of the major axis from +u towards +v
-  bool valid = false;       // false if the circle does not image to a finite ellipse
+  Eigen::Matrix3d conic;   // point conic, x^T conic x < 0 inside the ellipse
+  Eigen::Vector2d centre;  // ellipse centre, pixels
+  Eigen::Vector2d axes;    // semi-axes (major, minor), pixels
+  double angle_rad = 0.0;  // direction of the major axis from +u towards +v
+  bool valid = false;      // false if the circle does not image to a finite ellipse
   // True for pixel (u, v) inside the ellipse grown by `margin_px` along its axes.
   bool Contains(double u, double v, double margin_px = 0.0) const;
 };

@@ -21,21 +21,32 @@
 namespace pulsevs::renderer {
 namespace {
 
-
 const char* EglErrorName(EGLint e) {
   switch (e) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
-    default: return "EGL error";
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE:
+      return "EGL_BAD_SURFACE";
+    default:
+      return "EGL error";
   }
 }
 
@@ -111,9 +122,12 @@ EglPlatform ParseEglPlatform(const std::string& name) {
 
 const char* EglPlatformName(EglPlatform p) {
   switch (p) {
-    case EglPlatform::kSurfaceless: return "surfaceless";
-    case EglPlatform::kDevice: return "device";
-    case EglPlatform::kAuto: break;
+    case EglPlatform::kSurfaceless:
+      return "surfaceless";
+    case EglPlatform::kDevice:
+      return "device";
+    case EglPlatform::kAuto:
+      break;
   }
   return "auto";
 }
@@ -138,8 +152,7 @@ std::string ImageFormation::Validate() const {
 std::string RendererOptions::Validate() const {
   std::ostringstream os;
   if (!(std::isfinite(near_m) && near_m > 0.0 && std::isfinite(far_m) && far_m > near_m)) {
-    os << "clipping planes must satisfy 0 < near < far, got near=" << near_m
-       << " far=" << far_m;
+    os << "clipping planes must satisfy 0 < near < far, got near=" << near_m << " far=" << far_m;
   } else if (background_gray < 0 || background_gray > 255) {
     os << "background gray must be in 0..255, got " << background_gray;
   } else if (!(std::isfinite(lod_bias) && std::abs(lod_bias) <= 4.0)) {
@@ -169,8 +182,8 @@ struct Renderer::Impl {
   int fb_samples = 0;
   GLuint out_fbo = 0, out_rb = 0;    // R8, read back
   GLuint msaa_fbo = 0, msaa_rb = 0;  // multisampled R8 scene, resolved into out_fbo
-  bool read_red = true;                  // GL_RED/GL_UNSIGNED_BYTE readable
-  std::vector<std::uint8_t> rgba;        // fallback readback buffer
+  bool read_red = true;              // GL_RED/GL_UNSIGNED_BYTE readable
+  std::vector<std::uint8_t> rgba;    // fallback readback buffer
 
   // Image formation after readback (blur, exposure, contrast, noise), on the CPU.
   std::unique_ptr<internal::ImageFormationPass> formation;
@@ -607,8 +620,7 @@ void Renderer::LoadTarget(const std::string& mesh_path, const Image8& tex,
   const GLenum err = glGetError();
   if (err != GL_NO_ERROR) {
     std::ostringstream os;
-    os << texture_path << ": uploading the texture failed (GL error 0x" << std::hex << err
-       << ")";
+    os << texture_path << ": uploading the texture failed (GL error 0x" << std::hex << err << ")";
     throw RendererError(os.str());
   }
 }

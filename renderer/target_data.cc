@@ -1,6 +1,5 @@
 #include "renderer/target_data.h"
 
-
 #include <assimp/cimport.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -53,8 +52,7 @@ MeshData LoadMesh(const std::string& path) {
   // aiProcess_FlipUVs: OBJ/glTF put t = 0 at the image's bottom row; we upload the texture
   // top row first, so t is flipped to 0 on the top row.
   std::unique_ptr<const aiScene, void (*)(const aiScene*)> scene(
-      aiImportFile(path.c_str(), aiProcess_Triangulate | aiProcess_FlipUVs |
-                                     aiProcess_SortByPType),
+      aiImportFile(path.c_str(), aiProcess_Triangulate | aiProcess_FlipUVs | aiProcess_SortByPType),
       aiReleaseImport);
   if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
     throw InputError(path + ": malformed target mesh (assimp: " + aiGetErrorString() + ")");

@@ -1,7 +1,6 @@
 #include "sim/annotate.h"
 
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
@@ -63,8 +62,8 @@ void Annotation::Ellipse(const Eigen::Vector2d& centre, const Eigen::Vector2d& a
   cv::Mat m = View(&rgb_);
   const cv::Size size(static_cast<int>(std::lround(axes.x() * (1 << kShift))),
                       static_cast<int>(std::lround(axes.y() * (1 << kShift))));
-  cv::ellipse(m, Sub(centre), size, angle_rad * 180.0 / M_PI, 0.0, 360.0, Colour(c), 1,
-              cv::LINE_AA, kShift);
+  cv::ellipse(m, Sub(centre), size, angle_rad * 180.0 / M_PI, 0.0, 360.0, Colour(c), 1, cv::LINE_AA,
+              kShift);
 }
 
 void Annotation::Text(const Eigen::Vector2d& origin, const std::string& text, Rgb c) {

@@ -3,10 +3,9 @@
 // marks drawn over it (OpenCV). The one annotator of the project: the loop's image dumps
 // and `pulsevs render --overlay` draw with it. Coordinates are pixels, OpenCV convention
 // (the centre of pixel (0, 0) at (0, 0)).
+#include <Eigen/Core>
 #include <cstdint>
 #include <string>
-
-#include <Eigen/Core>
 
 #include "core/image.h"
 
@@ -26,8 +25,7 @@ class Annotation {
   void Square(const Eigen::Vector2d& p, double half, Rgb c);
   void Circle(const Eigen::Vector2d& centre, double radius, Rgb c);
   // Semi-axes (a, b) along the directions at angle_rad and angle_rad + π/2.
-  void Ellipse(const Eigen::Vector2d& centre, const Eigen::Vector2d& axes, double angle_rad,
-               Rgb c);
+  void Ellipse(const Eigen::Vector2d& centre, const Eigen::Vector2d& axes, double angle_rad, Rgb c);
   // A one-line label, its baseline starting at `origin`.
   void Text(const Eigen::Vector2d& origin, const std::string& text, Rgb c);
 

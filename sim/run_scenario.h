@@ -3,10 +3,9 @@
 // outputs need. Shared by `pulsevs run`, `pulsevs sweep` and `pulsevs bench loop`.
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "control/experiment.h"
 #include "sim/run_output.h"
@@ -24,9 +23,9 @@ struct VisionLoopCache {
 
 struct RunRequest {
   ScenarioFile scenario;
-  std::string out_dir;   // image dumps go to out_dir/images
-  bool traces = true;    // keep per-tick traces and per-frame logs
-  bool progress = false; // a progress line on stderr
+  std::string out_dir;               // image dumps go to out_dir/images
+  bool traces = true;                // keep per-tick traces and per-frame logs
+  bool progress = false;             // a progress line on stderr
   VisionLoopCache* loops = nullptr;  // optional: reuse this worker's loop
 };
 
@@ -35,8 +34,8 @@ struct RunOutcome {
   Pose X0;
   double wall_s = 0.0, simulated_s = 0.0, real_time_factor = 0.0;
   double render_s = 0.0, vision_s = 0.0;
-  std::string gl_renderer;          // vision runs
-  std::string field_of_view_note;   // set when true features left the image
+  std::string gl_renderer;                                 // vision runs
+  std::string field_of_view_note;                          // set when true features left the image
   std::map<std::string, std::vector<FrameRecord>> frames;  // per mode (vision runs)
   std::map<std::string, int> frames_out_of_view;
   std::shared_ptr<TraceSet> traces;

@@ -9,8 +9,8 @@
 #include "control/servo.h"
 #include "core/error.h"
 #include "core/random.h"
-#include "renderer/projection.h"
 #include "io/png_io.h"
+#include "renderer/projection.h"
 #include "sim/annotate.h"
 #include "sim/render.h"
 
@@ -18,12 +18,18 @@ namespace pulsevs::sim {
 
 const char* ToString(FrameStatus s) {
   switch (s) {
-    case FrameStatus::kOk: return "ok";
-    case FrameStatus::kAmbiguous: return "ambiguous";
-    case FrameStatus::kTooFewFeatures: return "too_few_features";
-    case FrameStatus::kLost: return "lost";
-    case FrameStatus::kFailed: return "failed";
-    case FrameStatus::kDropped: return "dropped";
+    case FrameStatus::kOk:
+      return "ok";
+    case FrameStatus::kAmbiguous:
+      return "ambiguous";
+    case FrameStatus::kTooFewFeatures:
+      return "too_few_features";
+    case FrameStatus::kLost:
+      return "lost";
+    case FrameStatus::kFailed:
+      return "failed";
+    case FrameStatus::kDropped:
+      return "dropped";
   }
   return "?";
 }
@@ -56,20 +62,24 @@ std::uint64_t SubSeed(std::uint64_t seed, std::uint64_t stream) {
 
 FrameStatus FromVision(vision::Status s) {
   switch (s) {
-    case vision::Status::kOk: return FrameStatus::kOk;
-    case vision::Status::kAmbiguous: return FrameStatus::kAmbiguous;
-    case vision::Status::kTooFewFeatures: return FrameStatus::kTooFewFeatures;
-    case vision::Status::kLost: return FrameStatus::kLost;
-    case vision::Status::kFailed: return FrameStatus::kFailed;
+    case vision::Status::kOk:
+      return FrameStatus::kOk;
+    case vision::Status::kAmbiguous:
+      return FrameStatus::kAmbiguous;
+    case vision::Status::kTooFewFeatures:
+      return FrameStatus::kTooFewFeatures;
+    case vision::Status::kLost:
+      return FrameStatus::kLost;
+    case vision::Status::kFailed:
+      return FrameStatus::kFailed;
   }
   return FrameStatus::kFailed;
 }
 
 }  // namespace
 
-VisionLoop::VisionLoop(const io::TargetAsset& asset, const PinholeCamera& camera,
-                       const Pose& X_CsT, const VisionLoopOptions& options,
-                       const renderer::RendererOptions& ropt)
+VisionLoop::VisionLoop(const io::TargetAsset& asset, const PinholeCamera& camera, const Pose& X_CsT,
+                       const VisionLoopOptions& options, const renderer::RendererOptions& ropt)
     : target_(asset.target),
       camera_(camera),
       X_CsT_(X_CsT),
@@ -125,8 +135,8 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
   control::Measurement m;
   m.t_capture = t;
   // The drop decision is drawn for every frame, so drops do not shift the noise stream.
-  const bool dropped = std::uniform_real_distribution<double>(0.0, 1.0)(rng_) <
-                       options_.drop_probability;
+  const bool dropped =
+      std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < options_.drop_probability;
   const Pose X_CT_true = X_CsC_true.inverse() * X_CsT_;
   for (const TargetFeature& tf : target_.features) {
     const Eigen::Vector3d p_C = X_CT_true * tf.p_TF_T;
@@ -210,8 +220,8 @@ void VisionLoop::Dump(const FrameRecord& f, const vision::VisionResult& vr) {
     a.Line(camera_.ToPixel(trail_[i - 1]), camera_.ToPixel(trail_[i]), {255, 220, 0});
   }
   char label[160];
-  std::snprintf(label, sizeof label, "%s  frame %d  t=%.2f s  %s", run_name_.c_str(), f.index,
-                f.t, ToString(f.status));
+  std::snprintf(label, sizeof label, "%s  frame %d  t=%.2f s  %s", run_name_.c_str(), f.index, f.t,
+                ToString(f.status));
   a.Text({8, 18}, label, {255, 140, 0});
   char name[128];
   std::snprintf(name, sizeof name, "/%s_%05d.png", run_name_.c_str(), f.index);

@@ -7,9 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "renderer/renderer.h"
 #include "io/camera_io.h"
 #include "io/target_io.h"
+#include "renderer/renderer.h"
 #include "sim/render.h"
 #include "sim/stats.h"
 #include "vision/pipeline.h"

@@ -30,8 +30,7 @@ void BM_RunPerTick(benchmark::State& state) {
   const PoseRefresh refresh = static_cast<PoseRefresh>(state.range(1));
   ExperimentOptions o;
   const Pose X0 = PaperInitialPose({10, 60, 180}, o.depth_m);
-  const GainTuning g = TuneGains(X0.translation().norm(), X0.ThetaU().norm(),
-                                 GainTuningOptions{});
+  const GainTuning g = TuneGains(X0.translation().norm(), X0.ThetaU().norm(), GainTuningOptions{});
   const ChannelSchedule sv = ScheduleFor(mode, g.pulses_v, o);
   const ChannelSchedule sw = ScheduleFor(mode, g.pulses_w, o);
   ServoOptions so;

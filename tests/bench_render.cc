@@ -7,17 +7,16 @@
 #include <memory>
 #include <string>
 
-#include "renderer/renderer.h"
 #include "io/camera_io.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
+#include "renderer/renderer.h"
 
 namespace {
 
 using pulsevs::renderer::Renderer;
 
-void BM_Render(benchmark::State& state, const std::string& camera_file, int msaa,
-               bool post) {
+void BM_Render(benchmark::State& state, const std::string& camera_file, int msaa, bool post) {
   const std::string assets = std::string(PULSEVS_SOURCE_DIR) + "/assets";
   const pulsevs::PinholeCamera cam = pulsevs::io::LoadCamera(assets + "/cameras/" + camera_file);
   const pulsevs::io::TargetAsset t = pulsevs::io::LoadTarget("paper-dots", assets);
@@ -42,13 +41,21 @@ void BM_Render(benchmark::State& state, const std::string& camera_file, int msaa
 }
 
 BENCHMARK_CAPTURE(BM_Render, 640x480, "default-640x480.yaml", 0, false)
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_Render, 1280x960, "default-1280x960.yaml", 0, false)
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_Render, 640x480_msaa4, "default-640x480.yaml", 4, false)
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 BENCHMARK_CAPTURE(BM_Render, 640x480_blur_noise, "default-640x480.yaml", 0, true)
-    ->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 
 }  // namespace
 

@@ -1,15 +1,15 @@
 // Vision speed: pose estimation on synthetic correspondences, and detection + pose +
 // covariance on rendered 640x480 frames (cold: no prior; tracking: prior given, as in the
 // loop). Budgets (issue 4): paper-dots <= 0.15 ms, circle-grid <= 0.5 ms per frame.
+#include <benchmark/benchmark.h>
+
 #include <map>
 #include <memory>
 #include <random>
 
-#include <benchmark/benchmark.h>
-
-#include "renderer/renderer.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
+#include "renderer/renderer.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
 #include "vision/pose_study.h"
@@ -77,11 +77,16 @@ void BM_Pipeline(benchmark::State& state, const char* target, bool tracking) {
   }
 }
 BENCHMARK_CAPTURE(BM_Pipeline, paper_dots_cold, "paper-dots", false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Pipeline, paper_dots_tracking, "paper-dots", true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Pipeline, circle_grid_cold, "circle-grid", false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Pipeline, circle_grid_tracking, "circle-grid", true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Pipeline, checkerboard_cold, "checkerboard", false)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Pipeline, checkerboard_tracking, "checkerboard", true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Pipeline, paper_dots_tracking, "paper-dots", true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Pipeline, circle_grid_cold, "circle-grid", false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Pipeline, circle_grid_tracking, "circle-grid", true)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Pipeline, checkerboard_cold, "checkerboard", false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Pipeline, checkerboard_tracking, "checkerboard", true)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace pulsevs::vision

@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "tests/test_util.h"
 #include "io/png_io.h"
+#include "tests/test_util.h"
 
 namespace {
 
@@ -66,7 +66,7 @@ TEST(CmdRender, WritesPngAndOverlay) {
   EXPECT_EQ(img.row(160)[240], 0);    // disc (−,−) at (240, 160)
   const std::string ov = (kTmp / "ov.png").string();
   ASSERT_EQ(RunPulsevs("render --case 60,10,180 --camera " + Camera("cam.yaml", 160, "0") +
-                " --overlay --noise 2 --blur 0.8 --out " + ov)
+                       " --overlay --noise 2 --blur 0.8 --out " + ov)
                 .status,
             0);
   EXPECT_EQ(pulsevs::io::ReadPngSize(ov).width, 160);

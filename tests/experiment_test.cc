@@ -1,10 +1,10 @@
 // The paper's Tables 1-2 with the ideal pose (method spec §7).
 #include "control/experiment.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <gtest/gtest.h>
 
 namespace pulsevs::control {
 namespace {

@@ -1,14 +1,13 @@
 // io/file.h: inputs only from regular files of bounded size, outputs only over files.
 #include "io/file.h"
 
+#include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "tests/test_util.h"
 
@@ -78,8 +77,9 @@ TEST(WriteFileAtomic, NeverReplacesWhatIsNotAFile) {
             std::string::npos);
   EXPECT_TRUE(fs::is_directory(d));
   EXPECT_EQ(ErrorOf([] { WriteFileAtomic("", "x"); }), "expected an output file path, got ''");
-  EXPECT_NE(ErrorOf([] { WriteFileAtomic("/nonexistent/dir/out.csv", "x"); })
-                .find("/nonexistent/dir/out.csv: cannot create a file beside it"),
+  EXPECT_NE(ErrorOf([] {
+              WriteFileAtomic("/nonexistent/dir/out.csv", "x");
+            }).find("/nonexistent/dir/out.csv: cannot create a file beside it"),
             std::string::npos);
 }
 

@@ -1,8 +1,8 @@
 #include "control/gain_tuning.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "control/experiment.h"
 #include "control/pbvs.h"
@@ -93,8 +93,7 @@ Arrival ArrivalTimes(const PaperCase& c, const TimeBase& time, PoseRefresh refre
   const ExperimentResult r = RunExperiment(o, PaperInitialPose(c, o.depth_m), hooks);
   EXPECT_GT(obs.t_v, 0.0);
   EXPECT_GT(obs.t_w, 0.0);
-  return {obs.t_v, obs.t_w, r.tuning.duty_v, r.tuning.duty_w, r.tuning.weight_v,
-          r.tuning.weight_w};
+  return {obs.t_v, obs.t_w, r.tuning.duty_v, r.tuning.duty_w, r.tuning.weight_v, r.tuning.weight_w};
 }
 
 TEST(GainTuning, BothErrorNormsReachTheThresholdWithinOneVisionPeriod) {

@@ -8,8 +8,8 @@
 #include <random>
 
 #include "robot/arm_model.h"
-#include "test_util.h"
 #include "sim/robot_file.h"
+#include "test_util.h"
 
 namespace pulsevs::control {
 namespace {
@@ -18,7 +18,8 @@ using robot::ArmModel;
 using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
 std::shared_ptr<const ArmModel> LoadArm(const std::string& name) {
-  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name + "/robot.yaml");
+  return sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/" + name +
+                           "/robot.yaml");
 }
 
 Vector6d RandomTwist(std::mt19937_64& rng) {

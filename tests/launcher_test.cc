@@ -2,13 +2,12 @@
 // loading the engine, with the same text the engine prints; everything else reaches the
 // engine (lib/libpulsevs_cli.so).
 #include <dlfcn.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <iostream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "tests/test_util.h"
 

@@ -12,10 +12,10 @@
 
 #include "control/pbvs.h"
 #include "core/error.h"
-#include "tests/test_util.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
 #include "sim/run_scenario.h"
+#include "tests/test_util.h"
 
 namespace pulsevs::sim {
 namespace {
@@ -66,8 +66,8 @@ void ExpectFiniteOutputs(const RunOutcome& r) {
 }
 
 TEST(Loop, ShortPaperCaseConvergesWithVisionInTheLoop) {
-  ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain,
-                                                  control::Modulation::kPfm});
+  ScenarioFile sc =
+      VisionScenario({10, 10, 30}, {control::Modulation::kGain, control::Modulation::kPfm});
   sc.vision->noise_sigma = 2.0;
   const RunOutcome r = RunQuiet(sc);
   ASSERT_TRUE(r.experiment.has_estimates);

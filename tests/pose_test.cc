@@ -1,9 +1,9 @@
 #include "core/pose.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <random>
-
-#include <gtest/gtest.h>
 
 #include "core/error.h"
 
@@ -20,9 +20,8 @@ std::vector<Vector3d> EdgeRotationVectors() {
   std::vector<Vector3d> out;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
-  const double angles[] = {0.0,         1e-12,          1e-8,      1e-5,      1e-3,
-                           0.05,        0.5,            2.0,       M_PI - 1e-3, M_PI - 1e-6,
-                           M_PI - 1e-8, M_PI - 1e-10, M_PI};
+  const double angles[] = {0.0, 1e-12,       1e-8,        1e-5,        1e-3,         0.05, 0.5,
+                           2.0, M_PI - 1e-3, M_PI - 1e-6, M_PI - 1e-8, M_PI - 1e-10, M_PI};
   for (double th : angles) {
     for (int k = 0; k < 8; ++k) {
       Vector3d u(U(rng), U(rng), U(rng));
@@ -65,8 +64,9 @@ TEST(ThetaU, AtExactlyPiTheAxisIsDeterministic) {
   const Vector3d u = Vector3d(-0.3, 0.8, -0.2).normalized();
   const Matrix3d R = 2.0 * u * u.transpose() - Matrix3d::Identity();  // exact half-turn
   // Same for the matrix written from −u (identical up to round-off).
-  EXPECT_LT((ThetaUFromRotation(2.0 * (-u) * (-u).transpose() - Matrix3d::Identity()) -
-             M_PI * u).norm(), 1e-14);
+  EXPECT_LT(
+      (ThetaUFromRotation(2.0 * (-u) * (-u).transpose() - Matrix3d::Identity()) - M_PI * u).norm(),
+      1e-14);
   const Vector3d expected = M_PI * u;  // its largest component (0.8) is positive
   EXPECT_LT((ThetaUFromRotation(R) - expected).norm(), 1e-14);
   // Perturb the antisymmetric part at round-off level, both signs: same answer.
@@ -77,8 +77,8 @@ TEST(ThetaU, AtExactlyPiTheAxisIsDeterministic) {
     EXPECT_LT((ThetaUFromRotation(Rp) - expected).norm(), 1e-12) << eps;
   }
   // The paper's φ_Z = 180° cases: rotation about an in-plane axis, then a half-turn about z.
-  const Matrix3d Rpaper = RotationFromThetaU(Vector3d(0.2, 1.1, 0.0)) *
-                          RotationFromThetaU(Vector3d(0.0, 0.0, M_PI));
+  const Matrix3d Rpaper =
+      RotationFromThetaU(Vector3d(0.2, 1.1, 0.0)) * RotationFromThetaU(Vector3d(0.0, 0.0, M_PI));
   const Vector3d tu = ThetaUFromRotation(Rpaper);
   EXPECT_NEAR(tu.norm(), M_PI, 1e-7);
   Eigen::Index imax = 0;
@@ -124,7 +124,9 @@ TEST(Pose, ExpMatchesNumericalIntegrationOfTheBodyTwist) {
   const double h = 1.0 / n;
   for (int i = 0; i < n; ++i) {
     // RK4 on (R, p): Ṙ = R[w]x, ṗ = R v.
-    auto f = [&](const Matrix3d& Ri) { return std::pair{Matrix3d(Ri * Skew(w)), Vector3d(Ri * v)}; };
+    auto f = [&](const Matrix3d& Ri) {
+      return std::pair{Matrix3d(Ri * Skew(w)), Vector3d(Ri * v)};
+    };
     auto [k1R, k1p] = f(R);
     auto [k2R, k2p] = f(R + 0.5 * h * k1R);
     auto [k3R, k3p] = f(R + 0.5 * h * k2R);

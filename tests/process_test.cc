@@ -1,10 +1,10 @@
 // io/process.h: helper programs run from an argument vector, never through a shell.
 #include "io/process.h"
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "tests/test_util.h"
 
@@ -29,14 +29,15 @@ TEST(RunProgram, ArgumentsAreNeverShellCode) {
   fs::remove(hostile);
   fs::remove(d / "INJECTED");
   EXPECT_EQ(RunProgram({"/usr/bin/touch", hostile}).exit_status, 0);
-  EXPECT_TRUE(fs::exists(hostile));           // one file, named literally
-  EXPECT_FALSE(fs::exists(d / "INJECTED"));   // and no command was run
+  EXPECT_TRUE(fs::exists(hostile));          // one file, named literally
+  EXPECT_FALSE(fs::exists(d / "INJECTED"));  // and no command was run
   EXPECT_FALSE(fs::exists("INJECTED"));
 }
 
 TEST(RunProgram, AProgramThatCannotStartIsAnInputError) {
-  EXPECT_NE(test::ErrorOf([] { RunProgram({"/nonexistent/python3", "x"}); })
-                .find("/nonexistent/python3: cannot run"),
+  EXPECT_NE(test::ErrorOf([] {
+              RunProgram({"/nonexistent/python3", "x"});
+            }).find("/nonexistent/python3: cannot run"),
             std::string::npos);
   EXPECT_NE(test::ErrorOf([] { RunProgram({}); }), "");
 }

@@ -2,20 +2,20 @@
 // Runs on Mesa llvmpipe with no display (EGL surfaceless / device platform).
 #include "renderer/renderer.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
-
 #include "core/error.h"
-#include "renderer/projection.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
+#include "renderer/projection.h"
 
 namespace pulsevs::renderer {
 namespace {
@@ -44,8 +44,8 @@ std::vector<NamedPose> TestPoses(double d) {
       {"tilt60xy", MakePose(-0.0017, 0.0029, d,
                             Rot(60 * kDeg / std::sqrt(2.0), 60 * kDeg / std::sqrt(2.0), 0))},
       {"roll180", MakePose(0.0013, 0.0037, d, Rot(0, 0, 180 * kDeg))},
-      {"tilt60_roll180", MakePose(-0.0021, -0.0009, d, Rot(60 * kDeg, 10 * kDeg, 0) *
-                                                           Rot(0, 0, 180 * kDeg))},
+      {"tilt60_roll180",
+       MakePose(-0.0021, -0.0009, d, Rot(60 * kDeg, 10 * kDeg, 0) * Rot(0, 0, 180 * kDeg))},
   };
 }
 
@@ -107,8 +107,7 @@ CentreErrors DiscCentreErrors(const Image8& img, const io::TargetAsset& a, const
     const Eigen::Vector2d m = DarkCentroid(img, e, 2.0);
     s2 += (m - e.centre).squaredNorm();
     out.max_projected_offset =
-        std::max(out.max_projected_offset,
-                 (ProjectToPixel(X_CT, cam, f.p_TF_T) - e.centre).norm());
+        std::max(out.max_projected_offset, (ProjectToPixel(X_CT, cam, f.p_TF_T) - e.centre).norm());
     ++out.n;
   }
   out.rms = std::sqrt(s2 / out.n);
@@ -124,8 +123,8 @@ TEST(Projection, GlMatrixMatchesOpenCvPixels) {
   cam.cx = 321.3;
   cam.cy = 236.8;
   const Eigen::Matrix4d P = GlProjection(cam, 0.01, 100.0);
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.01, -0.02, 0.5),
-                                  Eigen::Vector3d(-0.1, 0.07, 1.3)}) {
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.01, -0.02, 0.5), Eigen::Vector3d(-0.1, 0.07, 1.3)}) {
     const Eigen::Vector4d c = P * p.homogeneous();
     const double xw = (c.x() / c.w() + 1.0) * 0.5 * cam.width;   // GL window x
     const double yw = (c.y() / c.w() + 1.0) * 0.5 * cam.height;  // GL window y
@@ -146,8 +145,8 @@ TEST(Projection, EllipseCentreIsTheDualConicCentre) {
   const Pose X0 = MakePose(0, 0, 0.5, Eigen::Matrix3d::Identity());
   const ImageEllipse e0 = ImageOfCircle(X0, cam, Eigen::Vector3d(0.05, -0.05, 0), 0.009);
   ASSERT_TRUE(e0.valid);
-  EXPECT_NEAR((e0.centre - ProjectToPixel(X0, cam, Eigen::Vector3d(0.05, -0.05, 0))).norm(),
-              0.0, 1e-9);
+  EXPECT_NEAR((e0.centre - ProjectToPixel(X0, cam, Eigen::Vector3d(0.05, -0.05, 0))).norm(), 0.0,
+              1e-9);
   EXPECT_NEAR(e0.axes.x(), 800 * 0.009 / 0.5, 1e-9);
   EXPECT_NEAR(e0.axes.y(), 800 * 0.009 / 0.5, 1e-9);
   // Tilted: points on the conic, and the centre is the midpoint of the images of the two
@@ -179,8 +178,7 @@ TEST_F(RendererTest, ReportsGlAndPlatform) {
   EXPECT_NE(i.gl_version.find("OpenGL ES 3"), std::string::npos) << i.gl_version;
 }
 
-class DiscCentreTest : public RendererTest,
-                       public ::testing::WithParamInterface<const char*> {};
+class DiscCentreTest : public RendererTest, public ::testing::WithParamInterface<const char*> {};
 
 TEST_P(DiscCentreTest, GrayCentroidsMatchAnalyticEllipseCentres) {
   const io::TargetAsset a = Load(GetParam());
@@ -196,8 +194,8 @@ TEST_P(DiscCentreTest, GrayCentroidsMatchAnalyticEllipseCentres) {
       // The test can tell the ellipse centre from the projected disc centre.
       EXPECT_GT(e.max_projected_offset, 0.05) << np.name;
     }
-    std::printf("%-12s %-15s rms %.4f px  (projected-centre offset up to %.3f px)\n",
-                GetParam(), np.name.c_str(), e.rms, e.max_projected_offset);
+    std::printf("%-12s %-15s rms %.4f px  (projected-centre offset up to %.3f px)\n", GetParam(),
+                np.name.c_str(), e.rms, e.max_projected_offset);
   }
 }
 
@@ -217,8 +215,7 @@ TEST_F(RendererTest, CheckerboardCornersMatchAnalyticProjection) {
       corners.emplace_back(static_cast<float>(p.x() + 0.6), static_cast<float>(p.y() - 0.7));
     }
     cv::cornerSubPix(m, corners, cv::Size(5, 5), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 200,
-                                      1e-5));
+                     cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 200, 1e-5));
     double s2 = 0.0;
     for (size_t i = 0; i < corners.size(); ++i) {
       const double du = corners[i].x - truth[i].x, dv = corners[i].y - truth[i].y;
@@ -231,7 +228,6 @@ TEST_F(RendererTest, CheckerboardCornersMatchAnalyticProjection) {
                 corners.size());
   }
 }
-
 
 // --- determinism, image formation, golden images, errors ---------------------------
 
@@ -318,9 +314,10 @@ TEST_F(RendererTest, ExposureContrastBlurAndMsaa) {
   Image8 base, img;
   R().Render(X, cam, &base);
   const Eigen::Vector2d disc = ProjectToPixel(X, cam, t.target.features[0].p_TF_T);
-  const int du = static_cast<int>(std::lround(disc.x())), dv = static_cast<int>(std::lround(disc.y()));
-  ASSERT_EQ(base.row(dv)[du], 0);       // ink
-  ASSERT_EQ(base.row(240)[320], 255);   // paper
+  const int du = static_cast<int>(std::lround(disc.x())),
+            dv = static_cast<int>(std::lround(disc.y()));
+  ASSERT_EQ(base.row(dv)[du], 0);      // ink
+  ASSERT_EQ(base.row(240)[320], 255);  // paper
   RendererOptions o;
   o.formation.exposure = 0.5;
   Renderer r(o);
@@ -406,8 +403,7 @@ TEST_P(GoldenTest, MatchesGoldenImage) {
   cam.cy = 59.5;
   Image8 img;
   R().Render(kGeneric, cam, &img);
-  const std::string path =
-      std::string(PULSEVS_SOURCE_DIR) + "/tests/golden/" + GetParam() + ".png";
+  const std::string path = std::string(PULSEVS_SOURCE_DIR) + "/tests/golden/" + GetParam() + ".png";
   const char* update = std::getenv("PULSEVS_UPDATE_GOLDEN");
   if (update != nullptr && std::string(update) == "1") {
     io::WritePng(path, img);
@@ -445,7 +441,7 @@ TEST_F(RendererTest, BadCamerasAndFilesAreInputErrors) {
   const Image8 tex = io::ReadPngGray(t.texture_path);
   EXPECT_THROW(R().LoadTarget("/nonexistent/plate.obj", tex), InputError);
   EXPECT_THROW(io::ReadPngGray("/nonexistent/texture.png"), InputError);
-  EXPECT_THROW(io::ReadPngGray(t.yaml_path), InputError);  // not a PNG
+  EXPECT_THROW(io::ReadPngGray(t.yaml_path), InputError);           // not a PNG
   EXPECT_THROW(R().LoadTarget(t.mesh_path, Image8{}), InputError);  // empty texture
   Image8 rgb;
   rgb.Resize(4, 4, 3);

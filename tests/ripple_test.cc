@@ -2,12 +2,12 @@
 // reference log that keeps a run of any length in bounded memory.
 #include "control/ripple.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "control/experiment.h"
 
@@ -71,8 +71,7 @@ TEST(Experiment, RunsKeepNoCentresWhateverTheirLength) {
   // does not grow with max_time_s.
   ExperimentOptions o;
   o.max_time_s = 4.0;
-  const ExperimentResult r =
-      RunExperiment(o, PaperInitialPose({10, 10, 100}, o.depth_m));
+  const ExperimentResult r = RunExperiment(o, PaperInitialPose({10, 10, 100}, o.depth_m));
   ASSERT_EQ(r.runs.size(), 3u);
   for (const ModeRun& m : r.runs) {
     EXPECT_EQ(m.result.ticks, 2000);

@@ -1,8 +1,8 @@
 #include "control/schedule.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "core/error.h"
 
@@ -36,8 +36,8 @@ double SampledMean(const ChannelSchedule& s) {
 
 TEST(ChannelSchedule, EveryModeAveragesToExactlyTheDuty) {
   const double lambda = 1.3;
-  for (Modulation m : {Modulation::kGain, Modulation::kPwm, Modulation::kPfm,
-                       Modulation::kPfmGrid}) {
+  for (Modulation m :
+       {Modulation::kGain, Modulation::kPwm, Modulation::kPfm, Modulation::kPfmGrid}) {
     for (int n = 1; n <= kM; ++n) {
       const ChannelSchedule s(m, lambda, n, kM, kTs);
       const double d = static_cast<double>(n) / kM;

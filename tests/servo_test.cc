@@ -1,8 +1,8 @@
 #include "control/servo.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "control/experiment.h"
 #include "control/pbvs.h"
@@ -93,8 +93,7 @@ double LineDeviation(double ts) {
 }
 
 TEST(Servo, EveryTickRefreshDeviatesFromTheStraightLineToFirstOrderInTs) {
-  const double d1 = LineDeviation(0.002), d2 = LineDeviation(0.001),
-               d4 = LineDeviation(0.0005);
+  const double d1 = LineDeviation(0.002), d2 = LineDeviation(0.001), d4 = LineDeviation(0.0005);
   EXPECT_GT(d1, 1e-6);
   EXPECT_NEAR(d1 / d2, 2.0, 0.2) << d1 << " " << d2;
   EXPECT_NEAR(d2 / d4, 2.0, 0.2) << d2 << " " << d4;
@@ -114,8 +113,8 @@ TEST(Servo, PredictWithAnIdealSensorEqualsEveryTickRefresh) {
   const RunResult c = RunServo(Start(), sv, sw, kPointsCs, o, &ideal);
   EXPECT_LT(PoseDistance(a.X_CsC_final, b.X_CsC_final), 1e-12);
   EXPECT_GT(PoseDistance(a.X_CsC_final, c.X_CsC_final), 1e-5);  // hold really differs
-  EXPECT_EQ(b.frames, 25);   // one capture per vision period
-  EXPECT_EQ(a.frames, 500);  // one per tick
+  EXPECT_EQ(b.frames, 25);                                      // one capture per vision period
+  EXPECT_EQ(a.frames, 500);                                     // one per tick
 }
 
 TEST(Servo, LatencyDelaysTheFirstMotionByWholeFrames) {

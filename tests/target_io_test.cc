@@ -2,6 +2,10 @@
 // asset files give InputError naming the file.
 #include "io/target_io.h"
 
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,15 +14,9 @@
 #include <sstream>
 #include <string>
 
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <gtest/gtest.h>
-
-#include "tests/test_util.h"
-
 #include "core/error.h"
 #include "io/png_io.h"
+#include "tests/test_util.h"
 
 namespace pulsevs::io {
 namespace {
@@ -59,8 +57,7 @@ TEST(TargetIo, ShippedTargetsLoad) {
   EXPECT_EQ(c.target.features[0].kind, FeatureKind::kCorner);
   // By folder and by YAML path too.
   EXPECT_EQ(LoadTarget(kAssets + "/targets/checkerboard").target.name, "checkerboard");
-  EXPECT_EQ(LoadTarget(kAssets + "/targets/checkerboard/target.yaml").target.name,
-            "checkerboard");
+  EXPECT_EQ(LoadTarget(kAssets + "/targets/checkerboard/target.yaml").target.name, "checkerboard");
 }
 
 // The texture's ink centroid around each disc is the feature point: texture and YAML agree.
@@ -106,8 +103,7 @@ TEST(TargetIo, CommittedAssetsMatchTheGenerator) {
     const std::string a = kAssets + "/targets/" + name, b = (out / name).string();
     EXPECT_EQ(ReadFile(a + "/target.yaml"), ReadFile(b + "/target.yaml")) << name;
     EXPECT_EQ(ReadFile(a + "/plate.obj"), ReadFile(b + "/plate.obj")) << name;
-    EXPECT_EQ(ReadPngGray(a + "/texture.png").data, ReadPngGray(b + "/texture.png").data)
-        << name;
+    EXPECT_EQ(ReadPngGray(a + "/texture.png").data, ReadPngGray(b + "/texture.png").data) << name;
   }
 }
 
@@ -115,10 +111,9 @@ TEST(TargetIo, CommittedAssetsMatchTheGenerator) {
 class BadAsset : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("pulsevs_bad_asset_" +
-                                        std::string(::testing::UnitTest::GetInstance()
-                                                        ->current_test_info()
-                                                        ->name()));
+    dir_ = fs::temp_directory_path() /
+           ("pulsevs_bad_asset_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     for (const char* f : {"target.yaml", "plate.obj", "texture.png"}) {
@@ -132,7 +127,9 @@ class BadAsset : public ::testing::Test {
     s.replace(at, from.size(), to);
     std::ofstream((dir_ / file).string(), std::ios::binary) << s;
   }
-  std::string Error() { return ErrorOf([&] { LoadTarget(dir_.string()); }); }
+  std::string Error() {
+    return ErrorOf([&] { LoadTarget(dir_.string()); });
+  }
   fs::path dir_;
 };
 
@@ -168,9 +165,9 @@ TEST_F(BadAsset, MissingMesh) {
 
 TEST_F(BadAsset, ZeroSizeTexture) {
   // A PNG whose IHDR says 0 x 0.
-  const unsigned char png[] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0, 13, 'I',
-                               'H', 'D', 'R', 0, 0, 0, 0, 0, 0, 0, 0, 8, 0, 0, 0, 0,
-                               0, 0, 0, 0};
+  const unsigned char png[] = {0x89, 'P', 'N', 'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0,
+                               13,   'I', 'H', 'D', 'R',  0,    0,    0,    0, 0, 0,
+                               0,    0,   8,   0,   0,    0,    0,    0,    0, 0, 0};
   std::ofstream((dir_ / "texture.png").string(), std::ios::binary)
       .write(reinterpret_cast<const char*>(png), sizeof(png));
   const std::string e = Error();

@@ -1,16 +1,16 @@
 // Detection + pipeline on rendered images (EGL renderer) and on images drawn here.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdio>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
 
-#include <gtest/gtest.h>
-#include <opencv2/imgproc.hpp>
-
 #include "core/target.h"
-#include "renderer/renderer.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
+#include "renderer/renderer.h"
 #include "vision/detector.h"
 #include "vision/pipeline.h"
 #include "vision/pose_study.h"
@@ -69,8 +69,9 @@ TEST_F(Rendered, PaperDotsNoiseFreeBias) {
     EXPECT_LE(e.head<3>().norm() * 1e3, 0.02) << e.transpose();
     EXPECT_LE(e.tail<3>().norm() / kDeg, 0.01) << e.transpose();
     // The same with a prior (tracking path).
-    const Pose prior = Pose::FromTranslationThetaU(X.translation() + Eigen::Vector3d(0.002, -0.001, 0.004),
-                                                   X.ThetaU() + Eigen::Vector3d(0.01, -0.01, 0.02));
+    const Pose prior =
+        Pose::FromTranslationThetaU(X.translation() + Eigen::Vector3d(0.002, -0.001, 0.004),
+                                    X.ThetaU() + Eigen::Vector3d(0.01, -0.01, 0.02));
     const VisionResult rt = vp.Estimate(img_, cam_, &prior);
     ASSERT_EQ(rt.status, Status::kOk) << rt.message;
     EXPECT_LE(PoseError(rt.X_CT, X).head<3>().norm() * 1e3, 0.02);
@@ -134,8 +135,9 @@ TEST_F(Rendered, RollOf180IsAssignedCorrectly) {
   const PlanarTarget t = Load("paper-dots");
   VisionPipeline vp(t);
   for (double roll : {180.0, 90.0, -90.0, 179.0}) {
-    const Pose X = Pose::FromTranslationThetaU({0.0, 0.0, 0.5}, Eigen::Vector3d(0, 0, roll) * kDeg) ;
-    const Pose Xt = Pose::FromTranslationThetaU({0.0, 0.0, 0.5}, Eigen::Vector3d(0.1, 0.1, 0)) * Pose::FromTranslationThetaU({0,0,0}, Eigen::Vector3d(0, 0, roll) * kDeg);
+    const Pose X = Pose::FromTranslationThetaU({0.0, 0.0, 0.5}, Eigen::Vector3d(0, 0, roll) * kDeg);
+    const Pose Xt = Pose::FromTranslationThetaU({0.0, 0.0, 0.5}, Eigen::Vector3d(0.1, 0.1, 0)) *
+                    Pose::FromTranslationThetaU({0, 0, 0}, Eigen::Vector3d(0, 0, roll) * kDeg);
     for (const Pose& P : {X, Xt}) {
       renderer_->Render(P, cam_, &img_);
       const VisionResult r = vp.Estimate(img_, cam_);
@@ -236,7 +238,8 @@ TEST_F(Rendered, CircleGridAndCheckerboard) {
   for (const char* name : {"circle-grid", "checkerboard"}) {
     const PlanarTarget t = Load(name);
     VisionPipeline vp(t);
-    const Pose X = Pose::FromTranslationThetaU({0.01, -0.01, 0.45}, Eigen::Vector3d(20, -15, 5) * kDeg);
+    const Pose X =
+        Pose::FromTranslationThetaU({0.01, -0.01, 0.45}, Eigen::Vector3d(20, -15, 5) * kDeg);
     renderer_->Render(X, cam_, &img_);
     const VisionResult r = vp.Estimate(img_, cam_);
     ASSERT_EQ(r.status, Status::kOk) << name << ": " << r.message;
@@ -260,7 +263,8 @@ TEST(Detector, DrawnEllipseCentroid) {
   const int shift = 8;
   const double cx = 300.37, cy = 211.81;
   m.setTo(230);
-  cv::ellipse(m, cv::Point(static_cast<int>(cx * (1 << shift)), static_cast<int>(cy * (1 << shift))),
+  cv::ellipse(m,
+              cv::Point(static_cast<int>(cx * (1 << shift)), static_cast<int>(cy * (1 << shift))),
               cv::Size(20 << shift, 13 << shift), 30.0, 0, 360, cv::Scalar(25), cv::FILLED,
               cv::LINE_AA, shift);
   const auto blobs = det.FindBlobs(im);

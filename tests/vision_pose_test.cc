@@ -1,9 +1,9 @@
 // Pose estimator: refined estimate at the Cramér–Rao bound, honest covariance, planar
 // ambiguity handling, degenerate input.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "core/target.h"
 #include "vision/pose_estimator.h"
@@ -88,8 +88,8 @@ TEST(PoseEstimatorTest, PriorDecidesAmbiguousCandidates) {
   const PoseEstimate free = est.Estimate(c, cam);
   ASSERT_EQ(free.num_candidates, 2);
   ASSERT_GT(RotationDistance(free.candidates[0], free.candidates[1]), 10 * kDeg);
-  const Pose wrong = RotationDistance(free.candidates[0], X) < 1e-6 ? free.candidates[1]
-                                                                   : free.candidates[0];
+  const Pose wrong =
+      RotationDistance(free.candidates[0], X) < 1e-6 ? free.candidates[1] : free.candidates[0];
   // Noise-free data still prefers the truth (χ² 0) unless the gap is below threshold.
   PoseEstimatorOptions o;
   o.ambiguity_chi2_gap = 1e6;  // treat as ambiguous: only the prior can decide
@@ -235,7 +235,8 @@ TEST(PoseEstimatorTest, RobustLossRejectsOneOutlierAmongMany) {
   PlanarTarget t;
   for (int r = 0; r < 5; ++r) {
     for (int k = 0; k < 7; ++k) {
-      t.features.push_back({Eigen::Vector3d(0.02 * (k - 3), 0.02 * (r - 2), 0), FeatureKind::kDisc, 0.0});
+      t.features.push_back(
+          {Eigen::Vector3d(0.02 * (k - 3), 0.02 * (r - 2), 0), FeatureKind::kDisc, 0.0});
     }
   }
   const PinholeCamera cam;

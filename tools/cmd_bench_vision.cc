@@ -11,7 +11,8 @@ void RegisterBenchVisionCommand(CLI::App& app) {
   auto args = std::make_shared<sim::BenchVisionOptions>();
   CLI::App* c = BenchCommand(app)->add_subcommand(
       "vision", "Detection + pose + covariance per rendered frame (JSON with median_ms)");
-  c->add_option("--target", args->target, "Target name under assets/targets")->capture_default_str();
+  c->add_option("--target", args->target, "Target name under assets/targets")
+      ->capture_default_str();
   c->add_option("--camera", args->camera, "Camera YAML; default: the built-in 640x480");
   c->add_option("--frames", args->frames, "Timed frames")->capture_default_str();
   c->add_option("--warmup", args->warmup, "Untimed frames first")->capture_default_str();

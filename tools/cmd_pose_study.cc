@@ -6,11 +6,11 @@
 #include <vector>
 
 #include "core/error.h"
-#include "tools/commands.h"
-#include "io/file.h"
 #include "io/camera_io.h"
+#include "io/file.h"
 #include "io/yaml_util.h"
 #include "sim/vision_study.h"
+#include "tools/commands.h"
 #include "vision/pose_study.h"
 
 namespace pulsevs::tools {

@@ -17,7 +17,7 @@ namespace {
 struct RenderArgs {
   std::string target = "paper-dots";
   std::string camera;
-  std::vector<double> pose;      // tx,ty,tz,rx,ry,rz: X_CT, m and θu rad
+  std::vector<double> pose;        // tx,ty,tz,rx,ry,rz: X_CT, m and θu rad
   std::vector<double> paper_case;  // φ_XF,φ_YF,φ_Z degrees
   double depth = 0.5;
   std::string platform = "auto";

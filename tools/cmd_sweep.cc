@@ -113,8 +113,7 @@ void RegisterSweepCommand(CLI::App& app) {
   cmd->callback([args] { RunSweepCommand(*args); });
 
   auto margs = std::make_shared<MergeArgs>();
-  CLI::App* merge =
-      Subcommand(app, "merge");
+  CLI::App* merge = Subcommand(app, "merge");
   merge->add_option("parts", margs->inputs, "results.csv files of the shards")->required();
   merge->add_option("--out", margs->out, "Merged CSV file")->required();
   merge->callback([margs] {

@@ -45,11 +45,10 @@ struct Spec {
   int tex_w, tex_h;
   std::vector<Disc> features;  // disc features (empty for checkerboards)
   std::vector<Disc> markers;
-  std::vector<Rect> squares;   // checkerboard ink
+  std::vector<Rect> squares;                       // checkerboard ink
   std::vector<std::pair<double, double>> corners;  // checkerboard inner corners
   int rows = 0, cols = 0;
 };
-
 
 // Area fraction of the texel [x0,x1]x[y0,y1] covered by the disc (integrated over 64 rows,
 // exact chord length in each).
@@ -101,7 +100,8 @@ void CheckAlignment(const Spec& s) {
     }
   }
   if (!bad.empty()) {
-    throw pulsevs::InputError(s.name + ": a " + bad + " is not aligned to the texel grid of mip level " +
+    throw pulsevs::InputError(s.name + ": a " + bad +
+                              " is not aligned to the texel grid of mip level " +
                               std::to_string(kAlignedLevels));
   }
 }
@@ -177,17 +177,18 @@ std::string Yaml(const Spec& s) {
   y += "grid: {rows: " + std::to_string(s.rows) + ", cols: " + std::to_string(s.cols) + "}\n";
   y += "features:\n";
   for (const Disc& d : s.features) {
-    y += "  - {kind: disc, p: [" + pulsevs::io::Num(d.x) + ", " + pulsevs::io::Num(d.y) + ", 0], radius: " + pulsevs::io::Num(d.r) +
-         "}\n";
+    y += "  - {kind: disc, p: [" + pulsevs::io::Num(d.x) + ", " + pulsevs::io::Num(d.y) +
+         ", 0], radius: " + pulsevs::io::Num(d.r) + "}\n";
   }
   for (const auto& c : s.corners) {
-    y += "  - {kind: corner, p: [" + pulsevs::io::Num(c.first) + ", " + pulsevs::io::Num(c.second) + ", 0]}\n";
+    y += "  - {kind: corner, p: [" + pulsevs::io::Num(c.first) + ", " + pulsevs::io::Num(c.second) +
+         ", 0]}\n";
   }
   if (!s.markers.empty()) {
     y += "markers:\n";
     for (const Disc& d : s.markers) {
-      y += "  - {kind: disc, p: [" + pulsevs::io::Num(d.x) + ", " + pulsevs::io::Num(d.y) + ", 0], radius: " + pulsevs::io::Num(d.r) +
-           ", role: orientation}\n";
+      y += "  - {kind: disc, p: [" + pulsevs::io::Num(d.x) + ", " + pulsevs::io::Num(d.y) +
+           ", 0], radius: " + pulsevs::io::Num(d.r) + ", role: orientation}\n";
     }
   }
   return y;
@@ -226,7 +227,8 @@ std::vector<Spec> Specs() {
     s.tex_h = 3072;
     for (int j = 0; j < s.rows; ++j) {
       for (int i = 0; i < s.cols; ++i) {
-        s.features.push_back({(i - 0.5 * (s.cols - 1)) * pitch, (j - 0.5 * (s.rows - 1)) * pitch, r});
+        s.features.push_back(
+            {(i - 0.5 * (s.cols - 1)) * pitch, (j - 0.5 * (s.rows - 1)) * pitch, r});
       }
     }
     s.lod_bias = 0.5;

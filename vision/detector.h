@@ -35,11 +35,10 @@
 // occluded or out of view, listed in `missing`, ≥ 4 assigned), kTooFewFeatures (< 4
 // features assigned; `missing` lists them), kLost (no plausible target), kAmbiguous
 // (hypotheses tie and the target has markers that were not found).
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/camera.h"
 #include "core/image.h"
@@ -50,27 +49,27 @@
 namespace pulsevs::vision {
 
 struct DetectorOptions {
-  int seed_stride = 3;             // px between coarse samples (a disc needs r ≳ 0.75 stride)
-  int threshold = -1;              // ink/plate gray level; -1: Otsu per search window
-  double min_contrast = 30.0;      // plate − ink, gray levels
-  double min_radius_px = 2.0;      // equivalent radius sqrt(area/π)
+  int seed_stride = 3;         // px between coarse samples (a disc needs r ≳ 0.75 stride)
+  int threshold = -1;          // ink/plate gray level; -1: Otsu per search window
+  double min_contrast = 30.0;  // plate − ink, gray levels
+  double min_radius_px = 2.0;  // equivalent radius sqrt(area/π)
   double max_radius_px = 120.0;
-  double max_shape_error = 0.25;   // |area / (4π sqrt(det Σ)) − 1|: 0 for a sharp ellipse,
-                                   // R²/(R² + 4σ²) − 1 for a disc blurred by σ px
-  double size_tolerance = 0.5;     // |log(area / predicted area)| allowed when assigning
-  double gate_fraction = 0.3;      // assignment gate, fraction of the nearest-neighbour spacing
-  double track_margin_px = 8.0;    // search margin around predicted blobs when tracking
-  double sigma_floor_px = 0.005;   // floor of each centre's σ (gray-centroid accuracy)
-  int corner_window_px = 5;        // cornerSubPix half window
+  double max_shape_error = 0.25;  // |area / (4π sqrt(det Σ)) − 1|: 0 for a sharp ellipse,
+                                  // R²/(R² + 4σ²) − 1 for a disc blurred by σ px
+  double size_tolerance = 0.5;    // |log(area / predicted area)| allowed when assigning
+  double gate_fraction = 0.3;     // assignment gate, fraction of the nearest-neighbour spacing
+  double track_margin_px = 8.0;   // search margin around predicted blobs when tracking
+  double sigma_floor_px = 0.005;  // floor of each centre's σ (gray-centroid accuracy)
+  int corner_window_px = 5;       // cornerSubPix half window
   std::string Validate() const;
 };
 
 struct Blob {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // gray-weighted centroid, pixels
   double area_px = 0.0;
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();     // second central moments
-  double ink = 0.0, paper = 0.0;                     // gray levels
-  double sigma_px = 0.0;                             // centre uncertainty
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();  // second central moments
+  double ink = 0.0, paper = 0.0;                  // gray levels
+  double sigma_px = 0.0;                          // centre uncertainty
 };
 
 struct Detection {
@@ -80,8 +79,8 @@ struct Detection {
   // (feature_index = −1 − k). Pixels as measured (ellipse centres for discs).
   std::vector<Correspondence> features;
   std::vector<Correspondence> markers;
-  std::vector<int> missing;                  // feature indices not found
-  std::vector<Eigen::Vector2d> spurious;     // blobs not assigned
+  std::vector<int> missing;               // feature indices not found
+  std::vector<Eigen::Vector2d> spurious;  // blobs not assigned
   int num_blobs = 0;
   bool partial = false;
   bool by_convention = false;

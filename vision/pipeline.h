@@ -34,8 +34,8 @@ struct VisionResult {
   Matrix6d covariance = Matrix6d::Zero();  // of δ = (δp, δθ), pose_estimator.h
   double rms_reprojection_px = 0.0;
   std::vector<Correspondence> correspondences;  // as used (bias-corrected pixels)
-  Detection detection;                     // raw detections, missing, spurious
-  PoseEstimate pose;                       // details of the last estimate
+  Detection detection;                          // raw detections, missing, spurious
+  PoseEstimate pose;                            // details of the last estimate
   bool ok() const { return status == Status::kOk; }
 };
 

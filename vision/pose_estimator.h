@@ -21,11 +21,10 @@
 //
 // The camera's distortion, if any, is removed from the measured pixels (iteratively, as
 // cv::undistortPoints does) before estimation; the model is then the pinhole projection.
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/camera.h"
 #include "core/pose.h"
@@ -64,18 +63,18 @@ struct PoseEstimatorOptions {
 struct PoseEstimate {
   Status status = Status::kFailed;
   std::string message;
-  Pose X_CT;                              // the chosen estimate (valid for kOk, kAmbiguous)
+  Pose X_CT;                               // the chosen estimate (valid for kOk, kAmbiguous)
   Matrix6d covariance = Matrix6d::Zero();  // of δ = (δp, δθ), see the header comment
-  double rms_reprojection_px = 0.0;       // sqrt(mean over points of |r|²), pixels
-  double chi2 = 0.0;                      // Σ |r/σ|² at the estimate
+  double rms_reprojection_px = 0.0;        // sqrt(mean over points of |r|²), pixels
+  double chi2 = 0.0;                       // Σ |r/σ|² at the estimate
   int num_points = 0;
-  int iterations = 0;                     // Ceres iterations of the chosen solution
+  int iterations = 0;  // Ceres iterations of the chosen solution
   // The IPPE candidates after refinement, best first (1 or 2), and their χ².
   int num_candidates = 0;
   Pose candidates[2];
   double candidate_chi2[2] = {0.0, 0.0};
-  bool used_prior = false;        // the prior decided between ambiguous candidates
-  bool prior_consistent = true;   // chosen solution within prior_gate_deg of the prior
+  bool used_prior = false;       // the prior decided between ambiguous candidates
+  bool prior_consistent = true;  // chosen solution within prior_gate_deg of the prior
 
   bool ok() const { return status == Status::kOk; }
 };

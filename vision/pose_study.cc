@@ -33,8 +33,8 @@ PoseStudyCase NamedStudyPose(const std::string& name) {
   if (name == "fronto") return {name, Pose::FromTranslationThetaU({0, 0, 0.3}, {0, 0, 0})};
   if (name == "desired") return {name, Pose::FromTranslationThetaU({0, 0, 0.5}, {0, 0, 0})};
   if (name == "tilted") {
-    return {name, Pose::FromTranslationThetaU({0.03, -0.02, 0.55},
-                                              Eigen::Vector3d(30, -20, 10) * kDeg)};
+    return {name,
+            Pose::FromTranslationThetaU({0.03, -0.02, 0.55}, Eigen::Vector3d(30, -20, 10) * kDeg)};
   }
   throw InputError("pose '" + name +
                    "': expected 'tilted', 'fronto', 'desired' or tx,ty,tz,rx,ry,rz");
@@ -43,8 +43,7 @@ PoseStudyCase NamedStudyPose(const std::string& name) {
 std::string PoseStudyOptions::Validate() const {
   std::ostringstream os;
   if (target.features.size() < 4) {
-    os << "target '" << target.name << "' has " << target.features.size()
-       << " features, need >= 4";
+    os << "target '" << target.name << "' has " << target.features.size() << " features, need >= 4";
   } else if (const std::string c = camera.Validate(); !c.empty()) {
     os << "camera: " << c;
   } else if (poses.empty()) {
@@ -160,10 +159,10 @@ std::vector<PoseStudyRow> RunPoseStudy(const PoseStudyOptions& options) {
           corr[i].uv = clean[i] + Eigen::Vector2d(du, dv);
         }
         const auto t0 = std::chrono::steady_clock::now();
-        PoseEstimate est = options.estimator == "ours"
-                               ? ours.Estimate(corr, options.camera)
-                               : EstimatePoseOpenCv(options.estimator.substr(7), corr,
-                                                    options.camera);
+        PoseEstimate est =
+            options.estimator == "ours"
+                ? ours.Estimate(corr, options.camera)
+                : EstimatePoseOpenCv(options.estimator.substr(7), corr, options.camera);
         const auto t1 = std::chrono::steady_clock::now();
         acc.AddTime(std::chrono::duration<double, std::micro>(t1 - t0).count());
         if (est.status != Status::kOk && est.status != Status::kAmbiguous) {
@@ -205,8 +204,9 @@ std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
          Fmt("%.4f", r.rms_rot_deg) + " | " + Fmt("%.4f", r.rms_trans_mm) + " | " +
          Fmt("%.4f", r.crb_rot_deg) + " | " + Fmt("%.4f", r.crb_trans_mm) + " | " +
          Fmt("%.3f", r.ratio_rot) + " | " + Fmt("%.3f", r.ratio_trans) + " | " +
-         std::to_string(r.flips) + (r.failures ? " (+" + std::to_string(r.failures) + " failed)" : "") +
-         " | " + (has_pred ? Fmt("%.4f", r.pred_rot_deg) : std::string("–")) + " | " +
+         std::to_string(r.flips) +
+         (r.failures ? " (+" + std::to_string(r.failures) + " failed)" : "") + " | " +
+         (has_pred ? Fmt("%.4f", r.pred_rot_deg) : std::string("–")) + " | " +
          (has_pred ? Fmt("%.4f", r.pred_trans_mm) : std::string("–")) + " | " +
          Fmt("%.1f", r.median_us) + " |\n";
   }

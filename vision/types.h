@@ -1,8 +1,7 @@
 #pragma once
 // Shared vocabulary of the vision module: outcome status and 2D–3D correspondences.
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 namespace pulsevs::vision {
 
