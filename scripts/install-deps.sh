@@ -7,7 +7,7 @@ pkgs=(
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy parallel
-  libmujoco-dev libqhull-dev libgl-dev liborocos-kdl-dev
+  libmujoco-dev libqhull-dev libgl-dev liborocos-kdl-dev clang-format
 )
 missing=()
 for p in "${pkgs[@]}"; do

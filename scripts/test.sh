@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds with warnings as errors and runs the whole test suite.
+# Installs what is missing, checks the style (clang-format) and the house rules, builds with
+# warnings as errors and runs the whole test suite (the house rules again as a ctest).
 # Usage: scripts/test.sh            (Release build in build/)
 #        scripts/test.sh --sanitize (AddressSanitizer + UBSan build in build-asan/)
 set -euo pipefail
@@ -14,6 +15,8 @@ if [ "${1:-}" = "--sanitize" ]; then
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
   ctest --test-dir build-asan --output-on-failure -j "$jobs"
 else
+  bash scripts/check-format.sh
+  /usr/bin/python3 scripts/check-structure.py
   bash scripts/build.sh build -DPULSEVS_WERROR=ON
   ctest --test-dir build --output-on-failure -j "$jobs"
 fi
