@@ -48,7 +48,7 @@ std::string ReadRegularFile(const std::string& path, std::size_t max_bytes) {
   // O_NONBLOCK: opening a FIFO for reading must not wait for a writer.
   Fd f{::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC)};
   if (f.fd < 0) {
-    if (errno == ENOENT) throw InputError(path + ": no such file");
+    if (errno == ENOENT) throw InputError(path + ": cannot read: no such file");
     throw InputError(Errno(path, "cannot open for reading"));
   }
   struct stat st;

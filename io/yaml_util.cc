@@ -6,8 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
+
+#include "io/file.h"
 
 namespace pulsevs::io {
 namespace {
@@ -47,16 +48,45 @@ std::string ParseFiniteNumbers(const std::vector<std::string>& items, std::vecto
   return "";
 }
 
+namespace {
+
+// Throws for a key that appears twice in one mapping, anywhere in the document (yaml-cpp
+// keeps the first and drops the rest silently).
+void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& at) {
+  if (n.IsSequence()) {
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      CheckNoDuplicateKeys(n[i], file, at + "[" + std::to_string(i) + "]");
+    }
+  }
+  if (!n.IsMap()) return;
+  std::vector<std::string> seen;
+  for (const auto& kv : n) {
+    const std::string k = kv.first.IsScalar() ? kv.first.Scalar() : Show(kv.first);
+    const std::string where = at.empty() ? k : at + "." + k;
+    if (std::find(seen.begin(), seen.end(), k) != seen.end()) {
+      throw InputError(file + ": " + where + ": duplicate key (each key once per mapping)");
+    }
+    seen.push_back(k);
+    CheckNoDuplicateKeys(kv.second, file, where);
+  }
+}
+
+}  // namespace
+
 YamlMap YamlMap::LoadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read file");
-  YAML::Node root;
+  const std::string text = ReadRegularFile(path);
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::LoadFile(path);
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw InputError(path + ": malformed YAML: " + e.what());
   }
+  if (docs.size() != 1) {
+    throw InputError(path + ": expected one YAML document, got " + std::to_string(docs.size()));
+  }
+  const YAML::Node root = docs[0];
   if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping at the top level");
+  CheckNoDuplicateKeys(root, path, "");
   return YamlMap(root, path, "");
 }
 

@@ -28,7 +28,7 @@ TEST(ReadRegularFile, ReadsWholeFiles) {
 
 TEST(ReadRegularFile, RefusesWhatIsNotARegularFile) {
   EXPECT_EQ(ErrorOf([] { ReadRegularFile("/nonexistent/x.yaml"); }),
-            "/nonexistent/x.yaml: no such file");
+            "/nonexistent/x.yaml: cannot read: no such file");
   const fs::path d = Dir() / "a-folder";
   fs::create_directories(d);
   EXPECT_EQ(ErrorOf([&] { ReadRegularFile(d.string()); }),

@@ -88,6 +88,27 @@ TEST(YamlMap, UnreadableAndMalformedFiles) {
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(p); }).find("malformed YAML"), std::string::npos);
 }
 
+TEST(YamlMap, OneDocumentWithEachKeyOnce) {
+  const std::string dup = WriteTemp("dup.yaml", "a: 1\nb: {c: 2, c: 3}\n");
+  EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(dup); }),
+            dup + ": b.c: duplicate key (each key once per mapping)");
+  const std::string top = WriteTemp("dup_top.yaml", "a: 1\na: 2\n");
+  EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(top); }).find(": a: duplicate key"),
+            std::string::npos);
+  const std::string two = WriteTemp("two.yaml", "a: 1\n---\nb: 2\n");
+  EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(two); }), two + ": expected one YAML document, got 2");
+  const std::string junk = WriteTemp("junk.yaml", "a: 1\n...\nb: 2\n");
+  EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(junk); }), "");
+  const std::string ok = WriteTemp("ok.yaml", "a: 1\nlist: [{c: 1}, {c: 2}]\n");
+  EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(ok); }), "");
+}
+
+TEST(YamlMap, OnlyRegularFiles) {
+  EXPECT_EQ(ErrorOf([] { YamlMap::LoadFile("/dev/null"); }),
+            "/dev/null: is a character device, expected a regular file");
+  EXPECT_NE(ErrorOf([] { YamlMap::LoadFile("/tmp"); }).find("is a directory"), std::string::npos);
+}
+
 TEST(CameraIo, LoadsTheDefaultCamera) {
   const PinholeCamera c =
       LoadCamera(std::string(PULSEVS_SOURCE_DIR) + "/assets/cameras/default-640x480.yaml");
