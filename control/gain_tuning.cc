@@ -59,6 +59,13 @@ GainTuning TuneGains(double e_v0, double e_w0, const GainTuningOptions& o) {
 
   const double q = 1.0 - o.lambda * o.ts;
   g.n_real = std::log(o.e_final / e_max) / std::log(q);
+  if (!(g.n_real <= kMaxRunTicks)) {
+    std::ostringstream os;  // 6 digits: the values as a person wrote them
+    os << "gain tuning: eq. 15 gives N = " << g.n_real << " ticks for lambda = " << o.lambda
+       << " 1/s, ts = " << o.ts << " s, e_final = " << o.e_final << ", more than the "
+       << kMaxRunTicks << " a run may have (raise lambda or e_final)";
+    throw InputError(os.str());
+  }
   g.n_ticks = static_cast<int>(std::ceil(g.n_real - 1e-9));
   double w = 0.0;
   if (e_min > o.e_final) {

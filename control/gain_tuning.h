@@ -41,7 +41,12 @@ struct GainTuning {
   bool rotation_is_modulated() const { return duty_w < 1.0; }
 };
 
-// Throws InputError when the options are invalid or the norms negative / not finite.
+// The longest run the lab simulates, in control ticks (10^8: 55 h at Ts = 2 ms); run lengths
+// are checked against it before they are converted to integers.
+inline constexpr double kMaxRunTicks = 1e8;
+
+// Throws InputError when the options are invalid or the norms negative / not finite, or
+// when eq. 15 asks for more than kMaxRunTicks ticks (a tiny λ·Ts).
 // Edge cases: if e_max ≤ e_N nothing needs to move (N = 0, both duties 1); a channel
 // with e_min ≤ e_N gets the smallest duty 1/M.
 GainTuning TuneGains(double e_v0, double e_w0, const GainTuningOptions& options);

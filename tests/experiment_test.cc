@@ -140,5 +140,17 @@ TEST(PaperInitialPose, KeepsTheTargetCentreOnTheOpticalAxis) {
   }
 }
 
+TEST(Experiment, RunLengthInTicksIsBounded) {
+  // ts = tbar = 1 µs over 1000 s would be 1e9 ticks: refused before any int holds it.
+  ExperimentOptions o;
+  o.time.ts = o.time.tbar = 1e-6;
+  o.max_time_s = 1000.0;
+  EXPECT_NE(o.Validate().find("max_time_s / ts = 1e+09 ticks, more than the 1e+08"),
+            std::string::npos)
+      << o.Validate();
+  o.max_time_s = 10.0;
+  EXPECT_EQ(o.Validate(), "");
+}
+
 }  // namespace
 }  // namespace pulsevs::control

@@ -123,5 +123,22 @@ TEST(GainTuning, AtThePapersResolutionTheGapIsTheQuantisationError) {
   }
 }
 
+TEST(GainTuning, RunLengthIsBoundedBeforeItBecomesAnInteger) {
+  // λ = 1e-12 1/s makes eq. 15 ask for ~3e15 ticks: refused, naming λ (it used to wrap to a
+  // negative int).
+  GainTuningOptions o;
+  o.lambda = 1e-12;
+  std::string e;
+  try {
+    TuneGains(0.1, 0.5, o);
+  } catch (const InputError& x) {
+    e = x.what();
+  }
+  EXPECT_NE(e.find("more than the 1e+08 a run may have"), std::string::npos) << e;
+  EXPECT_NE(e.find("lambda = 1e-12"), std::string::npos) << e;
+  o.lambda = 1.0;
+  EXPECT_GT(TuneGains(0.1, 0.5, o).n_ticks, 0);
+}
+
 }  // namespace
 }  // namespace pulsevs::control
