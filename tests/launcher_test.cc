@@ -62,7 +62,10 @@ TEST(Launcher, CommandsReachTheEngine) {
   // Usage errors keep exit status 2.
   EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " no-such-command", dir, &out, &err), 2);
   EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY), dir, &out, &err), 2);
-  EXPECT_NE(err.find("A subcommand is required"), std::string::npos) << err;
+  EXPECT_EQ(err, "pulsevs: error: A subcommand is required (see --help)\n");
+  EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " run --out x --no-such-flag", dir, &out, &err), 2);
+  EXPECT_EQ(err, "pulsevs: error: The following argument was not expected: --no-such-flag "
+                 "(see --help)\n");
 }
 
 }  // namespace

@@ -26,7 +26,8 @@ int RunCommandLine(int argc, char** argv) {
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // One line, like every other error (CLI11's own report is two).
+    std::fprintf(stderr, "pulsevs: error: %s (see --help)\n", e.what());
     return 2;
   } catch (const pulsevs::InputError& e) {
     std::fprintf(stderr, "pulsevs: error: %s\n", e.what());
