@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <stdexcept>
 
 #include "core/error.h"
 
@@ -74,7 +75,7 @@ std::string ReadRegularFile(const std::string& path, std::size_t max_bytes) {
   return out;
 }
 
-void WriteFileAtomic(const std::string& path, const std::string& contents) {
+AtomicFile::AtomicFile(const std::string& path) : path_(path) {
   namespace fs = std::filesystem;
   if (path.empty()) throw InputError("expected an output file path, got ''");
   const std::string kind = FileKind(path);
@@ -87,32 +88,89 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   name += target.filename().string();
   name += ".tmp";
   name += std::to_string(::getpid());
-  const fs::path tmp = target.parent_path() / name;
-  Fd f{::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644)};
-  if (f.fd < 0) throw InputError(Errno(path, "cannot create a file beside it"));
+  tmp_ = (target.parent_path() / name).string();
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
+  if (fd_ < 0) throw InputError(Errno(path, "cannot create a file beside it"));
+}
+
+AtomicFile::~AtomicFile() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(tmp_.c_str());
+  }
+}
+
+void AtomicFile::Fail(const char* what) {
+  const std::string why = Errno(path_, what);
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  throw InputError(why);
+}
+
+void AtomicFile::Write(const char* data, std::size_t size) {
+  PULSEVS_CHECK(fd_ >= 0);
   std::size_t done = 0;
-  while (done < contents.size()) {
-    const ssize_t n = ::write(f.fd, contents.data() + done, contents.size() - done);
+  while (done < size) {
+    const ssize_t n = ::write(fd_, data + done, size - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string why = Errno(path, "write failed");
-      ::unlink(tmp.c_str());
-      throw InputError(why);
-    }
+    if (n <= 0) Fail("write failed");
     done += static_cast<std::size_t>(n);
   }
-  if (::close(f.fd) != 0) {
-    f.fd = -1;
-    const std::string why = Errno(path, "write failed");
-    ::unlink(tmp.c_str());
+}
+
+void AtomicFile::Commit() {
+  PULSEVS_CHECK(fd_ >= 0);
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    Fail("write failed");
+  }
+  fd_ = -1;
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const std::string why = Errno(path_, "cannot move the written file into place");
+    ::unlink(tmp_.c_str());
     throw InputError(why);
   }
-  f.fd = -1;
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string why = Errno(path, "cannot move the written file into place");
-    ::unlink(tmp.c_str());
-    throw InputError(why);
+}
+
+void WriteFileAtomic(const std::string& path, const std::string& contents) {
+  AtomicFile f(path);
+  f.Write(contents);
+  f.Commit();
+}
+
+Spool::Spool() {}
+
+Spool::~Spool() {
+  if (f_ != nullptr) std::fclose(f_);
+}
+
+void Spool::Flush() {
+  if (buffer_.empty()) return;
+  if (f_ == nullptr) f_ = std::tmpfile();
+  if (f_ == nullptr || std::fwrite(buffer_.data(), 1, buffer_.size(), f_) != buffer_.size()) {
+    throw std::runtime_error("cannot write a temporary file for an output");
   }
+  buffer_.clear();
+}
+
+void Spool::Append(const std::string& s) {
+  buffer_ += s;
+  if (buffer_.size() >= (std::size_t{64} << 10)) Flush();
+}
+
+void Spool::CopyTo(AtomicFile* out) {
+  if (f_ == nullptr) {  // everything still in the buffer
+    out->Write(buffer_);
+    return;
+  }
+  Flush();
+  std::fflush(f_);
+  std::rewind(f_);
+  char chunk[1 << 16];
+  std::size_t n = 0;
+  while ((n = std::fread(chunk, 1, sizeof chunk, f_)) > 0) out->Write(chunk, n);
+  std::fseek(f_, 0, SEEK_END);
 }
 
 }  // namespace pulsevs::io

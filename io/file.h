@@ -4,6 +4,7 @@
 // (never blocks). Outputs are written atomically, so a reader never sees half a file, and
 // only over what is ours: a path that exists must be a regular file.
 #include <cstddef>
+#include <cstdio>
 #include <string>
 
 namespace pulsevs::io {
@@ -24,5 +25,41 @@ std::string FileKind(const std::string& path);
 // Refuses an empty path and a path that exists but is not a regular file (a device given
 // as an output is never replaced). Throws InputError naming the path and the reason.
 void WriteFileAtomic(const std::string& path, const std::string& contents);
+
+// The same, written piece by piece: the file appears at `path` whole at Commit(), or not at
+// all (the temporary is removed if Commit() is never reached).
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path);  // the checks of WriteFileAtomic
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void Write(const char* data, std::size_t size);
+  void Write(const std::string& s) { Write(s.data(), s.size()); }
+  void Commit();
+
+ private:
+  [[noreturn]] void Fail(const char* what);
+  std::string path_, tmp_;
+  int fd_ = -1;
+};
+
+// Text spooled to an anonymous temporary file (deleted when closed), so that output of any
+// length costs bounded memory until it is copied where it belongs.
+class Spool {
+ public:
+  Spool();
+  ~Spool();
+  Spool(const Spool&) = delete;
+  Spool& operator=(const Spool&) = delete;
+  void Append(const std::string& s);
+  // Copies everything appended so far to `out` (the spool stays as it is).
+  void CopyTo(AtomicFile* out);
+
+ private:
+  void Flush();
+  std::FILE* f_ = nullptr;
+  std::string buffer_;  // up to 64 KiB before it goes to the file
+};
 
 }  // namespace pulsevs::io

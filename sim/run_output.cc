@@ -21,24 +21,33 @@ std::vector<Eigen::Vector3d> PointsInDesiredFrame(const control::ExperimentOptio
 TraceWriter::TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name,
                          const std::vector<std::string>& plant_columns)
     : points_Cs_(std::move(points_Cs)), status_name_(status_name) {
-  csv_ = "t,tx,ty,tz,rx,ry,rz,vx,vy,vz,wx,wy,wz,gain_v,gain_w,px,py";
+  std::string header = "t,tx,ty,tz,rx,ry,rz,vx,vy,vz,wx,wy,wz,gain_v,gain_w,px,py";
   for (std::size_t i = 0; i < points_Cs_.size(); ++i) {
-    csv_ += ",x" + std::to_string(i) + ",y" + std::to_string(i);
+    header += ",x" + std::to_string(i) + ",y" + std::to_string(i);
   }
-  if (status_name_)
-    csv_ += ",est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status";
+  if (status_name_) {
+    header += ",est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status";
+  }
   for (const std::string& c : plant_columns) {
-    csv_ += ',';
-    csv_ += c;
+    header += ',';
+    header += c;
   }
-  csv_ += "\n";
+  header += "\n";
+  csv_.Append(header);
+}
+
+void TraceWriter::WriteTo(const std::string& path) {
+  io::AtomicFile f(path);
+  csv_.CopyTo(&f);
+  f.Commit();
 }
 
 void TraceWriter::OnTick(const control::TickRecord& r) {
   const Eigen::Vector3d& t = r.X_CsC.translation();
   const Eigen::Vector3d tu = r.X_CsC.ThetaU();
   const Eigen::Vector2d p = control::FeatureCentre(r.X_CsC, points_Cs_);
-  std::string row = io::Num(r.t);
+  std::string& row = row_;
+  row = io::Num(r.t);
   auto add = [&row](double v) {
     row += ',';
     row += io::Num(v);
@@ -73,7 +82,7 @@ void TraceWriter::OnTick(const control::TickRecord& r) {
   }
   for (double v : r.plant_values) add(v);
   row += '\n';
-  csv_ += row;
+  csv_.Append(row);
 }
 
 TraceSet::TraceSet(const control::ExperimentOptions& o, StatusNamer status_name,
@@ -90,7 +99,7 @@ control::TickObserver* TraceSet::For(control::Modulation m) {
 
 void TraceSet::WriteAll(const std::string& dir) const {
   for (const auto& [mode, w] : writers_) {
-    io::WriteFileAtomic(dir + "/trace_" + mode + ".csv", w->csv());
+    w->WriteTo(dir + "/trace_" + mode + ".csv");
   }
 }
 

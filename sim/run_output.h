@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "control/experiment.h"
+#include "io/file.h"
 #include "sim/scenario.h"
 
 namespace pulsevs::sim {
@@ -28,12 +29,15 @@ class TraceWriter final : public control::TickObserver {
   TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name = nullptr,
               const std::vector<std::string>& plant_columns = {});
   void OnTick(const control::TickRecord& r) override;
-  const std::string& csv() const { return csv_; }
+  // Writes the CSV to `path` atomically. The rows wait in a temporary file (io::Spool), so a
+  // trace of any length costs bounded memory.
+  void WriteTo(const std::string& path);
 
  private:
   std::vector<Eigen::Vector3d> points_Cs_;
   StatusNamer status_name_;
-  std::string csv_;
+  io::Spool csv_;
+  std::string row_;
 };
 
 class TraceSet {

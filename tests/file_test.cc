@@ -83,5 +83,41 @@ TEST(WriteFileAtomic, NeverReplacesWhatIsNotAFile) {
             std::string::npos);
 }
 
+TEST(AtomicFile, AppearsWholeAtCommitOrNotAtAll) {
+  const std::string p = (Dir() / "piecewise.csv").string();
+  fs::remove(p);
+  {
+    AtomicFile f(p);
+    f.Write("a,b\n");
+    EXPECT_FALSE(fs::exists(p));  // nothing at the path before Commit
+  }  // abandoned: no file, no temporary
+  EXPECT_FALSE(fs::exists(p));
+  for (const auto& e : fs::directory_iterator(Dir())) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  AtomicFile f(p);
+  f.Write("a,b\n");
+  f.Write(std::string("1,2\n"));
+  f.Commit();
+  EXPECT_EQ(ReadFile(p), "a,b\n1,2\n");
+}
+
+TEST(Spool, KeepsTextOfAnyLengthOnDiskAndCopiesItExactly) {
+  Spool spool;
+  std::string expected;
+  for (int i = 0; i < 20000; ++i) {  // ~300 KiB: several flushes to the temporary file
+    const std::string row = std::to_string(i) + ",0.1234567890123," + std::to_string(i * 7) + "\n";
+    spool.Append(row);
+    expected += row;
+  }
+  const std::string p = (Dir() / "spooled.csv").string();
+  for (int pass = 0; pass < 2; ++pass) {  // copying leaves the spool as it was
+    AtomicFile f(p);
+    spool.CopyTo(&f);
+    f.Commit();
+    EXPECT_EQ(ReadFile(p), expected) << pass;
+  }
+}
+
 }  // namespace
 }  // namespace pulsevs::io
