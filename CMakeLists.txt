@@ -41,3 +41,8 @@ add_subdirectory(tools)
 if(PULSEVS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+# libFuzzer targets of the file readers (clang only; scripts/fuzz.sh builds and runs them).
+option(PULSEVS_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+if(PULSEVS_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

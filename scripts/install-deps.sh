@@ -8,6 +8,7 @@ pkgs=(
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   python3 python3-matplotlib python3-numpy parallel
   libmujoco-dev libqhull-dev libgl-dev liborocos-kdl-dev clang-format
+  clang libclang-rt-14-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -29,6 +30,7 @@
 #include "core/error.h"
 #include "io/camera_io.h"
 #include "io/file.h"
+#include "io/png_io.h"
 #include "io/target_io.h"
 #include "io/text.h"
 #include "io/yaml_util.h"
@@ -233,6 +235,13 @@ std::string ManifestText(const Study& s, const std::vector<GridPoint>& grid) {
   j["study"] = fs::absolute(s.path).lexically_normal().string();
   j["base"] = fs::absolute(s.base_path).lexically_normal().string();
   j["fingerprint"] = s.fingerprint;
+  nlohmann::ordered_json inputs = nlohmann::ordered_json::array();
+  for (const StudyInput& in : s.inputs) {
+    inputs.push_back({{"role", in.role},
+                      {"path", fs::absolute(in.path).lexically_normal().string()},
+                      {"fnv1a", in.fnv1a}});
+  }
+  j["inputs"] = inputs;
   j["grid_points"] = grid.size();
   std::string modes;
   for (control::Modulation m : s.modes) {
@@ -408,10 +417,6 @@ std::string GridKeyOf(const std::string& vision_key) {
 // the experiment's options and the vision settings (ValidateVision), a vision problem named
 // by its grid key.
 void CheckGridPoints(const Study& s, const io::YamlMap& g, const std::vector<GridPoint>& grid) {
-  if (grid.size() > 999999) {
-    throw InputError(s.path + ": grid: " + std::to_string(grid.size()) +
-                     " runs; at most 999999 per study");
-  }
   for (const GridPoint& p : grid) {
     const ScenarioFile sc = ScenarioFor(s, p);
     const std::string problem = sc.options.Validate();
@@ -427,12 +432,78 @@ void CheckGridPoints(const Study& s, const io::YamlMap& g, const std::vector<Gri
   }
 }
 
-// Identifies the study and its base (file contents) and the program's columns, for --resume.
+// The grid's size against kMaxGridPoints, before the grid is built.
+void CheckGridSize(const Study& s) {
+  const std::size_t n = GridSize(s);
+  if (n <= kMaxGridPoints) return;
+  std::string axes = std::to_string(std::max<std::size_t>(1, s.cases.size()));
+  for (std::size_t k : {s.noise_sigma.size(), s.blur_sigma_px.size(), s.latency_frames.size(),
+                        s.drop_probability.size(), s.seeds.size()}) {
+    axes += " x ";
+    axes += std::to_string(k);
+  }
+  throw InputError(s.path + ": grid: " + axes +
+                   " (cases x noise_sigma x blur_sigma_px x latency_frames x "
+                   "drop_probability x seeds) is more than " +
+                   std::to_string(kMaxGridPoints) + " runs, the most a study may hold");
+}
+
+// `path` hashed as one of the study's inputs.
+void AddInput(Study* s, const std::string& role, const std::string& path) {
+  s->inputs.push_back({role, path, Fnv1a(io::ReadRegularFile(path))});
+}
+
+// An InputError about the base scenario's vision.<key>, naming the study and the base.
+[[noreturn]] void FailVision(const Study& s, const std::string& key, const std::string& what) {
+  throw InputError(s.path + ": base: " + s.base_path + ": vision." + key + ": " + what);
+}
+
+// The target and camera that every run loads, checked as the runs would (the renderer's
+// refusal of lens distortion, the occluded feature, the texture decoded once), and hashed.
+void CheckVisionAssets(Study* s) {
+  const VisionSettings& v = *s->base.vision;
+  io::TargetAsset ta;
+  PinholeCamera cam;
+  const std::string camera_path = ResolveCameraPath(v.camera);
+  try {
+    ta = io::LoadTarget(v.target);
+    io::ReadPngGray(ta.texture_path);  // a truncated or corrupt texture fails now, not in a run
+  } catch (const InputError& e) {
+    FailVision(*s, "target", e.what());
+  }
+  try {
+    cam = io::LoadCamera(camera_path);
+  } catch (const InputError& e) {
+    FailVision(*s, "camera", e.what());
+  }
+  if (cam.HasDistortion()) {
+    FailVision(*s, "camera",
+               camera_path +
+                   ": lens distortion (distortion_coefficients not all zero) is not rendered; "
+                   "use an undistorted camera (all coefficients 0 or distortion_model none)");
+  }
+  const int nfeat = static_cast<int>(ta.target.features.size());
+  if (v.occlude_feature >= nfeat) {
+    FailVision(*s, "occlude.feature",
+               "expected a feature index of target '" + ta.target.name + "' (0 to " +
+                   std::to_string(nfeat - 1) + "), got " + std::to_string(v.occlude_feature));
+  }
+  AddInput(s, "target", ta.yaml_path);
+  AddInput(s, "mesh", ta.mesh_path);
+  AddInput(s, "texture", ta.texture_path);
+  AddInput(s, "camera", camera_path);
+}
+
+// Identifies the study, the contents of every file it reads and the program's columns, for
+// --resume.
 std::string Fingerprint(const Study& s, const std::vector<GridPoint>& grid) {
   std::string key = SweepCsvHeader();
-  key += ReadText(s.path);
-  key += '\0';
-  key += ReadText(s.base_path);
+  for (const StudyInput& in : s.inputs) {
+    key += in.role;
+    key += '\0';
+    key += in.fnv1a;
+    key += '\0';
+  }
   for (const GridPoint& p : grid) {
     key += GridLine(p);
     key += '\n';
@@ -441,6 +512,46 @@ std::string Fingerprint(const Study& s, const std::vector<GridPoint>& grid) {
 }
 
 // Steps of RunSweep.
+
+// Which input of the study differs from what the old sweep.json recorded ("the camera file
+// X changed since"), or "" if none can be named.
+std::string ChangedInput(const Study& s, const nlohmann::json& old) {
+  if (!old.contains("inputs") || !old["inputs"].is_array()) return "";
+  for (const StudyInput& in : s.inputs) {
+    bool found = false;
+    for (const nlohmann::json& e : old["inputs"]) {
+      if (!e.is_object() || e.value("role", "") != in.role) continue;
+      found = true;
+      if (e.value("fnv1a", "") != in.fnv1a) {
+        return "the " + in.role + " file " + in.path + " changed since (its contents differ)";
+      }
+    }
+    if (!found) return "the " + in.role + " file " + in.path + " is new to this study";
+  }
+  return "";
+}
+
+// --out: a name, and if it exists a directory of ours that we may write in, whose parts/
+// (if any) is a directory itself, not a link out of it.
+void CheckOutDir(const std::string& out) {
+  struct stat st {};
+  if (::stat(out.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;  // to be created
+    throw InputError("sweep: --out " + out + ": " + std::strerror(errno));
+  }
+  if (!S_ISDIR(st.st_mode)) {
+    throw InputError("sweep: --out " + out + ": exists and is not a directory (" +
+                     io::FileKind(out) + ")");
+  }
+  if (st.st_uid != ::geteuid() || ::access(out.c_str(), W_OK | X_OK) != 0) {
+    throw InputError("sweep: --out " + out +
+                     ": a directory that is not this user's own or not writable");
+  }
+  const std::string parts = (fs::path(out) / "parts").string();
+  if (::lstat(parts.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
+    throw InputError("sweep: --out " + out + ": parts exists and is not a directory");
+  }
+}
 
 // A non-empty DIR may only be continued (--resume) and only if it holds this sweep.
 void CheckResumable(const Study& s, const SweepOptions& o) {
@@ -462,9 +573,12 @@ void CheckResumable(const Study& s, const SweepOptions& o) {
     throw InputError("sweep: --resume: " + mf.string() + ": unreadable");
   }
   if (!old.contains("fingerprint") || old["fingerprint"] != s.fingerprint) {
-    throw InputError("sweep: --resume: " + o.out_dir +
-                     " holds a different sweep (the study, its base scenario or the "
-                     "program's columns changed since: fingerprint " +
+    const std::string changed = ChangedInput(s, old);
+    throw InputError("sweep: --resume: " + o.out_dir + " holds a different sweep (" +
+                     (changed.empty() ? std::string("the study, a file it reads or the "
+                                                    "program's columns changed since")
+                                      : changed) +
+                     ": fingerprint " +
                      (old.contains("fingerprint") ? old["fingerprint"].dump() : "none") +
                      ", now \"" + s.fingerprint + "\")");
   }
@@ -474,19 +588,97 @@ void CheckResumable(const Study& s, const SweepOptions& o) {
 // leftovers of runs killed while writing.
 void PrepareOutDir(const Study& s, const SweepOptions& o, const std::vector<GridPoint>& grid) {
   const fs::path dir(o.out_dir);
+  CheckOutDir(o.out_dir);
   std::error_code ec;
   const bool exists = fs::exists(dir, ec);
-  if (exists && !fs::is_directory(dir, ec)) {
-    throw InputError("sweep: --out " + o.out_dir + ": exists and is not a directory");
-  }
   const bool empty = !exists || fs::is_empty(dir, ec);
   if (!empty) CheckResumable(s, o);
   const std::string manifest = ManifestText(s, grid);
-  fs::create_directories(dir / "parts");
+  fs::create_directories(dir / "parts", ec);
+  if (ec) {
+    throw InputError("sweep: --out " + o.out_dir + ": cannot create the directory (" +
+                     ec.message() + ")");
+  }
   if (empty) io::WriteFileAtomic((dir / "sweep.json").string(), manifest);
   for (const auto& e : fs::directory_iterator(dir / "parts")) {
     if (IsTemporary(e.path())) fs::remove(e.path(), ec);
   }
+}
+
+// A run's part, DIR/parts/<id>.csv, and the FNV-1a hash of its bytes, DIR/parts/<id>.fnv1a
+// (written after the part: a run killed in between has no hash and is run again).
+fs::path PartPath(const fs::path& parts, int index) { return parts / (RunId(index) + ".csv"); }
+fs::path HashPath(const fs::path& parts, int index) { return parts / (RunId(index) + ".fnv1a"); }
+
+// CSV fields of a part: a status word, a count, a finite number or nothing.
+bool IsWord(const std::string& f) {
+  return !f.empty() && f.find_first_not_of("abcdefghijklmnopqrstuvwxyz_-") == std::string::npos;
+}
+bool IsCount(const std::string& f) {
+  return !f.empty() && f.size() < 19 && f.find_first_not_of("0123456789") == std::string::npos;
+}
+bool IsFiniteOrEmpty(const std::string& f) {
+  if (f.empty()) return true;
+  if (f.size() > 40 || f.find_first_not_of("0123456789+-.e") != std::string::npos) return false;
+  char* end = nullptr;
+  const double v = std::strtod(f.c_str(), &end);
+  return *end == '\0' && std::isfinite(v);
+}
+
+// What is wrong with the rows `text` of grid point p, or "": one row per mode of the study,
+// each with the header's number of fields, the grid point's own columns, a status word,
+// counts and finite numbers (or empty fields).
+std::string RowsProblem(const Study& s, const GridPoint& p, const std::string& text) {
+  if (text.empty()) return "empty";
+  if (text.back() != '\n') return "truncated (no final newline)";
+  std::vector<std::string> lines;
+  for (std::size_t a = 0, b; a < text.size(); a = b + 1) {
+    b = text.find('\n', a);
+    lines.push_back(text.substr(a, b - a));
+  }
+  if (lines.size() != s.modes.size()) {
+    return std::to_string(lines.size()) + " rows, expected " + std::to_string(s.modes.size());
+  }
+  const std::string header = SweepCsvHeader();
+  const std::size_t ncols =
+      static_cast<std::size_t>(std::count(header.begin(), header.end(), ',')) + 1;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    const std::string where = "row " + std::to_string(i + 1) + ": ";
+    std::vector<std::string> f;
+    std::stringstream ss(lines[i] + ",");
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    if (f.size() != ncols) {
+      return where + std::to_string(f.size()) + " fields, expected " + std::to_string(ncols);
+    }
+    std::string prefix = RunId(p.index) + ",";
+    prefix += CaseFields(p) + ",";
+    prefix += control::ToString(s.modes[i]);
+    prefix += "," + ImageFields(p) + ",";
+    if (!lines[i].starts_with(prefix)) return where + "not grid point " + GridLine(p);
+    bool ok = IsWord(f[10]);
+    for (std::size_t k = 11; ok && k < ncols; ++k) {
+      ok = k < 14 ? IsCount(f[k]) : IsFiniteOrEmpty(f[k]);
+    }
+    if (!ok) return where + "a field that is not a count or a finite number";
+  }
+  return "";
+}
+
+// What is wrong with the part of grid point p on disk, or "" (see RowsProblem): its hash
+// must be that of its bytes.
+std::string PartProblem(const Study& s, const fs::path& parts, const GridPoint& p,
+                        std::string* text) {
+  std::string hash;
+  try {
+    *text = io::ReadRegularFile(PartPath(parts, p.index).string());
+    hash = io::ReadRegularFile(HashPath(parts, p.index).string(), 64);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  if (hash != Fnv1a(*text) + "\n") {
+    return "its bytes do not match the hash recorded when it was written";
+  }
+  return RowsProblem(s, p, *text);
 }
 
 // What this process's workers run: the shard's grid points without a part on disk.
@@ -506,11 +698,23 @@ Runs SelectRuns(const Study& s, const std::vector<GridPoint>& grid, const SweepO
   for (const GridPoint& p : grid) {
     if (p.index % o.shard_n != o.shard_k - 1) continue;
     r.mine.push_back(&p);
-    if (fs::is_regular_file(r.parts / (RunId(p.index) + ".csv"))) {
-      ++r.skipped;
-    } else {
+    const fs::path part = PartPath(r.parts, p.index);
+    std::error_code ec;
+    if (!fs::exists(fs::symlink_status(part, ec))) {
       r.todo.push_back(&p);
+      continue;
     }
+    std::string text;
+    const std::string problem = PartProblem(s, r.parts, p, &text);
+    if (problem.empty()) {
+      ++r.skipped;
+      continue;
+    }
+    std::fprintf(stderr, "sweep: --resume: %s: %s; running it again\n", part.c_str(),
+                 problem.c_str());
+    fs::remove(part, ec);
+    fs::remove(HashPath(r.parts, p.index), ec);
+    r.todo.push_back(&p);
   }
   return r;
 }
@@ -533,7 +737,9 @@ void WorkOff(const Runs& runs, WorkQueue* q) {
       req.traces = false;
       req.loops = &loops;
       const RunOutcome r = RunScenario(req);
-      io::WriteFileAtomic((runs.parts / (RunId(p.index) + ".csv")).string(), RowsFor(p, r));
+      const std::string rows = RowsFor(p, r);
+      io::WriteFileAtomic(PartPath(runs.parts, p.index).string(), rows);
+      io::WriteFileAtomic(HashPath(runs.parts, p.index).string(), Fnv1a(rows) + "\n");
       WorkQueue::Timing& t = q->timing()[i];
       t.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       t.cpu_s = ThreadCpuSeconds() - c0;
@@ -639,7 +845,12 @@ int CollectParts(const Runs& runs, const fs::path& dir) {
   std::string csv = SweepCsvHeader();
   int rows = 0;
   for (const GridPoint* p : runs.mine) {
-    const std::string part = ReadText((runs.parts / (RunId(p->index) + ".csv")).string());
+    std::string part;
+    const std::string problem = PartProblem(*runs.study, runs.parts, *p, &part);
+    if (!problem.empty()) {
+      throw std::runtime_error("sweep: " + PartPath(runs.parts, p->index).string() + ": " +
+                               problem + " (changed while the sweep ran?)");
+    }
     for (char c : part) rows += c == '\n' ? 1 : 0;
     csv += part;
   }
@@ -668,6 +879,7 @@ void WriteTiming(const Runs& runs, WorkQueue* q, const fs::path& dir) {
 }  // namespace
 
 std::string SweepOptions::Validate() const {
+  if (out_dir.empty()) return "sweep: --out: expected a directory name, got ''";
   if (jobs < 1 || jobs > 256) {
     return "sweep: --jobs: expected 1 to 256 workers, got " + std::to_string(jobs);
   }
@@ -701,18 +913,32 @@ Study LoadStudy(const std::string& path) {
   ParseGrid(g, &s);
   s.max_time_s = ParseMaxTime(root);
   root.CheckNoUnknownKeys();
+  CheckGridSize(s);  // before the grid is built
   // Everything a run loads, checked now (nothing is created on bad input).
-  if (s.base.vision) {
-    io::LoadTarget(s.base.vision->target);
-    io::LoadCamera(ResolveCameraPath(s.base.vision->camera));
-  }
+  AddInput(&s, "study", s.path);
+  AddInput(&s, "base", s.base_path);
+  if (s.base.vision) CheckVisionAssets(&s);
+  if (s.base.robot) AddInput(&s, "robot", s.base.robot->model_path);
   const std::vector<GridPoint> grid = EnumerateGrid(s);
   CheckGridPoints(s, g, grid);
   s.fingerprint = Fingerprint(s, grid);
   return s;
 }
 
+std::size_t GridSize(const Study& s) {
+  std::size_t n = 1;
+  for (std::size_t k :
+       {std::max<std::size_t>(1, s.cases.size()), s.noise_sigma.size(), s.blur_sigma_px.size(),
+        s.latency_frames.size(), s.drop_probability.size(), s.seeds.size()}) {
+    if (k == 0) return 0;
+    if (k > kMaxGridPoints / n) return kMaxGridPoints + 1;  // n * k > kMaxGridPoints
+    n *= k;
+  }
+  return n;
+}
+
 std::vector<GridPoint> EnumerateGrid(const Study& s) {
+  CheckGridSize(s);
   std::vector<std::optional<control::PaperCase>> cases;
   if (s.cases.empty()) {
     cases.push_back(s.base.paper_case);  // nullopt: the base's explicit pose

@@ -18,6 +18,7 @@
 // Grid points are enumerated cases × noise × blur × latency × drop × seeds (seeds
 // innermost); the point's index is its run id. A point's result depends on the point only
 // (its seed is explicit), never on --jobs, sharding or the order of execution.
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -29,6 +30,17 @@
 
 namespace pulsevs::sim {
 
+// The most runs a study may hold (run ids have 6 digits). The grid's size is computed from
+// its axes before the grid is built, so a larger study is refused without allocating it.
+inline constexpr std::size_t kMaxGridPoints = 999999;
+
+// A file a study reads, and the FNV-1a hash of its bytes when the study was loaded.
+struct StudyInput {
+  std::string role;  // "study", "base", "target", "mesh", "texture", "camera", "robot"
+  std::string path;
+  std::string fnv1a;  // 16 hex digits
+};
+
 struct Study {
   std::string path;       // the study file
   std::string base_path;  // the base scenario, resolved
@@ -39,7 +51,9 @@ struct Study {
   std::vector<int> latency_frames;
   std::vector<std::uint64_t> seeds;
   std::optional<double> max_time_s;
-  // Identifies the study and its base (file contents) for --resume.
+  // Every file the study reads, hashed (the fingerprint covers their contents).
+  std::vector<StudyInput> inputs;
+  // Identifies the study and every file it reads (contents) for --resume.
   std::string fingerprint;
 };
 
@@ -51,8 +65,16 @@ struct GridPoint {
   std::uint64_t seed = 1;
 };
 
-// Throws InputError (file, key, value) on any problem; creates nothing.
+// Throws InputError (file, key, value) on any problem; creates nothing. Everything a run
+// would refuse is refused here: each grid point's options and vision settings, the target
+// (its mesh, and its texture decoded once), the camera (no lens distortion: the renderer
+// draws undistorted cameras only), an occluded feature that the target lacks, a grid of
+// more than kMaxGridPoints runs.
 Study LoadStudy(const std::string& path);
+// The number of grid points, from the axes' sizes without building the grid (overflow
+// safe: saturates at kMaxGridPoints + 1).
+std::size_t GridSize(const Study& s);
+// Throws InputError if the grid holds more than kMaxGridPoints runs.
 std::vector<GridPoint> EnumerateGrid(const Study& s);
 // The scenario of one grid point (no image dumps).
 ScenarioFile ScenarioFor(const Study& s, const GridPoint& p);
@@ -63,7 +85,7 @@ std::string RunId(int index);
 std::string SweepCsvHeader();
 
 struct SweepOptions {
-  std::string out_dir;
+  std::string out_dir;           // a directory we create, or one of ours (see RunSweep)
   int jobs = 1;                  // workers: this process if 1, else that many forked processes
   int shard_k = 1, shard_n = 1;  // 1-based K of N
   bool resume = false;
@@ -82,10 +104,17 @@ struct SweepReport {
   int workers = 0;        // processes that ran (1: this process)
 };
 
-// Runs the study into options.out_dir: DIR/sweep.json (what was swept), DIR/parts/<id>.csv
-// (one per finished run, written atomically), DIR/results.csv (header + the shard's rows
-// sorted by run id), DIR/timing.csv (per run made now: cpu and wall seconds).
-// Throws InputError on bad options or a non-empty DIR without --resume.
+// Runs the study into options.out_dir: DIR/sweep.json (what was swept, with the hash of
+// every input file), DIR/parts/<id>.csv (one per finished run, written atomically) with
+// DIR/parts/<id>.fnv1a (the FNV-1a hash of the part's bytes, written after it),
+// DIR/results.csv (header + the shard's rows sorted by run id), DIR/timing.csv (per run
+// made now: cpu and wall seconds). Nothing is written outside DIR.
+// Throws InputError, creating nothing, on bad options, an empty DIR name, a DIR that exists
+// but is not a directory of this user's (or whose parts/ is not a directory), or a
+// non-empty DIR without --resume. With --resume, DIR must hold the same study (the same
+// contents of every input file; the message names a changed file), and each part is
+// verified (its hash, one row per mode, the grid point's columns, well-formed finite
+// numbers): a bad one (truncated, empty, garbage, nan) is run again, never copied.
 SweepReport RunSweep(const Study& s, const SweepOptions& o);
 
 // Joins results CSVs (same header) into one sorted by run id; a run id in two inputs is

@@ -99,3 +99,8 @@ pulsevs_add_test(robot_plant_test robot_plant_test.cc LIBS pulsevs_sim)
 if(PULSEVS_BUILD_BENCHMARKS)
   target_link_libraries(bench_robot PRIVATE pulsevs_sim)
 endif()
+
+# The fuzz targets' entry functions on every input of tests/fuzz/{corpus,regressions}, and
+# the ideal loop on every scenario of the corpus that loads (no NaN/inf).
+pulsevs_add_test(fuzz_regressions_test fuzz_regressions_test.cc fuzz/fuzz_targets.cc
+                 LIBS pulsevs_sim pulsevs_io)

@@ -5,6 +5,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -168,6 +170,47 @@ TEST_F(Sweep, ResumedSweepEqualsUninterrupted) {
   EXPECT_NE(out.find("different sweep"), std::string::npos) << out;
 }
 
+// Resume verifies each part (its hash, rows, fields) and runs a bad one again.
+TEST_F(Sweep, ResumeRedoesTruncatedEmptyGarbageAndNanParts) {
+  const fs::path dir = TempDir() / "badparts";
+  fs::copy(reference_dir_, dir, fs::copy_options::recursive);
+  const fs::path parts = dir / "parts";
+  const std::string p0 = ReadFile(parts / "000000.csv");
+  std::ofstream(parts / "000000.csv", std::ios::binary) << p0.substr(0, p0.size() / 2);
+  std::ofstream(parts / "000001.csv", std::ios::binary) << "";
+  std::ofstream(parts / "000002.csv", std::ios::binary) << "\x01garbage\xff\n";
+  // nan with a matching hash: the rows' check refuses it.
+  std::string p3 = ReadFile(parts / "000003.csv");
+  const std::size_t last = p3.rfind(',');
+  p3 = p3.substr(0, last + 1) + "nan\n";
+  std::ofstream(parts / "000003.csv", std::ios::binary) << p3;
+  const std::string bad3 = p3;
+  // (the FNV-1a hash of the new bytes, as the sweep writes it)
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : bad3) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  std::ofstream(parts / "000003.fnv1a") << hex << "\n";
+  fs::remove(dir / "results.csv");
+  std::string out;
+  ASSERT_EQ(Cli("sweep " + kSmoke + " --out " + dir.string() + " --resume", &out), 0) << out;
+  EXPECT_NE(out.find("\"ran\": 4"), std::string::npos) << out;
+  EXPECT_NE(out.find("running it again"), std::string::npos) << out;
+  EXPECT_EQ(ReadFile(dir / "results.csv"), reference_);
+  // A part changed in a way that keeps its shape (one digit) fails its hash.
+  std::string p1 = ReadFile(parts / "000001.csv");
+  const std::size_t digit = p1.find_last_of("123456789");
+  p1[digit] = p1[digit] == '1' ? '2' : '1';
+  std::ofstream(parts / "000001.csv", std::ios::binary) << p1;
+  ASSERT_EQ(Cli("sweep " + kSmoke + " --out " + dir.string() + " --resume", &out), 0) << out;
+  EXPECT_NE(out.find("\"ran\": 1"), std::string::npos) << out;
+  EXPECT_NE(out.find("hash"), std::string::npos) << out;
+  EXPECT_EQ(ReadFile(dir / "results.csv"), reference_);
+}
+
 TEST_F(Sweep, ThreeShardsThroughGnuParallelMergeToTheUnshardedRun) {
   ASSERT_EQ(Shell("command -v parallel"), 0)
       << "GNU parallel is not installed (scripts/install-deps.sh installs Debian's parallel)";
@@ -273,6 +316,144 @@ TEST(SweepInput, MalformedStudiesExitTwoAndCreateNothing) {
   EXPECT_EQ(Cli("sweep " + kSmoke + " --out " + out_dir.string() + " --jobs 0", &out), 2) << out;
   EXPECT_EQ(Cli("sweep " + kSmoke + " --out " + out_dir.string() + " --shard x", &out), 2) << out;
   EXPECT_FALSE(fs::exists(out_dir));
+}
+
+// A study of one short run (0.2 s simulated, two modes) on a base scenario `base_body`
+// written beside it; returns the study's path.
+std::string TinyStudy(const std::string& name, const std::string& base_body) {
+  const std::string base = Write(Cat(name, "_base.yaml"), base_body);
+  return Write(Cat(name, ".yaml"), "base: " + base +
+                                       "\ngrid: {cases: [[10, 10, 30]], modes: [gain, pwm], "
+                                       "noise_sigma: [0]}\nmax_time_s: 0.2\n");
+}
+
+// What a run would refuse (lens distortion, a truncated texture, an occluded feature the
+// target lacks) is refused before anything is created.
+TEST(SweepInput, RunTimeRefusalsComeFirstAndCreateNothing) {
+  std::string cam = ReadFile(kSource + "/assets/cameras/default-640x480.yaml");
+  cam.replace(cam.rfind("[0.0, 0.0"), 9, "[0.1, 0.0");
+  const std::string cam_path = Write("distorted.yaml", cam);
+  const fs::path target = TempDir() / "truncated-target";
+  fs::create_directories(target);
+  for (const char* f : {"target.yaml", "plate.obj", "texture.png"}) {
+    fs::copy_file(kSource + "/assets/targets/paper-dots/" + f, target / f,
+                  fs::copy_options::overwrite_existing);
+  }
+  const std::string png = ReadFile(target / "texture.png");
+  std::ofstream(target / "texture.png", std::ios::binary) << png.substr(0, png.size() / 2);
+  const std::string init = "initial: {paper_case: [10, 10, 30]}\n";
+  struct Case {
+    std::string name, base, key;
+  };
+  const Case cases[] = {
+      {"distortion", init + "vision: {camera: " + cam_path + "}\n", "vision.camera"},
+      {"texture", init + "vision: {target: " + target.string() + "}\n", "texture.png"},
+      {"occlude", init + "vision: {occlude: {feature: 99, from_s: 0.1}}\n",
+       "vision.occlude.feature"},
+  };
+  for (const Case& c : cases) {
+    const std::string study = TinyStudy(c.name, c.base);
+    const fs::path out_dir = TempDir() / Cat(c.name, "_out");
+    std::string out;
+    EXPECT_EQ(Cli("sweep " + study + " --out " + out_dir.string(), &out), 2) << c.name << out;
+    EXPECT_NE(out.find(c.key), std::string::npos) << c.name << ": " << out;
+    EXPECT_NE(out.find(study), std::string::npos) << c.name << ": " << out;
+    EXPECT_FALSE(fs::exists(out_dir)) << c.name;
+  }
+}
+
+// The grid's size is computed from its axes: a billion runs is refused before the grid
+// would be built.
+TEST(SweepInput, AGridOfABillionRunsIsRefusedUnbuilt) {
+  std::string sigmas = "[0";
+  for (int k = 1; k < 1000; ++k) sigmas += ", " + std::to_string(k) + ".5e-3";
+  sigmas += "]";
+  const std::string study =
+      Write("billion.yaml", "base: " + kSource +
+                                "/assets/scenarios/default.yaml\ngrid: {noise_sigma: " + sigmas +
+                                ", seeds: {first: 0, count: 1000000}}\n");
+  const fs::path out_dir = TempDir() / "billion_out";
+  std::string out;
+  EXPECT_EQ(Cli("sweep " + study + " --out " + out_dir.string(), &out), 2) << out;
+  EXPECT_NE(out.find("1 x 1000 x 1 x 1 x 1 x 1000000"), std::string::npos) << out;
+  EXPECT_NE(out.find("999999"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(out_dir));
+}
+
+// --out: a name, a directory (not a file), with a parts/ that is not a link elsewhere.
+TEST(SweepInput, OutMustBeADirectoryOfOurs) {
+  const std::string study =
+      TinyStudy("outdir", "initial: {paper_case: [10, 10, 30]}\nvision: {}\n");
+  std::string out;
+  EXPECT_EQ(Cli("sweep " + study + " --out ''", &out), 2) << out;
+  EXPECT_NE(out.find("--out"), std::string::npos) << out;
+  const std::string file = Write("a_file", "mine\n");
+  EXPECT_EQ(Cli("sweep " + study + " --out " + file, &out), 2) << out;
+  EXPECT_NE(out.find("not a directory"), std::string::npos) << out;
+  EXPECT_EQ(ReadFile(file), "mine\n");
+  // parts/ a symbolic link out of the folder: nothing is written there.
+  const fs::path dir = TempDir() / "linked";
+  const fs::path elsewhere = TempDir() / "elsewhere";
+  fs::create_directories(dir);
+  fs::create_directories(elsewhere);
+  fs::create_directory_symlink(elsewhere, dir / "parts");
+  EXPECT_EQ(Cli("sweep " + study + " --out " + dir.string() + " --resume", &out), 2) << out;
+  EXPECT_NE(out.find("parts"), std::string::npos) << out;
+  EXPECT_TRUE(fs::is_empty(elsewhere));
+}
+
+// The fingerprint covers the contents of every file the study reads: a camera file changed
+// between runs is named when --resume refuses.
+TEST(SweepInput, ResumeNoticesAChangedCameraFile) {
+  const std::string cam_path =
+      Write("camera_copy.yaml", ReadFile(kSource + "/assets/cameras/default-640x480.yaml"));
+  const std::string study = TinyStudy(
+      "camfp", "initial: {paper_case: [10, 10, 30]}\nvision: {camera: " + cam_path + "}\n");
+  const fs::path dir = TempDir() / "camfp_out";
+  std::string out;
+  ASSERT_EQ(Cli("sweep " + study + " --out " + dir.string(), &out), 0) << out;
+  std::ofstream(cam_path, std::ios::app) << "# changed\n";
+  EXPECT_EQ(Cli("sweep " + study + " --out " + dir.string() + " --resume", &out), 2) << out;
+  EXPECT_NE(out.find("different sweep"), std::string::npos) << out;
+  EXPECT_NE(out.find("camera file " + cam_path), std::string::npos) << out;
+}
+
+// --plot runs /usr/bin/python3 with an argument vector: no name is read by a shell.
+TEST(SweepInput, PlotRunsNoShellCommand) {
+  const std::string study = TinyStudy("plot", "initial: {paper_case: [10, 10, 30]}\nvision: {}\n");
+  const fs::path work = TempDir() / "plotcwd";
+  fs::create_directories(work);
+  const std::string name = "D'; touch X; echo '";
+  std::string out;
+  const int rc = Shell("cd " + work.string() + " && " + Cat(PULSEVS_BINARY, " sweep ") + study +
+                           " --out \"" + name + "\" --plot",
+                       &out);
+  EXPECT_FALSE(fs::exists(work / "X")) << out;
+  EXPECT_TRUE(fs::is_regular_file(work / name / "results.csv")) << out;
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_TRUE(fs::is_regular_file(work / name / "sweep_ripple.png")) << out;
+}
+
+// A plot script that fails is the command's failure: exit 1, one line naming the script.
+TEST(SweepInput, PlotFailureExitsOne) {
+  const fs::path root = TempDir() / "fake_root";
+  fs::create_directories(root / "assets");
+  fs::create_directories(root / "tools");
+  for (const char* d : {"targets", "cameras"}) {
+    fs::create_directory_symlink(kSource + "/assets/" + d, root / "assets" / d);
+  }
+  std::ofstream(root / "tools" / "plot_sweep.py") << "import sys\nsys.exit(3)\n";
+  const std::string study =
+      TinyStudy("plotfail", "initial: {paper_case: [10, 10, 30]}\nvision: {}\n");
+  const fs::path dir = TempDir() / "plotfail_out";
+  std::string out, err;
+  const int rc =
+      test::Shell("PULSEVS_ASSETS=" + (root / "assets").string() + " " +
+                      Cat(PULSEVS_BINARY, " sweep ") + study + " --out " + dir.string() + " --plot",
+                  TempDir(), &out, &err);
+  EXPECT_EQ(rc, 1) << out << err;
+  const std::string script = (root / "assets").string() + "/../tools/plot_sweep.py";
+  EXPECT_EQ(err, "pulsevs: failure: sweep: plotting failed: " + script + ": exit status 3\n");
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/process.h"
 #include "io/target_io.h"
 #include "sim/sweep.h"
 #include "tools/commands.h"
@@ -47,6 +48,20 @@ void ParseShard(const std::string& text, int* k, int* n) {
   }
 }
 
+// tools/plot_sweep.py DIR, without a shell (io::RunProgram); its failure is the command's.
+void Plot(const std::string& out_dir) {
+  const std::string script = io::AssetsRoot() + "/../tools/plot_sweep.py";
+  io::ProgramResult r;
+  try {
+    r = io::RunProgram({"/usr/bin/python3", script, out_dir});
+  } catch (const InputError& e) {
+    throw std::runtime_error(std::string("sweep: plotting failed: ") + e.what());
+  }
+  if (r.exit_status != 0) {
+    throw std::runtime_error("sweep: plotting failed: " + script + ": " + r.Describe());
+  }
+}
+
 void RunSweepCommand(const SweepArgs& a) {
   sim::SweepOptions o;
   o.out_dir = a.out_dir;
@@ -76,17 +91,7 @@ void RunSweepCommand(const SweepArgs& a) {
   j["workers"] = r.workers;
   j["peak_rss_mib_per_worker"] = static_cast<double>(r.peak_rss_kib) / 1024.0;
   std::printf("%s\n", j.dump(2).c_str());
-  if (a.plot) {
-    const std::string script = io::AssetsRoot() + "/../tools/plot_sweep.py";
-    std::string cmd = "/usr/bin/python3 '";
-    cmd += script;
-    cmd += "' '";
-    cmd += a.out_dir;
-    cmd += "'";
-    if (std::system(cmd.c_str()) != 0) {
-      throw std::runtime_error("sweep: plotting failed: " + cmd);
-    }
-  }
+  if (a.plot) Plot(a.out_dir);
 }
 
 struct MergeArgs {

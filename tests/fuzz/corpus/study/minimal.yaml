@@ -1,0 +1,2 @@
+base: ../scenarios/paper.yaml
+grid: {}
