@@ -568,7 +568,7 @@ void CheckResumable(const Study& s, const SweepOptions& o) {
   }
   nlohmann::json old;
   try {
-    old = nlohmann::json::parse(ReadText(mf.string()));
+    old = nlohmann::json::parse(io::ReadRegularFile(mf.string()));
   } catch (const nlohmann::json::exception&) {
     throw InputError("sweep: --resume: " + mf.string() + ": unreadable");
   }
