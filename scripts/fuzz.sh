@@ -27,7 +27,7 @@ configure_and_build() {
     -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link $san -fno-omit-frame-pointer" \
     -DCMAKE_EXE_LINKER_FLAGS="$san" -DCMAKE_SHARED_LINKER_FLAGS="$san" > "$build.configure.log" \
     || { cat "$build.configure.log" >&2; exit 1; }
-  local names=()
+  local names=() t
   for t in "${targets[@]}"; do names+=("fuzz_$t"); done
   cmake --build "$build" -j "${FUZZ_BUILD_JOBS:-2}" --target "${names[@]}"
 }
