@@ -35,9 +35,8 @@ std::string ExperimentOptions::Validate() const {
     os << "max_time_s must be in [0, 1e5] (0: the paper's N ticks), got " << max_time_s;
   } else if (max_time_s / time.ts > kMaxRunTicks) {
     os.precision(6);
-    os << "max_time_s / ts = " << max_time_s / time.ts << " ticks, more than the "
-       << kMaxRunTicks << " a run may have (max_time_s " << max_time_s << " s, ts " << time.ts
-       << " s)";
+    os << "max_time_s / ts = " << max_time_s / time.ts << " ticks, more than the " << kMaxRunTicks
+       << " a run may have (max_time_s " << max_time_s << " s, ts " << time.ts << " s)";
   } else if (!DutyOk(duty_v, time.TicksPerPeriod()) || !DutyOk(duty_w, time.TicksPerPeriod())) {
     os << "duty cycles must be 0 (tuned) or multiples of ts/tbar = 1/" << time.TicksPerPeriod()
        << " in (0, 1], got duty_v=" << duty_v << " duty_w=" << duty_w;

@@ -52,10 +52,18 @@ namespace {
 
 // Throws for a key that appears twice in one mapping, anywhere in the document (yaml-cpp
 // keeps the first and drops the rest silently).
-void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& at) {
+// Also bounds the nesting (an alias can make a document refer to itself).
+constexpr int kMaxYamlDepth = 32;
+
+void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& at,
+                          int depth = 0) {
+  if (depth > kMaxYamlDepth) {
+    throw InputError(file + ": " + at + ": nested deeper than " + std::to_string(kMaxYamlDepth) +
+                     " levels (or an alias refers to itself)");
+  }
   if (n.IsSequence()) {
     for (std::size_t i = 0; i < n.size(); ++i) {
-      CheckNoDuplicateKeys(n[i], file, at + "[" + std::to_string(i) + "]");
+      CheckNoDuplicateKeys(n[i], file, at + "[" + std::to_string(i) + "]", depth + 1);
     }
   }
   if (!n.IsMap()) return;
@@ -67,7 +75,7 @@ void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const st
       throw InputError(file + ": " + where + ": duplicate key (each key once per mapping)");
     }
     seen.push_back(k);
-    CheckNoDuplicateKeys(kv.second, file, where);
+    CheckNoDuplicateKeys(kv.second, file, where, depth + 1);
   }
 }
 

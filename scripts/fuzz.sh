@@ -2,8 +2,11 @@
 # libFuzzer on the file readers (tests/fuzz): scenario, study, camera, target, mesh, png.
 # Builds build-fuzz with clang, -fsanitize=fuzzer-no-link,address,undefined on everything
 # (-DPULSEVS_FUZZ=ON), then
-#   scripts/fuzz.sh --ci              every target for FUZZ_SECONDS s (45), two at a time
-#                                     (FUZZ_PARALLEL); fails on any finding
+#   scripts/fuzz.sh --ci              the io readers (camera, target, mesh, png: they build
+#                                     without the simulation library) for FUZZ_SECONDS s (30)
+#                                     each, two at a time (FUZZ_PARALLEL); fails on any finding
+#   scripts/fuzz.sh --all             every target, the scenario and study readers included
+#                                     (a clang + sanitizer build of the whole tree)
 #   scripts/fuzz.sh TARGET [SECONDS]  one target, 60 s by default
 # Seeds: tests/fuzz/corpus/<target> and tests/fuzz/regressions/<target>; new inputs go to
 # build-fuzz/corpus/<target>, a crashing input to build-fuzz/findings/<target>/crash-*
@@ -11,6 +14,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets=(scenario study camera target mesh png)
+ci_targets=(camera target mesh png)
 build=build-fuzz
 
 usage() {
@@ -18,7 +22,7 @@ usage() {
   exit 2
 }
 
-configure_and_build() {
+configure_and_build() {  # configure_and_build TARGET...
   local launcher=()
   if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
   local san="-fsanitize=address,undefined -fno-sanitize-recover=all"
@@ -28,7 +32,7 @@ configure_and_build() {
     -DCMAKE_EXE_LINKER_FLAGS="$san" -DCMAKE_SHARED_LINKER_FLAGS="$san" > "$build.configure.log" \
     || { cat "$build.configure.log" >&2; exit 1; }
   local names=() t
-  for t in "${targets[@]}"; do names+=("fuzz_$t"); done
+  for t in "$@"; do names+=("fuzz_$t"); done
   cmake --build "$build" -j "${FUZZ_BUILD_JOBS:-2}" --target "${names[@]}"
 }
 
@@ -55,10 +59,11 @@ report() {
 }
 
 [ $# -ge 1 ] || usage
-if [ "$1" = "--ci" ]; then
+if [ "$1" = "--ci" ] || [ "$1" = "--all" ]; then
   [ $# -eq 1 ] || usage
-  configure_and_build
-  secs=${FUZZ_SECONDS:-45}
+  if [ "$1" = "--ci" ]; then targets=("${ci_targets[@]}"); fi
+  configure_and_build "${targets[@]}"
+  secs=${FUZZ_SECONDS:-30}
   par=${FUZZ_PARALLEL:-2}
   failed=0
   for ((i = 0; i < ${#targets[@]}; i += par)); do
@@ -78,7 +83,7 @@ t=$1
 secs=${2:-60}
 [[ " ${targets[*]} " == *" $t "* ]] || usage
 [[ "$secs" =~ ^[0-9]+$ ]] || usage
-configure_and_build
+configure_and_build "$t"
 rc=0
 run_one "$t" "$secs" || rc=$?
 report "$t" "$rc"

@@ -103,4 +103,5 @@ endif()
 # The fuzz targets' entry functions on every input of tests/fuzz/{corpus,regressions}, and
 # the ideal loop on every scenario of the corpus that loads (no NaN/inf).
 pulsevs_add_test(fuzz_regressions_test fuzz_regressions_test.cc fuzz/fuzz_targets.cc
+                 fuzz/fuzz_sim_targets.cc
                  LIBS pulsevs_sim pulsevs_io)

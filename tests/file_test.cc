@@ -90,7 +90,7 @@ TEST(AtomicFile, AppearsWholeAtCommitOrNotAtAll) {
     AtomicFile f(p);
     f.Write("a,b\n");
     EXPECT_FALSE(fs::exists(p));  // nothing at the path before Commit
-  }  // abandoned: no file, no temporary
+  }                               // abandoned: no file, no temporary
   EXPECT_FALSE(fs::exists(p));
   for (const auto& e : fs::directory_iterator(Dir())) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();

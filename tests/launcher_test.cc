@@ -63,9 +63,11 @@ TEST(Launcher, CommandsReachTheEngine) {
   EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " no-such-command", dir, &out, &err), 2);
   EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY), dir, &out, &err), 2);
   EXPECT_EQ(err, "pulsevs: error: A subcommand is required (see --help)\n");
-  EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " run --out x --no-such-flag", dir, &out, &err), 2);
-  EXPECT_EQ(err, "pulsevs: error: The following argument was not expected: --no-such-flag "
-                 "(see --help)\n");
+  EXPECT_EQ(
+      test::Shell(std::string(PULSEVS_BINARY) + " run --out x --no-such-flag", dir, &out, &err), 2);
+  EXPECT_EQ(err,
+            "pulsevs: error: The following argument was not expected: --no-such-flag "
+            "(see --help)\n");
 }
 
 }  // namespace

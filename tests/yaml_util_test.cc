@@ -93,12 +93,16 @@ TEST(YamlMap, OneDocumentWithEachKeyOnce) {
   EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(dup); }),
             dup + ": b.c: duplicate key (each key once per mapping)");
   const std::string top = WriteTemp("dup_top.yaml", "a: 1\na: 2\n");
-  EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(top); }).find(": a: duplicate key"),
-            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(top); }).find(": a: duplicate key"), std::string::npos);
   const std::string two = WriteTemp("two.yaml", "a: 1\n---\nb: 2\n");
   EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(two); }), two + ": expected one YAML document, got 2");
   const std::string junk = WriteTemp("junk.yaml", "a: 1\n...\nb: 2\n");
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(junk); }), "");
+  const std::string deep = WriteTemp("deep.yaml", "a: " + std::string(40, '[') + std::string(40, ']') + "\n");
+  EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(deep); }).find("nested deeper than 32 levels"),
+            std::string::npos);
+  const std::string cycle = WriteTemp("cycle.yaml", "a: &x [1, *x]\n");
+  EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(cycle); }), "");  // refused, no endless recursion
   const std::string ok = WriteTemp("ok.yaml", "a: 1\nlist: [{c: 1}, {c: 2}]\n");
   EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(ok); }), "");
 }

@@ -5,15 +5,13 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/error.h"
 #include "io/camera_io.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
-#include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "tests/fuzz/fuzz_internal.h"
 
 namespace pulsevs::fuzz {
-namespace {
+namespace internal {
 
 namespace fs = std::filesystem;
 
@@ -22,62 +20,42 @@ void WriteBytes(const fs::path& p, const std::uint8_t* data, std::size_t size) {
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
 }
 
-// Folders made once per process: studies/ beside a copy of assets/scenarios (the shipped
-// studies name `../scenarios/<name>.yaml`), and two copies of the paper-dots target (one
-// whose target.yaml, one whose plate.obj is the input).
-struct Scratch {
-  fs::path root, study, scenario, camera, target_dir, mesh_dir;
-  Scratch() {
-    root = fs::temp_directory_path() / ("pulsevs_fuzz_" + std::to_string(::getpid()));
-    const fs::path assets = io::AssetsRoot();
-    fs::create_directories(root / "studies");
-    fs::create_directories(root / "scenarios");
-    for (const auto& e : fs::directory_iterator(assets / "scenarios")) {
-      fs::copy_file(e.path(), root / "scenarios" / e.path().filename(),
+Scratch::Scratch() {
+  root = fs::temp_directory_path() / ("pulsevs_fuzz_" + std::to_string(::getpid()));
+  const fs::path assets = io::AssetsRoot();
+  fs::create_directories(root / "studies");
+  fs::create_directories(root / "scenarios");
+  for (const auto& e : fs::directory_iterator(assets / "scenarios")) {
+    fs::copy_file(e.path(), root / "scenarios" / e.path().filename(),
+                  fs::copy_options::overwrite_existing);
+  }
+  study = root / "studies" / "study.yaml";
+  scenario = root / "scenario.yaml";
+  camera = root / "camera.yaml";
+  target_dir = root / "target";
+  mesh_dir = root / "mesh";
+  for (const fs::path& d : {target_dir, mesh_dir}) {
+    fs::create_directories(d);
+    for (const char* f : {"target.yaml", "plate.obj", "texture.png"}) {
+      fs::copy_file(assets / "targets" / "paper-dots" / f, d / f,
                     fs::copy_options::overwrite_existing);
     }
-    study = root / "studies" / "study.yaml";
-    scenario = root / "scenario.yaml";
-    camera = root / "camera.yaml";
-    target_dir = root / "target";
-    mesh_dir = root / "mesh";
-    for (const fs::path& d : {target_dir, mesh_dir}) {
-      fs::create_directories(d);
-      for (const char* f : {"target.yaml", "plate.obj", "texture.png"}) {
-        fs::copy_file(assets / "targets" / "paper-dots" / f, d / f,
-                      fs::copy_options::overwrite_existing);
-      }
-    }
   }
-};
+}
 
 const Scratch& Dirs() {
   static const Scratch s;
   return s;
 }
 
-template <typename F>
-int Expect(F&& f) {
-  try {
-    f();
-  } catch (const InputError&) {
-  }
-  return 0;
-}
+}  // namespace internal
 
-}  // namespace
+using internal::Dirs;
+using internal::Expect;
+using internal::WriteBytes;
+namespace fs = std::filesystem;
 
 std::string ScratchDir() { return Dirs().root.string(); }
-
-int FuzzScenario(const std::uint8_t* data, std::size_t size) {
-  WriteBytes(Dirs().scenario, data, size);
-  return Expect([] { sim::LoadScenario(Dirs().scenario.string()); });
-}
-
-int FuzzStudy(const std::uint8_t* data, std::size_t size) {
-  WriteBytes(Dirs().study, data, size);
-  return Expect([] { sim::LoadStudy(Dirs().study.string()); });
-}
 
 int FuzzCamera(const std::uint8_t* data, std::size_t size) {
   WriteBytes(Dirs().camera, data, size);
