@@ -98,7 +98,8 @@ TEST(YamlMap, OneDocumentWithEachKeyOnce) {
   EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(two); }), two + ": expected one YAML document, got 2");
   const std::string junk = WriteTemp("junk.yaml", "a: 1\n...\nb: 2\n");
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(junk); }), "");
-  const std::string deep = WriteTemp("deep.yaml", "a: " + std::string(40, '[') + std::string(40, ']') + "\n");
+  const std::string deep =
+      WriteTemp("deep.yaml", "a: " + std::string(40, '[') + std::string(40, ']') + "\n");
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(deep); }).find("nested deeper than 32 levels"),
             std::string::npos);
   const std::string cycle = WriteTemp("cycle.yaml", "a: &x [1, *x]\n");
