@@ -238,7 +238,7 @@ class ServoLoop {
   bool AdvanceSegment(const Segment& s, double t0, bool use_cache);
   bool EndTick();
   void Finish();
-  void EmitCentre(bool tick);
+  Eigen::Vector2d EmitCentre(bool tick);
   bool ErrorsOk(const Pose& X) const {
     const ErrorNorms e = ErrorNormsOf(X);
     return e.translation_m <= o_.converge_threshold && e.rotation_rad <= o_.converge_threshold;
@@ -395,7 +395,7 @@ bool ServoLoop::AdvanceSegment(const Segment& s, double t0, bool use_cache) {
 }
 
 // The centre now (true and estimated) to the result and the sink.
-void ServoLoop::EmitCentre(bool tick) {
+Eigen::Vector2d ServoLoop::EmitCentre(bool tick) {
   const Eigen::Vector2d p = FeatureCentre(X(), points_Cs_);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Eigen::Vector2d p_est = o_.record_estimates ? EstimatedCentre() : Eigen::Vector2d(nan, nan);
@@ -411,13 +411,14 @@ void ServoLoop::EmitCentre(bool tick) {
       centres_->OnSampleCentre(p, p_est);
     }
   }
+  return p;
 }
 
 // The end of a control tick: records, convergence, divergence, run length.
 bool ServoLoop::EndTick() {
   const double ts = o_.time.ts;
   ++tick_;
-  EmitCentre(true);
+  const Eigen::Vector2d p = EmitCentre(true);
   if (observer_) {
     rec_.v = sum_v_ / ts;
     rec_.w = sum_w_ / ts;
@@ -435,6 +436,12 @@ bool ServoLoop::EndTick() {
   if (!std::isfinite(et) || !X().rotation().allFinite() || et > o_.diverge_translation_m) {
     r_.status = RunStatus::kDiverged;
     r_.message = "translation error " + std::to_string(et) + " m exceeds the limit";
+    return false;
+  }
+  if (!p.allFinite()) {  // a feature point reached the camera's focal plane
+    r_.status = RunStatus::kDiverged;
+    r_.message = "at t=" + std::to_string(tick_ * ts) +
+                 " s a feature point lies in the camera's focal plane (no image)";
     return false;
   }
   return !(tick_ >= o_.max_ticks || (o_.stop_on_converge && ok));
@@ -485,6 +492,15 @@ RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelS
     throw InputError("servo: gain schedules do not match the time base");
   }
   PULSEVS_CHECK(source != nullptr && !points_Cs.empty());
+  if (!FeatureCentre(X_CsC0, points_Cs).allFinite()) {
+    const Eigen::Vector3d t = X_CsC0.translation(), tu = X_CsC0.ThetaU();
+    std::ostringstream os;
+    os << "initial pose X_C*C0 = [" << t.x() << ", " << t.y() << ", " << t.z() << ", " << tu.x()
+       << ", " << tu.y() << ", " << tu.z()
+       << "]: a feature point lies in the camera's focal plane (the target is seen edge-on "
+          "through the optical centre); expected a pose that sees the target";
+    throw InputError(os.str());
+  }
   const PeriodPlan plan = MakePlan(sv, sw, o);
   FreeFlyingCamera free_flying;
   ServoLoop loop(plan, points_Cs, o, source, plant ? plant : &free_flying, observer, centres);

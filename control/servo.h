@@ -153,7 +153,8 @@ struct RunResult {
 // p_C = X_C*C⁻¹ p_C*, for points given in C*.
 Eigen::Vector2d FeatureCentre(const Pose& X_CsC, const std::vector<Eigen::Vector3d>& points_Cs);
 
-// Runs the loop from X_C*C0. `points_Cs` are the target's feature points in C* (for the
+// Runs the loop from X_C*C0 (InputError if a feature point lies in the focal plane of C0:
+// the centre p has no value there). `points_Cs` are the target's feature points in C* (for the
 // centre p). `observer` may be null; `plant` null means the free-flying camera (plant.h);
 // `centres`, if given, receives every centre as it is produced.
 // Throws InputError on invalid options.

@@ -49,6 +49,18 @@ TEST(Servo, OnePieceAndTwoThousandPiecesAgree) {
   EXPECT_GT(PoseDistance(one, Start()), 1e-3);  // it did move
 }
 
+TEST(Servo, AStartWithNoImageOfTheTargetIsRefused) {
+  // The camera centre at the target's centre, looking along its plane: every feature point
+  // is in the focal plane, so the centre p has no value. An input error, not a NaN trace.
+  IdealPoseSource ideal;
+  ServoOptions o;
+  o.max_ticks = 10;
+  const ChannelSchedule s(Modulation::kGain, 1.0, 20, 20, 0.002);
+  const Pose edge_on(Eigen::Matrix3d::Identity(), Vector3d(0, 0, 0.5));
+  EXPECT_THROW(RunServo(edge_on, s, s, kPointsCs, o, &ideal), InputError);
+  EXPECT_NO_THROW(RunServo(Start(), s, s, kPointsCs, o, &ideal));
+}
+
 TEST(Servo, PfmPiecesOffTheGridIntegrateExactly) {
   // Splitting a period at extra sample instants must not change the trajectory.
   IdealPoseSource ideal;
