@@ -16,6 +16,9 @@ inline std::string Num(double v) {
   return std::string(buf, r.ptr);
 }
 
+// A CSV field: Num(v), or empty where v has no finite value (never "nan" or "null").
+inline std::string CsvField(double v) { return std::isfinite(v) ? Num(v) : std::string(); }
+
 // "expected <what>, got <v>" (io::Num) for messages about a number.
 inline std::string Expected(const std::string& what, double v) {
   std::string m = "expected ";

@@ -50,7 +50,7 @@ void TraceWriter::OnTick(const control::TickRecord& r) {
   row = io::Num(r.t);
   auto add = [&row](double v) {
     row += ',';
-    row += io::Num(v);
+    row += io::CsvField(v);
   };
   for (int k = 0; k < 3; ++k) add(t[k]);
   for (int k = 0; k < 3; ++k) add(tu[k]);

@@ -62,9 +62,6 @@ std::string Fnv1a(const std::string& s) {
   return buf;
 }
 
-// An empty CSV field for values that do not exist (never "nan" or "null").
-std::string Field(double v) { return std::isfinite(v) ? io::Num(v) : std::string(); }
-
 // grid.<key>: a non-empty list of distinct finite numbers; absent: {fallback}. Their
 // bounds are checked per grid point, as a run checks them (CheckGridPoints).
 std::vector<double> NumberAxis(const io::YamlMap& g, const std::string& key, double fallback) {
@@ -155,16 +152,16 @@ std::string RowsFor(const GridPoint& p, const RunOutcome& r) {
     add(std::to_string(m.result.ticks));
     add(std::to_string(m.result.frames));
     add(std::to_string(m.result.frames_invalid));
-    add(Field(m.ripple_table.epsilon));
-    add(Field(m.ripple_table.delta));
-    add(Field(est ? m.ripple_table_estimated.epsilon : nan));
-    add(Field(est ? m.ripple_table_estimated.delta : nan));
-    add(Field(est ? m.ripple_table_vs_ideal.epsilon : nan));
-    add(Field(est ? m.ripple_table_vs_ideal.delta : nan));
+    add(io::CsvField(m.ripple_table.epsilon));
+    add(io::CsvField(m.ripple_table.delta));
+    add(io::CsvField(est ? m.ripple_table_estimated.epsilon : nan));
+    add(io::CsvField(est ? m.ripple_table_estimated.delta : nan));
+    add(io::CsvField(est ? m.ripple_table_vs_ideal.epsilon : nan));
+    add(io::CsvField(est ? m.ripple_table_vs_ideal.delta : nan));
     const control::ErrorNorms e = control::ErrorNormsOf(m.result.X_CsC_final);
-    add(Field(e.translation_m));
-    add(Field(e.rotation_rad));
-    add(Field(m.result.convergence_time_s >= 0 ? m.result.convergence_time_s : nan));
+    add(io::CsvField(e.translation_m));
+    add(io::CsvField(e.rotation_rad));
+    add(io::CsvField(m.result.convergence_time_s >= 0 ? m.result.convergence_time_s : nan));
     row += '\n';
     out += row;
   }
