@@ -234,6 +234,7 @@ class ServoLoop {
   void UpdateCommand(bool tick_instant);
   bool StopLost(double t);
   bool RunPeriod(long j);
+  void FillRecord(TickRecord* rec) const;
   void StartTick();
   bool AdvanceSegment(const Segment& s, double t0, bool use_cache);
   bool EndTick();
@@ -349,16 +350,21 @@ bool ServoLoop::RunPeriod(long j) {
   return true;
 }
 
+// The state at the current tick instant, for the observer (the twist and gain means are
+// filled in at the tick's end).
+void ServoLoop::FillRecord(TickRecord* rec) const {
+  rec->index = tick_;
+  rec->t = tick_ * o_.time.ts;
+  rec->X_CsC = X();
+  rec->has_estimate = has_estimate_;
+  rec->X_CsC_estimate = estimate_;
+  rec->measurement = have_current_ ? &current_ : nullptr;
+  rec->plant_values.clear();
+  plant_->AppendTraceValues(&rec->plant_values);
+}
+
 void ServoLoop::StartTick() {
-  if (!observer_) return;
-  rec_.index = tick_;
-  rec_.t = tick_ * o_.time.ts;
-  rec_.X_CsC = X();
-  rec_.has_estimate = has_estimate_;
-  rec_.X_CsC_estimate = estimate_;
-  rec_.measurement = have_current_ ? &current_ : nullptr;
-  rec_.plant_values.clear();
-  plant_->AppendTraceValues(&rec_.plant_values);
+  if (observer_) FillRecord(&rec_);
 }
 
 // Moves the plant over one piece; returns false when the run ends.
@@ -456,13 +462,7 @@ void ServoLoop::Finish() {
   r_.plant_summary = plant_->SummaryFields();
   if (observer_) {
     TickRecord last;
-    last.index = tick_;
-    last.t = tick_ * o_.time.ts;
-    last.X_CsC = X();
-    last.has_estimate = has_estimate_;
-    last.X_CsC_estimate = estimate_;
-    last.measurement = have_current_ ? &current_ : nullptr;
-    plant_->AppendTraceValues(&last.plant_values);
+    FillRecord(&last);
     observer_->OnTick(last);
   }
 }
