@@ -55,15 +55,23 @@ namespace {
 // Also bounds the nesting (an alias can make a document refer to itself).
 constexpr int kMaxYamlDepth = 32;
 
+// And the size: aliases can make a small file describe an enormous tree ("billion
+// laughs"); every later read is bounded by this count.
+constexpr long kMaxYamlNodes = 1000000;
+
 void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const std::string& at,
-                          int depth = 0) {
+                          long* nodes, int depth = 0) {
+  if (++*nodes > kMaxYamlNodes) {
+    throw InputError(file + ": more than " + std::to_string(kMaxYamlNodes) +
+                     " YAML nodes (aliases expanding the document?)");
+  }
   if (depth > kMaxYamlDepth) {
     throw InputError(file + ": " + at + ": nested deeper than " + std::to_string(kMaxYamlDepth) +
                      " levels (or an alias refers to itself)");
   }
   if (n.IsSequence()) {
     for (std::size_t i = 0; i < n.size(); ++i) {
-      CheckNoDuplicateKeys(n[i], file, at + "[" + std::to_string(i) + "]", depth + 1);
+      CheckNoDuplicateKeys(n[i], file, at + "[" + std::to_string(i) + "]", nodes, depth + 1);
     }
   }
   if (!n.IsMap()) return;
@@ -75,7 +83,7 @@ void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const st
       throw InputError(file + ": " + where + ": duplicate key (each key once per mapping)");
     }
     seen.push_back(k);
-    CheckNoDuplicateKeys(kv.second, file, where, depth + 1);
+    CheckNoDuplicateKeys(kv.second, file, where, nodes, depth + 1);
   }
 }
 
@@ -94,7 +102,8 @@ YamlMap YamlMap::LoadFile(const std::string& path) {
   }
   const YAML::Node root = docs[0];
   if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping at the top level");
-  CheckNoDuplicateKeys(root, path, "");
+  long nodes = 0;
+  CheckNoDuplicateKeys(root, path, "", &nodes);
   return YamlMap(root, path, "");
 }
 

@@ -102,6 +102,17 @@ TEST(YamlMap, OneDocumentWithEachKeyOnce) {
       WriteTemp("deep.yaml", "a: " + std::string(40, '[') + std::string(40, ']') + "\n");
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(deep); }).find("nested deeper than 32 levels"),
             std::string::npos);
+  // Ten levels of ten aliases: 10^10 nodes from a few hundred bytes, refused by count.
+  std::string laughs = "l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int k = 1; k <= 10; ++k) {
+    const std::string p = "*l" + std::to_string(k - 1);
+    laughs += "l" + std::to_string(k) + ": &l" + std::to_string(k) + " [" + p;
+    for (int i = 1; i < 10; ++i) laughs += ", " + p;
+    laughs += "]\n";
+  }
+  const std::string bomb = WriteTemp("laughs.yaml", laughs);
+  EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(bomb); }).find("more than 1000000 YAML nodes"),
+            std::string::npos);
   const std::string cycle = WriteTemp("cycle.yaml", "a: &x [1, *x]\n");
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(cycle); }), "");  // refused, no endless recursion
   const std::string ok = WriteTemp("ok.yaml", "a: 1\nlist: [{c: 1}, {c: 2}]\n");
