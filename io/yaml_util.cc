@@ -52,6 +52,29 @@ namespace {
 
 // Throws for a key that appears twice in one mapping, anywhere in the document (yaml-cpp
 // keeps the first and drops the rest silently).
+// The line where a second document starts (content after a "---" or "..." marker line
+// that follows content), or 0. Found in the text: yaml-cpp 0.7's LoadAll can loop forever on
+// malformed input (a fuzzer found one).
+int SecondDocumentLine(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  bool content = false, ended = false;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    const bool marker = (line.rfind("---", 0) == 0 || line.rfind("...", 0) == 0) &&
+                        (line.size() == 3 || line[3] == ' ' || line[3] == '\t');
+    if (marker) {
+      ended = ended || content;
+      continue;
+    }
+    if (ended) return n;
+    content = true;
+  }
+  return 0;
+}
+
 // Also bounds the nesting (an alias can make a document refer to itself).
 constexpr int kMaxYamlDepth = 32;
 
@@ -91,16 +114,16 @@ void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const st
 
 YamlMap YamlMap::LoadFile(const std::string& path) {
   const std::string text = ReadRegularFile(path);
-  std::vector<YAML::Node> docs;
+  if (const int line = SecondDocumentLine(text); line > 0) {
+    throw InputError(path + ":" + std::to_string(line) +
+                     ": a second YAML document; expected one document");
+  }
+  YAML::Node root;
   try {
-    docs = YAML::LoadAll(text);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(path + ": malformed YAML: " + e.what());
   }
-  if (docs.size() != 1) {
-    throw InputError(path + ": expected one YAML document, got " + std::to_string(docs.size()));
-  }
-  const YAML::Node root = docs[0];
   if (!root.IsMap()) throw InputError(path + ": expected a YAML mapping at the top level");
   long nodes = 0;
   CheckNoDuplicateKeys(root, path, "", &nodes);

@@ -95,7 +95,8 @@ TEST(YamlMap, OneDocumentWithEachKeyOnce) {
   const std::string top = WriteTemp("dup_top.yaml", "a: 1\na: 2\n");
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(top); }).find(": a: duplicate key"), std::string::npos);
   const std::string two = WriteTemp("two.yaml", "a: 1\n---\nb: 2\n");
-  EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(two); }), two + ": expected one YAML document, got 2");
+  EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(two); }),
+            two + ":3: a second YAML document; expected one document");
   const std::string junk = WriteTemp("junk.yaml", "a: 1\n...\nb: 2\n");
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(junk); }), "");
   const std::string deep =
