@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <sstream>
 
 #include "io/camera_io.h"
 #include "io/file.h"
@@ -104,14 +105,15 @@ TEST(YamlMap, OneDocumentWithEachKeyOnce) {
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(deep); }).find("nested deeper than 32 levels"),
             std::string::npos);
   // Ten levels of ten aliases: 10^10 nodes from a few hundred bytes, refused by count.
-  std::string laughs = "l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  // (Built with a stream: GCC 12 -O3 gives a false -Wrestrict on chained string '+'.)
+  std::ostringstream laughs;
+  laughs << "l0: &l0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
   for (int k = 1; k <= 10; ++k) {
-    const std::string p = "*l" + std::to_string(k - 1);
-    laughs += "l" + std::to_string(k) + ": &l" + std::to_string(k) + " [" + p;
-    for (int i = 1; i < 10; ++i) laughs += ", " + p;
-    laughs += "]\n";
+    laughs << 'l' << k << ": &l" << k << " [*l" << k - 1;
+    for (int i = 1; i < 10; ++i) laughs << ", *l" << k - 1;
+    laughs << "]\n";
   }
-  const std::string bomb = WriteTemp("laughs.yaml", laughs);
+  const std::string bomb = WriteTemp("laughs.yaml", laughs.str());
   EXPECT_NE(ErrorOf([&] { YamlMap::LoadFile(bomb); }).find("more than 1000000 YAML nodes"),
             std::string::npos);
   const std::string cycle = WriteTemp("cycle.yaml", "a: &x [1, *x]\n");
