@@ -58,6 +58,19 @@ Pose ExperimentOptions::X_CsT() const {
   return Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, depth_m));
 }
 
+std::string PaperCaseProblem(const PaperCase& c) {
+  for (double a : {c.phi_xf_deg, c.phi_yf_deg, c.phi_z_deg}) {
+    if (!(std::abs(a) <= 360.0)) {
+      std::ostringstream os;
+      os.precision(15);  // the digits a user types
+      os << "[" << c.phi_xf_deg << ", " << c.phi_yf_deg << ", " << c.phi_z_deg
+         << "] deg: expected angles in [-360, 360] deg";
+      return os.str();
+    }
+  }
+  return "";
+}
+
 Pose PaperInitialPose(const PaperCase& c, double depth_m) {
   const double d2r = M_PI / 180.0;
   const Eigen::Matrix3d R =

@@ -58,6 +58,8 @@ struct ExperimentOptions {
 struct PaperCase {
   double phi_xf_deg = 0.0, phi_yf_deg = 0.0, phi_z_deg = 0.0;
 };
+// "" if every angle is within [-360, 360] deg, else the problem with the values.
+std::string PaperCaseProblem(const PaperCase& c);
 Pose PaperInitialPose(const PaperCase& c, double depth_m);
 // The 12 cases of the paper's Tables 1–2, in table order ((60,10) and (10,60) both).
 std::vector<PaperCase> PaperTableCases();

@@ -80,6 +80,20 @@ Pose::Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) : R_(R), p_(p) {
   }
 }
 
+std::string Pose::TranslationThetaUProblem(const Eigen::Vector3d& p,
+                                           const Eigen::Vector3d& theta_u) {
+  std::ostringstream os;
+  os.precision(15);  // the digits a user types
+  if (!p.allFinite() || !(p.norm() <= 1e3)) {
+    os << "translation [" << p.x() << ", " << p.y() << ", " << p.z()
+       << "] m: expected finite with |t| <= 1000 m";
+  } else if (!theta_u.allFinite() || !(theta_u.norm() <= 2.0 * M_PI)) {
+    os << "rotation θu [" << theta_u.x() << ", " << theta_u.y() << ", " << theta_u.z()
+       << "] rad: expected finite with |θu| <= 2π rad";
+  }
+  return os.str();
+}
+
 Pose Pose::FromTranslationThetaU(const Eigen::Vector3d& p, const Eigen::Vector3d& theta_u) {
   if (!p.allFinite() || !theta_u.allFinite()) {
     throw InputError("Pose: translation or θu is not finite");

@@ -7,6 +7,7 @@
 // Rotations are exchanged as θu, the rotation vector (angle θ ∈ [0, π] times unit axis u).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
 
 namespace pulsevs {
 
@@ -38,6 +39,11 @@ class Pose {
   // From a translation (m) and a rotation vector θu (rad).
   static Pose FromTranslationThetaU(const Eigen::Vector3d& p, const Eigen::Vector3d& theta_u);
   static Pose Identity() { return Pose(); }
+  // The bounds on a pose a user types as t (m) and θu (rad): finite, |t| <= 1e3 m and
+  // |θu| <= 2π rad (beyond 2π the same rotation has a shorter vector; at 1e300 rad, θ²
+  // overflows and sin θ keeps no digit). "" if accepted, else the problem with the values.
+  static std::string TranslationThetaUProblem(const Eigen::Vector3d& p,
+                                              const Eigen::Vector3d& theta_u);
 
   // Closed-form exponential of a body twist ξ = (v, ω), expressed in the moving frame and
   // held constant for dt seconds: X_AB(t + dt) = X_AB(t) * Exp(v, ω, dt).

@@ -1,10 +1,14 @@
 #pragma once
 // Text helpers: number formatting for machine-readable outputs (the shortest text that
 // reads back to the same double, std::to_chars, so outputs are exact and byte-reproducible)
-// and for messages, and the splitting of comma-separated command-line lists.
+// and for messages, the splitting of comma-separated command-line lists, and UTF-8 checks
+// (every output is UTF-8: JSON cannot hold other bytes, so they are refused at the input).
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pulsevs::io {
@@ -45,6 +49,66 @@ inline std::vector<std::string> SplitList(const std::string& text) {
     if (end == text.size()) return out;
     begin = end + 1;
   }
+}
+
+// The offset of the first byte of `s` that is not part of well-formed UTF-8 (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF), or npos if all of `s` is.
+inline std::size_t InvalidUtf8At(std::string_view s) {
+  const auto byte = [&s](std::size_t i) { return static_cast<std::uint8_t>(s[i]); };
+  for (std::size_t i = 0; i < s.size();) {
+    const std::uint8_t b = byte(i);
+    int len = 0;
+    std::uint8_t lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+    if (b < 0x80) {
+      ++i;
+      continue;
+    } else if (b >= 0xC2 && b <= 0xDF) {
+      len = 2;
+    } else if (b >= 0xE0 && b <= 0xEF) {
+      len = 3;
+      if (b == 0xE0) lo = 0xA0;  // overlong
+      if (b == 0xED) hi = 0x9F;  // surrogates
+    } else if (b >= 0xF0 && b <= 0xF4) {
+      len = 4;
+      if (b == 0xF0) lo = 0x90;  // overlong
+      if (b == 0xF4) hi = 0x8F;  // above U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + len > s.size() || byte(i + 1) < lo || byte(i + 1) > hi) return i;
+    for (int k = 2; k < len; ++k) {
+      if (byte(i + k) < 0x80 || byte(i + k) > 0xBF) return i;
+    }
+    i += len;
+  }
+  return std::string_view::npos;
+}
+
+// `s` for a message: valid UTF-8 kept, every other byte as \xHH (so that the message itself
+// is printable and names the bytes).
+inline std::string EscapeInvalidUtf8(std::string_view s) {
+  std::string out;
+  while (!s.empty()) {
+    const std::size_t bad = InvalidUtf8At(s);
+    out.append(s.substr(0, bad));
+    if (bad == std::string_view::npos) break;
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "\\x%02X",
+                  static_cast<unsigned>(static_cast<std::uint8_t>(s[bad])));
+    out += hex;
+    s.remove_prefix(bad + 1);
+  }
+  return out;
+}
+
+// "" if `s` is UTF-8, else "invalid UTF-8 byte 0xHH at offset N; expected UTF-8 text".
+inline std::string Utf8Problem(std::string_view s) {
+  const std::size_t bad = InvalidUtf8At(s);
+  if (bad == std::string_view::npos) return "";
+  char msg[96];
+  std::snprintf(msg, sizeof msg, "invalid UTF-8 byte 0x%02X at offset %zu; expected UTF-8 text",
+                static_cast<unsigned>(static_cast<std::uint8_t>(s[bad])), bad);
+  return msg;
 }
 
 }  // namespace pulsevs::io

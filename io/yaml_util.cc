@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "io/file.h"
+#include "io/text.h"
 
 namespace pulsevs::io {
 namespace {
@@ -114,6 +115,10 @@ void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const st
 
 YamlMap YamlMap::LoadFile(const std::string& path) {
   const std::string text = ReadRegularFile(path);
+  if (const std::size_t bad = InvalidUtf8At(text); bad != std::string::npos) {
+    const long line = 1 + std::count(text.begin(), text.begin() + bad, '\n');
+    throw InputError(path + ":" + std::to_string(line) + ": " + Utf8Problem(text));
+  }
   if (const int line = SecondDocumentLine(text); line > 0) {
     throw InputError(path + ":" + std::to_string(line) +
                      ": a second YAML document; expected one document");

@@ -161,8 +161,11 @@ robot::ArmDescription ReadArmDescription(const std::string& yaml_path) {
     const std::vector<double> t = base.Numbers("translation", 3);
     const std::vector<double> r = base.Numbers("theta_u", 3);
     base.CheckNoUnknownKeys();
-    d.X_B0 = Pose::FromTranslationThetaU(Eigen::Vector3d(t[0], t[1], t[2]),
-                                         Eigen::Vector3d(r[0], r[1], r[2]));
+    const Eigen::Vector3d p(t[0], t[1], t[2]), tu(r[0], r[1], r[2]);
+    if (const std::string problem = Pose::TranslationThetaUProblem(p, tu); !problem.empty()) {
+      base.Fail("translation", base.Get("translation"), problem);
+    }
+    d.X_B0 = Pose::FromTranslationThetaU(p, tu);
   }
   for (const Reader& jy : y.Maps("joints")) d.joints.push_back(ReadJoint(jy));
   const int n = static_cast<int>(d.joints.size());

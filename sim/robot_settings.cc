@@ -13,6 +13,8 @@ namespace {
 Pose PoseOf(const io::YamlMap& m, const char* key) {
   const std::vector<double> a = m.GetDoubles(key);
   if (a.size() != 6) m.Fail(key, "expected [tx, ty, tz, rx, ry, rz] (m, rad)");
+  const std::string p = Pose::TranslationThetaUProblem({a[0], a[1], a[2]}, {a[3], a[4], a[5]});
+  if (!p.empty()) m.Fail(key, p);
   return Pose::FromTranslationThetaU({a[0], a[1], a[2]}, {a[3], a[4], a[5]});
 }
 

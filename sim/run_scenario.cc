@@ -1,6 +1,7 @@
 #include "sim/run_scenario.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -100,8 +101,11 @@ class RobotRig {
 
 using ChannelsByMode = std::map<std::string, std::unique_ptr<ChannelConvergence>>;
 
-double Ratio(double a, double b) {
-  return b != 0.0 ? a / b : std::numeric_limits<double>::quiet_NaN();
+void AddRatio(const char* name, double robot, double free_flying,
+              std::vector<std::pair<std::string, double>>* fields) {
+  if (free_flying > 0.0 && std::isfinite(robot / free_flying)) {
+    fields->emplace_back(name, robot / free_flying);
+  }
 }
 
 // Adds to each robot run's summary its channels' convergence and the same mode run with the
@@ -123,11 +127,11 @@ void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& ro
     fields.emplace_back("free_flying_delta_table", f->ripple_table.delta);
     fields.emplace_back("free_flying_epsilon_literal", f->ripple_literal.epsilon);
     fields.emplace_back("free_flying_delta_literal", f->ripple_literal.delta);
-    fields.emplace_back("epsilon_table_ratio",
-                        Ratio(m.ripple_table.epsilon, f->ripple_table.epsilon));
-    fields.emplace_back("delta_table_ratio", Ratio(m.ripple_table.delta, f->ripple_table.delta));
-    fields.emplace_back("epsilon_literal_ratio",
-                        Ratio(m.ripple_literal.epsilon, f->ripple_literal.epsilon));
+    // A ratio only where the free-flying run has ripple to compare with (gain mode has none):
+    // the summary never holds NaN.
+    AddRatio("epsilon_table_ratio", m.ripple_table.epsilon, f->ripple_table.epsilon, &fields);
+    AddRatio("delta_table_ratio", m.ripple_table.delta, f->ripple_table.delta, &fields);
+    AddRatio("epsilon_literal_ratio", m.ripple_literal.epsilon, f->ripple_literal.epsilon, &fields);
     const control::ErrorNorms e = control::ErrorNormsOf(f->result.X_CsC_final);
     fields.emplace_back("free_flying_final_translation_error_m", e.translation_m);
     fields.emplace_back("free_flying_final_rotation_error_rad", e.rotation_rad);

@@ -38,9 +38,14 @@ void LoadInitialSection(const io::YamlMap& in, ScenarioFile* s) {
     const std::vector<double> a = in.GetDoubles("paper_case");
     if (a.size() != 3) in.Fail("paper_case", "expected 3 angles in degrees");
     s->paper_case = control::PaperCase{a[0], a[1], a[2]};
+    if (const std::string p = control::PaperCaseProblem(*s->paper_case); !p.empty()) {
+      in.Fail("paper_case", p);
+    }
   } else {
     const std::vector<double> a = in.GetDoubles("pose");
     if (a.size() != 6) in.Fail("pose", "expected [tx, ty, tz, rx, ry, rz] (m, rad)");
+    const std::string p = Pose::TranslationThetaUProblem({a[0], a[1], a[2]}, {a[3], a[4], a[5]});
+    if (!p.empty()) in.Fail("pose", p);
     s->initial_pose = Pose::FromTranslationThetaU({a[0], a[1], a[2]}, {a[3], a[4], a[5]});
   }
   in.CheckNoUnknownKeys();

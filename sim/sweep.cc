@@ -288,7 +288,11 @@ control::PaperCase ParseCase(const io::YamlMap& g, const YAML::Node& e, std::siz
     g.Fail("cases", "expected element " + std::to_string(i) +
                         " to be [phi_xf, phi_yf, phi_z] in degrees, got " + em.c_str());
   }
-  return control::PaperCase{a[0], a[1], a[2]};
+  const control::PaperCase c{a[0], a[1], a[2]};
+  if (const std::string p = control::PaperCaseProblem(c); !p.empty()) {
+    g.Fail("cases", "element " + std::to_string(i) + ": " + p);
+  }
+  return c;
 }
 
 // grid.cases: distinct paper cases; absent: none (the base's initial pose, which it must have).

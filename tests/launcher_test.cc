@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 
@@ -68,6 +69,23 @@ TEST(Launcher, CommandsReachTheEngine) {
   EXPECT_EQ(err,
             "pulsevs: error: The following argument was not expected: --no-such-flag "
             "(see --help)\n");
+}
+
+// A non-UTF-8 argument (it would reach summary.json) is refused before anything runs or is
+// written, and the message shows the byte escaped.
+TEST(Launcher, NonUtf8ArgumentsAreRefusedBeforeAnyOutput) {
+  std::string out, err;
+  const auto dir = test::TempDir("launcher_utf8");
+  const std::string cmd = std::string(PULSEVS_BINARY) + " run " + PULSEVS_SOURCE_DIR +
+                          "/assets/scenarios/paper.yaml --case 10,10,30 --out " + dir.string() +
+                          "/$'o\\xff'";
+  EXPECT_EQ(test::Shell("bash -c \"" + cmd + "\"", dir, &out, &err), 2);
+  const std::string shown = dir.string() + "/o\\xFF";
+  EXPECT_EQ(err, "pulsevs: error: argument 6 '" + shown + "': invalid UTF-8 byte 0xFF at offset " +
+                     std::to_string(shown.size() - 4) + "; expected UTF-8 text\n");
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    EXPECT_EQ(e.path().string().rfind(dir.string() + "/cmd", 0), 0u) << e.path();  // ours only
+  }
 }
 
 }  // namespace

@@ -34,6 +34,23 @@ std::vector<Vector3d> EdgeRotationVectors() {
   return out;
 }
 
+// The bounds on typed poses: the edges are accepted, just past them and non-finite refused.
+TEST(Pose, TranslationThetaUProblemBoundsTypedPoses) {
+  const Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  EXPECT_EQ(Pose::TranslationThetaUProblem({1e3, 0, 0}, {2 * M_PI, 0, 0}), "");
+  EXPECT_EQ(Pose::TranslationThetaUProblem(z, {0, 0, -2 * M_PI}), "");
+  EXPECT_NE(Pose::TranslationThetaUProblem({0, 1000.001, 0}, z).find("|t| <= 1000 m"),
+            std::string::npos);
+  EXPECT_NE(Pose::TranslationThetaUProblem(z, {0, 2 * M_PI + 1e-9, 0}).find("|θu| <= 2π"),
+            std::string::npos);
+  EXPECT_NE(Pose::TranslationThetaUProblem(z, {std::nan(""), 0, 0}), "");
+  EXPECT_NE(Pose::TranslationThetaUProblem({0, 0, HUGE_VAL}, z), "");
+  // Every accepted vector makes a finite, orthonormal pose.
+  const Pose X = Pose::FromTranslationThetaU({1e3, 0, 0}, {0, 2 * M_PI, 0});
+  EXPECT_TRUE(X.rotation().allFinite());
+  EXPECT_LT((X.rotation().transpose() * X.rotation() - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+}
+
 TEST(ThetaU, RoundTripRotationMatricesOverWholeRange) {
   for (const Vector3d& tu : EdgeRotationVectors()) {
     const Matrix3d R = RotationFromThetaU(tu);

@@ -76,6 +76,11 @@ TEST(Scenario, MalformedFilesNameFileKeyAndValue) {
       {"initial: {paper_case: [10, .nan, 180]}\n", "initial.paper_case", ".nan"},
       {"initial: {pose: [0, 0, 0, 0, 0, .inf]}\n", "initial.pose", ".inf"},
       {"desired_depth_m: -1\n", "desired_depth_m", "-1"},
+      // Finite but meaningless (θ² overflows, sin loses every digit): bounded at the input.
+      {"initial: {paper_case: [1e300, 0, 0]}\n", "initial.paper_case", "[-360, 360] deg"},
+      {"initial: {paper_case: [10, 10, 360.5]}\n", "initial.paper_case", "360.5"},
+      {"initial: {pose: [0, 0, 0, 1e300, 0, 0]}\n", "initial.pose", "|θu| <= 2π rad"},
+      {"initial: {pose: [2e3, 0, 0, 0, 0, 0]}\n", "initial.pose", "[2000, 0, 0] m"},
       {"initial: {paper_case: [10, 60]}\n", "initial.paper_case", "3 angles"},
       {"run: {max_time_s: .inf}\n", "run.max_time_s", ".inf"},
       {"vision: {occlude: {feature: -1}}\n", "vision.occlude.feature", "-1"},

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
 #include <vector>
 
 #include "core/target.h"
@@ -60,6 +62,54 @@ TEST_P(CrbTest, RefinedReachesBoundAndCovarianceIsHonest) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Poses, CrbTest, ::testing::Values("tilted", "fronto"));
+
+// Sigmas whose square underflows (or that exceed any image) are refused by Validate; at
+// the accepted extremes every cell is a finite number.
+TEST(PoseStudyTest, SigmaRangeIsCheckedAndExtremesStayFinite) {
+  PoseStudyOptions o;
+  o.poses = {NamedStudyPose("tilted")};
+  o.trials = 20;
+  for (double s : {1e-300, 0.0, -1.0, 1e4, std::nan("")}) {
+    o.sigmas_px = {s};
+    EXPECT_NE(o.Validate().find("sigma must be in [1e-06, 1000] px"), std::string::npos) << s;
+  }
+  o.sigmas_px = {kMinSigmaPx, kMaxSigmaPx};
+  ASSERT_EQ(o.Validate(), "");
+  const auto rows = RunPoseStudy(o);
+  EXPECT_EQ(rows[0].status, "ok");
+  EXPECT_EQ(rows[0].failures, 0);
+  for (const std::string& out : {PoseStudyCsv(rows), PoseStudyMarkdown(rows)}) {
+    EXPECT_EQ(out.find("nan"), std::string::npos) << out;
+    EXPECT_EQ(out.find("inf"), std::string::npos) << out;
+  }
+}
+
+// A row with no pose or no bound prints empty cells (CSV) or dashes (markdown) and names its
+// status, never NaN or inf.
+TEST(PoseStudyTest, RowsWithoutValuesPrintStatusNotNan) {
+  PoseStudyRow none;
+  none.pose = "p";
+  none.sigma_px = 1.0;
+  none.estimator = "ours";
+  none.failures = 20;
+  none.rms_rot_deg = none.ratio_rot = none.ratio_trans = std::nan("");
+  none.status = "no_pose";
+  PoseStudyRow nocrb = none;
+  nocrb.status = "no_crb";
+  nocrb.failures = 0;
+  nocrb.rms_rot_deg = 1.0;
+  nocrb.crb_rot_deg = 0.0;
+  nocrb.ratio_rot = std::numeric_limits<double>::infinity();
+  const std::string csv = PoseStudyCsv({none, nocrb});
+  EXPECT_NE(csv.find("p,1,ours,,,0,0,,,0,0.000,20,no_pose\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("p,1,ours,1,0,,,,,0,0.000,0,no_crb\n"), std::string::npos) << csv;
+  const std::string md = PoseStudyMarkdown({none, nocrb});
+  for (const std::string& out : {csv, md}) {
+    EXPECT_EQ(out.find("nan"), std::string::npos) << out;
+    EXPECT_EQ(out.find("inf"), std::string::npos) << out;
+  }
+  EXPECT_NE(md.find("| p | 1 | ours | – | – | 0.0000 | 0.0000 | – | – |"), std::string::npos) << md;
+}
 
 TEST(PoseEstimatorTest, NoiseFreeIsExact) {
   const PlanarTarget t = PlanarTarget::PaperSquare();

@@ -66,6 +66,34 @@ TEST(ParseFiniteNumbers, OneSyntaxForFilesAndOptions) {
   EXPECT_NE(ParseFiniteNumbers({"1", ""}, &out).find("empty item"), std::string::npos);
 }
 
+TEST(Utf8, AcceptsWellFormedAndFindsTheFirstBadByte) {
+  constexpr auto npos = std::string_view::npos;
+  EXPECT_EQ(InvalidUtf8At(""), npos);
+  EXPECT_EQ(InvalidUtf8At("plain ascii"), npos);
+  EXPECT_EQ(InvalidUtf8At("Cram\xC3\xA9r\xE2\x80\x93Rao \xF0\x9F\x98\x80"), npos);  // é – 😀
+  EXPECT_EQ(InvalidUtf8At("\xF4\x8F\xBF\xBF"), npos);                               // U+10FFFF
+  EXPECT_EQ(InvalidUtf8At("ab\xFF"), 2u);
+  EXPECT_EQ(InvalidUtf8At("a\xC0\x80"), 1u);         // overlong NUL
+  EXPECT_EQ(InvalidUtf8At("\xE0\x80\x80"), 0u);      // overlong 3-byte
+  EXPECT_EQ(InvalidUtf8At("\xED\xA0\x80"), 0u);      // surrogate U+D800
+  EXPECT_EQ(InvalidUtf8At("\xF4\x90\x80\x80"), 0u);  // above U+10FFFF
+  EXPECT_EQ(InvalidUtf8At("x\xE2\x80"), 1u);         // truncated
+  EXPECT_EQ(InvalidUtf8At("\xC3\xA9\x80"), 2u);      // stray continuation byte
+  EXPECT_EQ(EscapeInvalidUtf8("o\xFF\xC3\xA9\xFE"), "o\\xFF\xC3\xA9\\xFE");
+  EXPECT_EQ(Utf8Problem("ok"), "");
+  EXPECT_EQ(Utf8Problem("ab\xFF"), "invalid UTF-8 byte 0xFF at offset 2; expected UTF-8 text");
+}
+
+// A YAML file with a byte that is not UTF-8 (which would reach summary.json as a name) is
+// refused with its line.
+TEST(YamlMap, RefusesNonUtf8Text) {
+  const std::string bad = WriteTemp("latin1.yaml", "a: 1\nname: \"caf\xE9\"\n");
+  EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(bad); }),
+            bad + ":2: invalid UTF-8 byte 0xE9 at offset 15; expected UTF-8 text");
+  const std::string good = WriteTemp("utf8.yaml", "name: \"caf\xC3\xA9\"\n");
+  EXPECT_EQ(ErrorOf([&] { YamlMap::LoadFile(good); }), "");
+}
+
 TEST(SplitList, KeepsEmptyItemsAndTrimsBlanks) {
   EXPECT_EQ(SplitList(""), std::vector<std::string>{});
   EXPECT_EQ(SplitList("gain"), std::vector<std::string>{"gain"});

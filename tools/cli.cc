@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "core/error.h"
+#include "io/text.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -19,6 +20,15 @@ int RunCommandLine(int argc, char** argv) {
   RegisterBenchVisionCommand(app);
   RegisterBenchLoopCommand(app);
   RegisterSweepCommand(app);
+  // Arguments reach the outputs (paths and names in summary.json): refuse what JSON cannot
+  // hold before anything runs.
+  for (int i = 1; i < argc; ++i) {
+    if (const std::string p = io::Utf8Problem(argv[i]); !p.empty()) {
+      std::fprintf(stderr, "pulsevs: error: argument %d '%s': %s\n", i,
+                   io::EscapeInvalidUtf8(argv[i]).c_str(), p.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

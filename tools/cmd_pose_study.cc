@@ -40,6 +40,8 @@ vision::PoseStudyCase ParsePose(const std::string& s) {
     throw InputError("--pose '" + s + "': expected tx,ty,tz,rx,ry,rz (m, θu rad), got " +
                      std::to_string(v.size()) + " numbers");
   }
+  const std::string p = Pose::TranslationThetaUProblem({v[0], v[1], v[2]}, {v[3], v[4], v[5]});
+  if (!p.empty()) throw InputError("--pose '" + s + "': " + p);
   return {s, Pose::FromTranslationThetaU({v[0], v[1], v[2]}, {v[3], v[4], v[5]})};
 }
 

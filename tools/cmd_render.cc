@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "control/experiment.h"
 #include "core/error.h"
 #include "renderer/renderer.h"
 #include "sim/render.h"
@@ -72,17 +73,21 @@ Pose PoseFromArgs(const RenderArgs& a) {
       throw InputError("--case: expected PHI_XF,PHI_YF,PHI_Z in degrees");
     }
     if (!(a.depth > 0.0)) throw InputError("--depth: expected a positive distance in m");
+    const control::PaperCase c{a.paper_case[0], a.paper_case[1], a.paper_case[2]};
+    if (const std::string p = control::PaperCaseProblem(c); !p.empty()) {
+      throw InputError("--case: " + p);
+    }
     return sim::PaperCaseX_CT(a.paper_case[0], a.paper_case[1], a.paper_case[2], a.depth);
   }
   if (a.pose.size() != 6) {
     throw InputError("--pose: expected tx,ty,tz,rx,ry,rz (m, theta-u rad), got " +
                      std::to_string(a.pose.size()) + " values");
   }
-  for (double v : a.pose) {
-    if (!std::isfinite(v)) throw InputError("--pose: values must be finite");
+  const Eigen::Vector3d t(a.pose[0], a.pose[1], a.pose[2]), tu(a.pose[3], a.pose[4], a.pose[5]);
+  if (const std::string p = Pose::TranslationThetaUProblem(t, tu); !p.empty()) {
+    throw InputError("--pose: " + p);
   }
-  return Pose::FromTranslationThetaU(Eigen::Vector3d(a.pose[0], a.pose[1], a.pose[2]),
-                                     Eigen::Vector3d(a.pose[3], a.pose[4], a.pose[5]));
+  return Pose::FromTranslationThetaU(t, tu);
 }
 
 sim::RenderRequest MakeRequest(const RenderArgs& a, bool pose_required) {

@@ -88,6 +88,9 @@ void RunRun(const RunArgs& a) {
     const std::vector<double> v =
         sim::ParseNumberList(a.case_text, 3, "--case PHI_XF,PHI_YF,PHI_Z");
     sc.paper_case = control::PaperCase{v[0], v[1], v[2]};
+    if (const std::string p = control::PaperCaseProblem(*sc.paper_case); !p.empty()) {
+      throw InputError("--case: " + p);
+    }
     sc.initial_pose.reset();
   }
   if (!a.modes.empty()) {

@@ -21,6 +21,12 @@ std::string Fmt(const char* f, double v) {
   return buf;
 }
 
+// A number, or `missing` where the row has no value for it (no pose, no bound): the outputs
+// hold no NaN or inf, and the row's status says why a cell is empty.
+std::string Cell(bool valid, const char* f, double v, const char* missing) {
+  return valid && std::isfinite(v) ? Fmt(f, v) : std::string(missing);
+}
+
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"") == std::string::npos) return s;
   std::string q = "\"";
@@ -58,9 +64,11 @@ std::string PoseStudyOptions::Validate() const {
        << estimator << "'";
   } else {
     for (double s : sigmas_px) {
-      if (!(s > 0.0) || !std::isfinite(s)) {
-        os << "sigma must be finite and > 0, got " << s;
-        break;
+      // Below 1e-6 px, sigma^2 loses the estimator's weights to underflow long before 1e-300;
+      // above 1e3 px the noise is larger than any image.
+      if (!(s >= kMinSigmaPx && s <= kMaxSigmaPx)) {
+        os << "sigma must be in [" << kMinSigmaPx << ", " << kMaxSigmaPx << "] px, got " << s;
+        return os.str();
       }
     }
     for (const auto& p : poses) {
@@ -105,7 +113,9 @@ void PoseStudyAccumulator::Finish(const std::vector<Eigen::Vector3d>& pts,
   row->rms_rot_deg = std::sqrt(emp.bottomRightCorner<3, 3>().trace()) / kDeg;
   row->rms_trans_mm = std::sqrt(emp.topLeftCorner<3, 3>().trace()) * 1e3;
   Matrix6d crb;
+  row->status = errors_.empty() ? "no_pose" : "no_crb";
   if (crb_sigma_px > 0.0 && CramerRaoCovariance(pts, camera, X_CT, crb_sigma_px, &crb)) {
+    if (!errors_.empty()) row->status = "ok";
     row->crb_cov = crb;
     row->crb_rot_deg = std::sqrt(crb.bottomRightCorner<3, 3>().trace()) / kDeg;
     row->crb_trans_mm = std::sqrt(crb.topLeftCorner<3, 3>().trace()) * 1e3;
@@ -182,13 +192,16 @@ std::vector<PoseStudyRow> RunPoseStudy(const PoseStudyOptions& options) {
 std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
   std::string s =
       "pose,sigma_px,estimator,rms_rot_deg,rms_trans_mm,crb_rot_deg,crb_trans_mm,ratio_rot,"
-      "ratio_trans,flips,median_us\n";
+      "ratio_trans,flips,median_us,failures,status\n";
   for (const auto& r : rows) {
+    const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
     s += CsvField(r.pose) + "," + Fmt("%.17g", r.sigma_px) + "," + r.estimator + "," +
-         Fmt("%.17g", r.rms_rot_deg) + "," + Fmt("%.17g", r.rms_trans_mm) + "," +
-         Fmt("%.17g", r.crb_rot_deg) + "," + Fmt("%.17g", r.crb_trans_mm) + "," +
-         Fmt("%.17g", r.ratio_rot) + "," + Fmt("%.17g", r.ratio_trans) + "," +
-         std::to_string(r.flips) + "," + Fmt("%.3f", r.median_us) + "\n";
+         Cell(pose, "%.17g", r.rms_rot_deg, "") + "," + Cell(pose, "%.17g", r.rms_trans_mm, "") +
+         "," + Cell(crb, "%.17g", r.crb_rot_deg, "") + "," +
+         Cell(crb, "%.17g", r.crb_trans_mm, "") + "," +
+         Cell(pose && crb, "%.17g", r.ratio_rot, "") + "," +
+         Cell(pose && crb, "%.17g", r.ratio_trans, "") + "," + std::to_string(r.flips) + "," +
+         Fmt("%.3f", r.median_us) + "," + std::to_string(r.failures) + "," + r.status + "\n";
   }
   return s;
 }
@@ -200,15 +213,16 @@ std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
       "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool has_pred = r.pred_rot_deg > 0.0;
+    const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
     s += "| " + r.pose + " | " + Fmt("%.2g", r.sigma_px) + " | " + r.estimator + " | " +
-         Fmt("%.4f", r.rms_rot_deg) + " | " + Fmt("%.4f", r.rms_trans_mm) + " | " +
-         Fmt("%.4f", r.crb_rot_deg) + " | " + Fmt("%.4f", r.crb_trans_mm) + " | " +
-         Fmt("%.3f", r.ratio_rot) + " | " + Fmt("%.3f", r.ratio_trans) + " | " +
-         std::to_string(r.flips) +
+         Cell(pose, "%.4f", r.rms_rot_deg, "–") + " | " + Cell(pose, "%.4f", r.rms_trans_mm, "–") +
+         " | " + Cell(crb, "%.4f", r.crb_rot_deg, "–") + " | " +
+         Cell(crb, "%.4f", r.crb_trans_mm, "–") + " | " +
+         Cell(pose && crb, "%.3f", r.ratio_rot, "–") + " | " +
+         Cell(pose && crb, "%.3f", r.ratio_trans, "–") + " | " + std::to_string(r.flips) +
          (r.failures ? " (+" + std::to_string(r.failures) + " failed)" : "") + " | " +
-         (has_pred ? Fmt("%.4f", r.pred_rot_deg) : std::string("–")) + " | " +
-         (has_pred ? Fmt("%.4f", r.pred_trans_mm) : std::string("–")) + " | " +
-         Fmt("%.1f", r.median_us) + " |\n";
+         Cell(has_pred, "%.4f", r.pred_rot_deg, "–") + " | " +
+         Cell(has_pred, "%.4f", r.pred_trans_mm, "–") + " | " + Fmt("%.1f", r.median_us) + " |\n";
   }
   return s;
 }

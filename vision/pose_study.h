@@ -29,6 +29,10 @@ struct PoseStudyCase {
 // desired pose, where the 0.1 m square at σ = 1 px is outside the linear (CRB) regime.
 PoseStudyCase NamedStudyPose(const std::string& name);  // throws InputError if unknown
 
+// Pixel noise accepted by a pose study (see Validate).
+inline constexpr double kMinSigmaPx = 1e-6;
+inline constexpr double kMaxSigmaPx = 1e3;
+
 struct PoseStudyOptions {
   PlanarTarget target = PlanarTarget::PaperSquare();
   PinholeCamera camera = PinholeCamera::Default640x480();
@@ -52,6 +56,10 @@ struct PoseStudyRow {
   int flips = 0;
   int failures = 0;   // no pose returned
   int ambiguous = 0;  // status kAmbiguous (pose still scored)
+  // "ok"; "no_pose": every trial failed (no RMS, no ratio); "no_crb": the Cramér–Rao bound
+  // is singular at this pose (no CRB, no ratio). Missing cells are "–" (markdown) or empty
+  // (CSV), never NaN.
+  std::string status = "ok";
   // Mean over trials of the covariance-predicted σ (sqrt of the block trace); 0 if the
   // estimator gives no covariance.
   double pred_rot_deg = 0.0, pred_trans_mm = 0.0;
