@@ -58,8 +58,9 @@ void WritePng(const std::string& path, const Image8& image) {
   WriteFileAtomic(path, EncodePng(image));
 }
 
-Image8 ReadPngGray(const std::string& path) {
-  const std::string bytes = ReadRegularFile(path);
+Image8 ReadPngGray(const std::string& path) { return DecodePngGray(ReadRegularFile(path), path); }
+
+Image8 DecodePngGray(const std::string& bytes, const std::string& path) {
   png_image p;
   BeginRead(path, bytes, &p);
   p.format = PNG_FORMAT_GRAY;
@@ -73,8 +74,9 @@ Image8 ReadPngGray(const std::string& path) {
   return img;
 }
 
-PngSize ReadPngSize(const std::string& path) {
-  const std::string bytes = ReadRegularFile(path);
+PngSize ReadPngSize(const std::string& path) { return PngSizeOf(ReadRegularFile(path), path); }
+
+PngSize PngSizeOf(const std::string& bytes, const std::string& path) {
   png_image p;
   BeginRead(path, bytes, &p);
   PngSize s{static_cast<int>(p.width), static_cast<int>(p.height)};

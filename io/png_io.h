@@ -18,11 +18,14 @@ std::string EncodePng(const Image8& image);
 void WritePng(const std::string& path, const Image8& image);
 // Reads a PNG as 8-bit gray (colour is converted). Throws InputError naming the file.
 Image8 ReadPngGray(const std::string& path);
+// The same from the file's bytes (read once by the caller); `name` names it in messages.
+Image8 DecodePngGray(const std::string& bytes, const std::string& name);
 
 struct PngSize {
   int width = 0, height = 0;
 };
 // Reads only the header. Throws InputError for a missing or non-PNG file.
 PngSize ReadPngSize(const std::string& path);
+PngSize PngSizeOf(const std::string& bytes, const std::string& name);
 
 }  // namespace pulsevs::io

@@ -72,8 +72,8 @@ double FaceArea2(const std::string& rest, const std::vector<Eigen::Vector2d>& xy
 
 // The bounding box of an OBJ's vertices. Throws unless every vertex lies in z = 0, every
 // number is finite, every face refers to existing vertices and some face has an area.
-Box ObjPlaneBox(const std::string& path) {
-  std::istringstream in(ReadRegularFile(path));
+Box ObjPlaneBox(const std::string& obj_text, const std::string& path) {
+  std::istringstream in(obj_text);
   Box b;
   std::vector<Eigen::Vector2d> xy;
   double largest_area2 = 0.0;
@@ -236,7 +236,7 @@ TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
 // feature (disc by its radius) must lie on it.
 void CheckMeshIsThePlate(const TargetAsset& a) {
   const PlanarTarget& t = a.target;
-  const Box b = ObjPlaneBox(a.mesh_path);
+  const Box b = ObjPlaneBox(a.mesh_obj, a.mesh_path);
   const double hw = 0.5 * t.plate_width_m, hh = 0.5 * t.plate_height_m;
   if (std::abs(b.xmin + hw) > kPlaneTol || std::abs(b.xmax - hw) > kPlaneTol ||
       std::abs(b.ymin + hh) > kPlaneTol || std::abs(b.ymax - hh) > kPlaneTol) {
@@ -267,7 +267,8 @@ void ReadTextureSize(const std::vector<int>& tex_size, TargetAsset* a) {
   if (!fs::is_regular_file(a->texture_path)) {
     throw InputError(a->yaml_path + ": texture: no such file '" + a->texture_path + "'");
   }
-  const PngSize s = ReadPngSize(a->texture_path);
+  a->texture_png = ReadRegularFile(a->texture_path);
+  const PngSize s = PngSizeOf(a->texture_png, a->texture_path);
   if (s.width <= 0 || s.height <= 0) {
     throw InputError(a->texture_path + ": texture has a zero image size");
   }
@@ -285,6 +286,7 @@ void ReadTextureSize(const std::vector<int>& tex_size, TargetAsset* a) {
 TargetAsset LoadTarget(const std::string& name_or_dir, const std::string& assets_root) {
   std::vector<int> tex_size;
   TargetAsset a = ReadTargetYaml(FindTargetYaml(name_or_dir, assets_root), &tex_size);
+  a.mesh_obj = ReadRegularFile(a.mesh_path);
   CheckMeshIsThePlate(a);
   ReadTextureSize(tex_size, &a);
   return a;

@@ -27,6 +27,9 @@ struct TargetAsset {
   std::string yaml_path;
   std::string mesh_path;  // absolute or relative to the working directory
   std::string texture_path;
+  // The files' bytes, each read once here and checked: the OBJ text and the PNG.
+  std::string mesh_obj;
+  std::string texture_png;
   int texture_width = 0, texture_height = 0;
   // Texture level-of-detail bias to render this print with (mip levels; `lod_bias` key,
   // default 1): disc prints want 0.5, checker corners 1 (band-limited edges).

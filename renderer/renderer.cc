@@ -561,8 +561,9 @@ Renderer::~Renderer() {
   eglDestroyContext(m.display, m.context);
 }
 
-void Renderer::LoadTarget(const std::string& mesh_path, const Image8& tex,
-                          std::optional<double> lod_bias, const std::string& texture_path) {
+void Renderer::LoadTarget(std::string_view mesh_obj, const Image8& tex,
+                          std::optional<double> lod_bias, const std::string& mesh_name,
+                          const std::string& texture_path) {
   if (lod_bias && !(std::isfinite(*lod_bias) && std::abs(*lod_bias) <= 4.0)) {
     throw InputError(texture_path + ": texture lod bias must be in [-4, 4] mip levels, got " +
                      std::to_string(*lod_bias));
@@ -573,7 +574,7 @@ void Renderer::LoadTarget(const std::string& mesh_path, const Image8& tex,
                      std::to_string(tex.width) + "x" + std::to_string(tex.height) + "x" +
                      std::to_string(tex.channels));
   }
-  const internal::MeshData mesh = internal::LoadMesh(mesh_path);
+  const internal::MeshData mesh = internal::LoadMesh(mesh_obj, mesh_name);
   Impl& m = *impl_;
   m.MakeCurrent();
   GLint max_tex = 0;

@@ -94,14 +94,16 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Loads the target mesh (OBJ/glTF via assimp; positions in the target frame T, metres,
-  // with texture coordinates) and its texture (8-bit gray, rows top first: the caller
-  // decodes the file, e.g. io::ReadPngGray; `texture_name` names it in messages). Throws
-  // InputError naming the file for a missing/unreadable/malformed mesh or a bad texture.
-  // `lod_bias`, when given, replaces RendererOptions::lod_bias for this target: the right
-  // band-limit depends on the print (discs want less texture blur than checker corners).
-  void LoadTarget(const std::string& mesh_path, const Image8& texture,
+  // Loads the target mesh (Wavefront OBJ text, parsed by assimp; positions in the target
+  // frame T, metres, with texture coordinates) and its texture (8-bit gray, rows top first).
+  // The caller reads the files, once (io::LoadTarget keeps both in its TargetAsset);
+  // `mesh_name` and `texture_name` name them in messages. Throws InputError for a malformed
+  // mesh or a bad texture. `lod_bias`, when given, replaces RendererOptions::lod_bias for
+  // this target: the right band-limit depends on the print (discs want less texture blur
+  // than checker corners).
+  void LoadTarget(std::string_view mesh_obj, const Image8& texture,
                   std::optional<double> lod_bias = std::nullopt,
+                  const std::string& mesh_name = "mesh",
                   const std::string& texture_name = "texture");
 
   // Renders the target seen from the camera at X_CT (pose of T in the camera frame C) into

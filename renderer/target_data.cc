@@ -5,7 +5,6 @@
 #include <assimp/scene.h>
 
 #include <cmath>
-#include <filesystem>
 #include <memory>
 
 #include "core/error.h"
@@ -45,14 +44,15 @@ void AppendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& par
 
 }  // namespace
 
-MeshData LoadMesh(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) {
-    throw InputError(path + ": cannot read the target mesh (no such file)");
-  }
-  // aiProcess_FlipUVs: OBJ/glTF put t = 0 at the image's bottom row; we upload the texture
-  // top row first, so t is flipped to 0 on the top row.
+MeshData LoadMesh(std::string_view obj_text, const std::string& path) {
+  if (obj_text.empty()) throw InputError(path + ": the target mesh is empty");
+  // aiProcess_FlipUVs: OBJ puts t = 0 at the image's bottom row; we upload the texture top
+  // row first, so t is flipped to 0 on the top row. The "obj" hint picks the format (no
+  // file name to guess from); materials are not read (the texture comes separately).
   std::unique_ptr<const aiScene, void (*)(const aiScene*)> scene(
-      aiImportFile(path.c_str(), aiProcess_Triangulate | aiProcess_FlipUVs | aiProcess_SortByPType),
+      aiImportFileFromMemory(obj_text.data(), static_cast<unsigned>(obj_text.size()),
+                             aiProcess_Triangulate | aiProcess_FlipUVs | aiProcess_SortByPType,
+                             "obj"),
       aiReleaseImport);
   if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
     throw InputError(path + ": malformed target mesh (assimp: " + aiGetErrorString() + ")");

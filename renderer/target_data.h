@@ -2,6 +2,7 @@
 // Internal to the renderer: the CPU-side target mesh, loaded with assimp.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace pulsevs::renderer::internal {
@@ -13,7 +14,8 @@ struct MeshData {
   int vertex_count = 0;
 };
 
-// Throws InputError naming the file on any failure.
-MeshData LoadMesh(const std::string& path);
+// Parses Wavefront OBJ text (already read by the caller, so the file is opened once);
+// `name` names it in messages. Throws InputError on any failure.
+MeshData LoadMesh(std::string_view obj_text, const std::string& name);
 
 }  // namespace pulsevs::renderer::internal

@@ -32,8 +32,8 @@ renderer::RendererOptions ValidOptions(const RenderRequest& a) {
 
 void LoadAsset(const io::TargetAsset& asset, renderer::Renderer* renderer,
                std::optional<double> lod_bias) {
-  renderer->LoadTarget(asset.mesh_path, io::ReadPngGray(asset.texture_path),
-                       lod_bias.value_or(asset.lod_bias), asset.texture_path);
+  renderer->LoadTarget(asset.mesh_obj, io::DecodePngGray(asset.texture_png, asset.texture_path),
+                       lod_bias.value_or(asset.lod_bias), asset.mesh_path, asset.texture_path);
 }
 
 Pose PaperCaseX_CT(double phi_xf_deg, double phi_yf_deg, double phi_z_deg, double depth_m) {

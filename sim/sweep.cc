@@ -451,8 +451,10 @@ void CheckGridSize(const Study& s) {
 }
 
 // `path` hashed as one of the study's inputs.
-void AddInput(Study* s, const std::string& role, const std::string& path) {
-  s->inputs.push_back({role, path, Fnv1a(io::ReadRegularFile(path))});
+// `bytes`: the file's contents where they were already read (hashed as checked).
+void AddInput(Study* s, const std::string& role, const std::string& path,
+              const std::string* bytes = nullptr) {
+  s->inputs.push_back({role, path, Fnv1a(bytes ? *bytes : io::ReadRegularFile(path))});
 }
 
 // An InputError about the base scenario's vision.<key>, naming the study and the base.
@@ -469,7 +471,8 @@ void CheckVisionAssets(Study* s) {
   const std::string camera_path = ResolveCameraPath(v.camera);
   try {
     ta = io::LoadTarget(v.target);
-    io::ReadPngGray(ta.texture_path);  // a truncated or corrupt texture fails now, not in a run
+    // A truncated or corrupt texture fails now, not in a run.
+    io::DecodePngGray(ta.texture_png, ta.texture_path);
   } catch (const InputError& e) {
     FailVision(*s, "target", e.what());
   }
@@ -491,8 +494,8 @@ void CheckVisionAssets(Study* s) {
                    std::to_string(nfeat - 1) + "), got " + std::to_string(v.occlude_feature));
   }
   AddInput(s, "target", ta.yaml_path);
-  AddInput(s, "mesh", ta.mesh_path);
-  AddInput(s, "texture", ta.texture_path);
+  AddInput(s, "mesh", ta.mesh_path, &ta.mesh_obj);
+  AddInput(s, "texture", ta.texture_path, &ta.texture_png);
   AddInput(s, "camera", camera_path);
 }
 

@@ -27,7 +27,7 @@ void BM_Render(benchmark::State& state, const std::string& camera_file, int msaa
     o.formation.blur_sigma_px = 1.0;
   }
   Renderer r(o);
-  r.LoadTarget(t.mesh_path, pulsevs::io::ReadPngGray(t.texture_path), t.lod_bias);
+  r.LoadTarget(t.mesh_obj, pulsevs::io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
   const double area = t.target.plate_width_m * t.target.plate_height_m;
   const double z = std::sqrt(cam.fx * cam.fy * area / (0.5 * cam.width * cam.height));
   const pulsevs::Pose X_CT(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, z));

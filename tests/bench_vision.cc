@@ -54,7 +54,7 @@ const Frame& Rendered(const std::string& name) {
   if (it != frames.end()) return it->second;
   static std::unique_ptr<renderer::Renderer> r = std::make_unique<renderer::Renderer>();
   const io::TargetAsset a = io::LoadTarget(name);
-  r->LoadTarget(a.mesh_path, io::ReadPngGray(a.texture_path), a.lod_bias);
+  r->LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path), a.lod_bias);
   Frame f{a.target, {}, NamedStudyPose("tilted").X_CT};
   r->Render(f.X, PinholeCamera{}, &f.image);
   return frames.emplace(name, std::move(f)).first->second;

@@ -59,7 +59,7 @@ class RendererTest : public ::testing::Test {
   static Renderer& R() { return *renderer_; }
   static io::TargetAsset Load(const std::string& name) {
     io::TargetAsset a = io::LoadTarget(name, kAssets);
-    R().LoadTarget(a.mesh_path, io::ReadPngGray(a.texture_path), a.lod_bias);
+    R().LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path), a.lod_bias);
     return a;
   }
   static Renderer* renderer_;
@@ -244,7 +244,7 @@ TEST_F(RendererTest, RenderingIsDeterministic) {
   // A second renderer (a new context) gives the same bytes.
   Renderer other;
   const io::TargetAsset t = io::LoadTarget("paper-dots", kAssets);
-  other.LoadTarget(t.mesh_path, io::ReadPngGray(t.texture_path), t.lod_bias);
+  other.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
   other.Render(kGeneric, cam, &c);
   EXPECT_EQ(a.data, c.data);
   // The storage is reused frame to frame.
@@ -264,8 +264,8 @@ TEST_F(RendererTest, NoiseIsSeededAndHasTheRequestedSigma) {
   o.formation.seed = 7;
   Renderer a(o), b(o);
   const io::TargetAsset t = io::LoadTarget("paper-dots", kAssets);
-  a.LoadTarget(t.mesh_path, io::ReadPngGray(t.texture_path), t.lod_bias);
-  b.LoadTarget(t.mesh_path, io::ReadPngGray(t.texture_path), t.lod_bias);
+  a.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
+  b.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
   a.Render(X, cam, &n1);
   b.Render(X, cam, &n2);
   EXPECT_EQ(n1.data, n2.data);  // same seed, same frame index: same noise
@@ -279,7 +279,7 @@ TEST_F(RendererTest, NoiseIsSeededAndHasTheRequestedSigma) {
   RendererOptions o8 = o;
   o8.formation.seed = 8;
   Renderer c(o8);
-  c.LoadTarget(t.mesh_path, io::ReadPngGray(t.texture_path), t.lod_bias);
+  c.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
   Image8 c1;
   c.Render(X, cam, &c1);
   a.SetFormation(o8.formation);
@@ -321,7 +321,7 @@ TEST_F(RendererTest, ExposureContrastBlurAndMsaa) {
   RendererOptions o;
   o.formation.exposure = 0.5;
   Renderer r(o);
-  r.LoadTarget(t.mesh_path, io::ReadPngGray(t.texture_path), t.lod_bias);
+  r.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
   r.Render(X, cam, &img);
   EXPECT_EQ(img.row(240)[320], 128);  // 127.5 rounds up
   ImageFormation f;
@@ -366,7 +366,7 @@ TEST_F(RendererTest, PlatformsCanBeForced) {
     o.platform = p;
     Renderer r(o);
     EXPECT_EQ(r.info().platform, EglPlatformName(p));
-    r.LoadTarget(t.mesh_path, io::ReadPngGray(t.texture_path), t.lod_bias);
+    r.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
     Image8 img;
     r.Render(kGeneric, PinholeCamera{}, &img);
     EXPECT_EQ(img.data, ref.data) << EglPlatformName(p);
@@ -439,13 +439,17 @@ TEST_F(RendererTest, BadCamerasAndFilesAreInputErrors) {
   EXPECT_NO_THROW(R().Render(kGeneric, undistorted, &img));
   const io::TargetAsset t = io::LoadTarget("paper-dots", kAssets);
   const Image8 tex = io::ReadPngGray(t.texture_path);
-  EXPECT_THROW(R().LoadTarget("/nonexistent/plate.obj", tex), InputError);
+  // Mesh text that is empty, has no triangles, or no texture coordinates.
+  EXPECT_THROW(R().LoadTarget("", tex), InputError);
+  EXPECT_THROW(R().LoadTarget("v 0 0 0\nv 1 0 0\n", tex), InputError);
+  EXPECT_THROW(R().LoadTarget("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", tex), InputError);
+  EXPECT_NO_THROW(R().LoadTarget(t.mesh_obj, tex));
   EXPECT_THROW(io::ReadPngGray("/nonexistent/texture.png"), InputError);
-  EXPECT_THROW(io::ReadPngGray(t.yaml_path), InputError);           // not a PNG
-  EXPECT_THROW(R().LoadTarget(t.mesh_path, Image8{}), InputError);  // empty texture
+  EXPECT_THROW(io::ReadPngGray(t.yaml_path), InputError);          // not a PNG
+  EXPECT_THROW(R().LoadTarget(t.mesh_obj, Image8{}), InputError);  // empty texture
   Image8 rgb;
   rgb.Resize(4, 4, 3);
-  EXPECT_THROW(R().LoadTarget(t.mesh_path, rgb), InputError);  // not gray
+  EXPECT_THROW(R().LoadTarget(t.mesh_obj, rgb), InputError);  // not gray
   RendererOptions bad;
   bad.near_m = 0.0;
   EXPECT_THROW(Renderer{bad}, InputError);

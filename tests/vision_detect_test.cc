@@ -36,7 +36,7 @@ class Rendered : public ::testing::Test {
   }
   PlanarTarget Load(const std::string& name) {
     const io::TargetAsset a = io::LoadTarget(name);
-    renderer_->LoadTarget(a.mesh_path, io::ReadPngGray(a.texture_path), a.lod_bias);
+    renderer_->LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path), a.lod_bias);
     return a.target;
   }
   static renderer::Renderer* renderer_;

@@ -8,6 +8,7 @@
 #include "io/camera_io.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
+#include "renderer/target_data.h"
 #include "tests/fuzz/fuzz_internal.h"
 
 namespace pulsevs::fuzz {
@@ -69,7 +70,10 @@ int FuzzTarget(const std::uint8_t* data, std::size_t size) {
 
 int FuzzMesh(const std::uint8_t* data, std::size_t size) {
   WriteBytes(Dirs().mesh_dir / "plate.obj", data, size);
-  return Expect([] { io::LoadTarget(Dirs().mesh_dir.string()); });
+  return Expect([] {
+    const io::TargetAsset a = io::LoadTarget(Dirs().mesh_dir.string());
+    renderer::internal::LoadMesh(a.mesh_obj, a.mesh_path);  // what io accepts, assimp parses
+  });
 }
 
 int FuzzPng(const std::uint8_t* data, std::size_t size) {

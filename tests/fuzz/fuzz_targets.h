@@ -14,7 +14,7 @@ int FuzzScenario(const std::uint8_t* data, std::size_t size);  // sim::LoadScena
 int FuzzStudy(const std::uint8_t* data, std::size_t size);     // sim::LoadStudy
 int FuzzCamera(const std::uint8_t* data, std::size_t size);    // io::LoadCamera
 int FuzzTarget(const std::uint8_t* data, std::size_t size);    // io::LoadTarget: target.yaml
-int FuzzMesh(const std::uint8_t* data, std::size_t size);      // io::LoadTarget: plate.obj
+int FuzzMesh(const std::uint8_t* data, std::size_t size);      // io::LoadTarget + assimp: plate.obj
 int FuzzPng(const std::uint8_t* data, std::size_t size);       // io::ReadPngGray
 
 // This process's scratch folder (created on first use).
