@@ -218,6 +218,10 @@ class ModeRunner {
     so.stop_on_converge = o_.stop_on_converge && o_.max_time_s > 0.0;
     so.record_estimates = with_hooks && hooks_.source;
     so.keep_centres = false;  // measured online: memory independent of the run's length
+    // (Not when T̄ = Ts: half the frame rate is then the Nyquist frequency, nothing above.)
+    if (o_.measure_camera_band && o_.time.tbar > o_.time.ts) {
+      so.camera_band_hz = 0.5 / o_.time.tbar;
+    }
     if (mode != Modulation::kPwm && (mode != Modulation::kGain || any_pfm_)) {
       so.sample_offsets = pfm_offsets_;
     }

@@ -34,6 +34,9 @@ struct ExperimentOptions {
   // max_time_s, optionally stopping once converged.
   double max_time_s = 0.0;
   bool stop_on_converge = false;
+  // Measure each run's camera twist above half the frame rate, 1/(2 T̄) (RunResult::
+  // camera_band_rms_*): the ripple the pulses put into the camera's motion.
+  bool measure_camera_band = false;
   // "converged" means both true error norms are at most this at the end of the run (m
   // and rad); 0 means 2·e_final: the discrete model of eq. 13 reaches e_N at tick N, the
   // continuous-time camera a little later, so a run of exactly N ticks ends just above e_N.

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <optional>
 #include <sstream>
 
+#include "control/band_rms.h"
 #include "control/pbvs.h"
 #include "control/plant.h"
 #include "core/error.h"
@@ -87,6 +89,9 @@ std::string ServoOptions::Validate() const {
     os << "converge_threshold must be finite and positive, got " << converge_threshold;
   } else if (!(std::isfinite(diverge_translation_m) && diverge_translation_m > 0.0)) {
     os << "diverge_translation_m must be finite and positive, got " << diverge_translation_m;
+  } else if (camera_band_hz != 0.0 &&
+             !HighPassRms::Options{camera_band_hz, 1.0 / time.ts}.Validate().empty()) {
+    os << "camera_band_hz must be 0 (off) or in (0, 1/(2 ts)), got " << camera_band_hz;
   } else {
     for (double s : sample_offsets) {
       if (!(std::isfinite(s) && s > 0.0 && s <= time.tbar * (1.0 + 1e-12))) {
@@ -217,7 +222,13 @@ class ServoLoop {
         plant_(plant),
         observer_(observer),
         centres_(centres),
-        class_exp_(plan.classes.size()) {}
+        class_exp_(plan.classes.size()) {
+    if (o.camera_band_hz > 0.0) {
+      const HighPassRms::Options b{o.camera_band_hz, 1.0 / o.time.ts};
+      band_v_.emplace(b);
+      band_w_.emplace(b);
+    }
+  }
 
   RunResult Run(const Pose& X_CsC0);
 
@@ -273,6 +284,9 @@ class ServoLoop {
   Eigen::Vector3d sum_v_ = Eigen::Vector3d::Zero(), sum_w_ = Eigen::Vector3d::Zero();
   double sum_gv_ = 0.0, sum_gw_ = 0.0;
   int tick_ = 0;
+  // The camera's twist above ServoOptions::camera_band_hz, and the pose at the tick's start.
+  std::optional<HighPassRms> band_v_, band_w_;
+  Pose X_tick_start_;
 };
 
 void ServoLoop::Capture(double t) {
@@ -365,6 +379,7 @@ void ServoLoop::FillRecord(TickRecord* rec) const {
 
 void ServoLoop::StartTick() {
   if (observer_) FillRecord(&rec_);
+  if (band_v_) X_tick_start_ = X();
 }
 
 // Moves the plant over one piece; returns false when the run ends.
@@ -425,6 +440,11 @@ bool ServoLoop::EndTick() {
   const double ts = o_.time.ts;
   ++tick_;
   const Eigen::Vector2d p = EmitCentre(true);
+  if (band_v_) {
+    const Vector6d xi = (X_tick_start_.inverse() * X()).Log() / ts;
+    band_v_->Add(xi.head<3>());
+    band_w_->Add(xi.tail<3>());
+  }
   if (observer_) {
     rec_.v = sum_v_ / ts;
     rec_.w = sum_w_ / ts;
@@ -460,6 +480,10 @@ void ServoLoop::Finish() {
     r_.status = ErrorsOk(X()) ? RunStatus::kConverged : RunStatus::kTimeLimit;
   }
   r_.plant_summary = plant_->SummaryFields();
+  if (band_v_) {
+    r_.camera_band_rms_v = band_v_->Rms();
+    r_.camera_band_rms_w = band_w_->Rms();
+  }
   if (observer_) {
     TickRecord last;
     FillRecord(&last);

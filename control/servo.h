@@ -118,6 +118,9 @@ struct ServoOptions {
   // Keep the centres in RunResult (p_ticks, p_samples, ...). Off, a run's memory does not
   // depend on its length: the centres only go to the CentreSink.
   bool keep_centres = true;
+  // > 0: measure the RMS of the true camera twist above this frequency (Hz; control/
+  // band_rms.h), from the pose at the ends of each tick: RunResult::camera_band_rms_*.
+  double camera_band_hz = 0.0;
 
   std::string Validate() const;
 };
@@ -145,6 +148,9 @@ struct RunResult {
   double convergence_time_s = -1.0;  // < 0: never converged
   int frames = 0;                    // measurements captured
   int frames_invalid = 0;            // of which invalid
+  // With ServoOptions::camera_band_hz > 0: the RMS of the camera's own twist (v in m/s, ω in
+  // rad/s, body frame C, finite differences over each tick) above that frequency; else -1.
+  double camera_band_rms_v = -1.0, camera_band_rms_w = -1.0;
   // The plant's summary fields at the end of the run (Plant::SummaryFields).
   std::vector<std::pair<std::string, double>> plant_summary;
 };

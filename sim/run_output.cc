@@ -166,15 +166,16 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
   const control::ErrorNorms e = control::ErrorNormsOf(m.result.X_CsC_final);
   j["final_translation_error_m"] = e.translation_m;
   j["final_rotation_error_rad"] = e.rotation_rad;
-  if (m.result.convergence_time_s >= 0.0) {
-    j["convergence_time_s"] = m.result.convergence_time_s;
-  } else {
-    j["convergence_time_s"] = nullptr;
-  }
+  // Absent when the run did not end converged (its status says how it ended): never null.
+  if (m.result.convergence_time_s >= 0.0) j["convergence_time_s"] = m.result.convergence_time_s;
   j["status"] = control::ToString(m.result.status);
   if (!m.result.message.empty()) j["status_message"] = m.result.message;
   j["frames"] = m.result.frames;
   j["frames_invalid"] = m.result.frames_invalid;
+  if (m.result.camera_band_rms_v >= 0.0) {
+    j["camera_band_rms_v"] = m.result.camera_band_rms_v;
+    j["camera_band_rms_w"] = m.result.camera_band_rms_w;
+  }
   if (has_estimates) {
     j["epsilon_table_estimated"] = m.ripple_table_estimated.epsilon;
     j["delta_table_estimated"] = m.ripple_table_estimated.delta;
@@ -186,13 +187,10 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
     j["delta_literal_vs_ideal_gain"] = m.ripple_literal_vs_ideal.delta;
   }
   for (const auto& [name, value] : m.result.plant_summary) {
+    // A field without a value (a channel that never converged) is left out, never null.
     const bool undefined = !std::isfinite(value) ||
                            (name.find("convergence_time") != std::string::npos && value < 0.0);
-    if (undefined) {
-      j[name] = nullptr;
-    } else {
-      j[name] = value;
-    }
+    if (!undefined) j[name] = value;
   }
   return j;
 }

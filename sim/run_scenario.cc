@@ -132,6 +132,14 @@ void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& ro
     AddRatio("epsilon_table_ratio", m.ripple_table.epsilon, f->ripple_table.epsilon, &fields);
     AddRatio("delta_table_ratio", m.ripple_table.delta, f->ripple_table.delta, &fields);
     AddRatio("epsilon_literal_ratio", m.ripple_literal.epsilon, f->ripple_literal.epsilon, &fields);
+    if (f->result.camera_band_rms_v >= 0.0) {
+      fields.emplace_back("free_flying_camera_band_rms_v", f->result.camera_band_rms_v);
+      fields.emplace_back("free_flying_camera_band_rms_w", f->result.camera_band_rms_w);
+      AddRatio("camera_band_rms_v_ratio", m.result.camera_band_rms_v, f->result.camera_band_rms_v,
+               &fields);
+      AddRatio("camera_band_rms_w_ratio", m.result.camera_band_rms_w, f->result.camera_band_rms_w,
+               &fields);
+    }
     const control::ErrorNorms e = control::ErrorNormsOf(f->result.X_CsC_final);
     fields.emplace_back("free_flying_final_translation_error_m", e.translation_m);
     fields.emplace_back("free_flying_final_rotation_error_rad", e.rotation_rad);
@@ -215,6 +223,7 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
 RunOutcome RunScenario(const RunRequest& req) {
   ScenarioFile sc = req.scenario;
   control::ExperimentOptions& o = sc.options;
+  o.measure_camera_band = true;  // summary.json: camera_band_rms_v, camera_band_rms_w
   if (!sc.paper_case && !sc.initial_pose) {
     throw InputError(
         "run: no initial pose: give --case PHI_XF,PHI_YF,PHI_Z (degrees) or a "

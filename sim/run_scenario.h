@@ -53,7 +53,8 @@ std::string ResolveCameraPath(const std::string& name_or_path);
 // the experiment is run again with the free-flying camera; each robot run's
 // result.plant_summary then holds the plant's fields, the per-channel convergence times
 // (convergence_time_translation_s, convergence_time_rotation_s) and the free-flying run's
-// free_flying_* figures with the ratios robot / free-flying (*_ratio; NaN when undefined).
+// free_flying_* figures with the ratios robot / free-flying (*_ratio; absent where the free-flying
+// run has no ripple).
 RunOutcome RunScenario(const RunRequest& request);
 
 // A VisionLoop for the scenario's vision section (one per worker thread). Sets

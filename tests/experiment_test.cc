@@ -152,5 +152,28 @@ TEST(Experiment, RunLengthInTicksIsBounded) {
   EXPECT_EQ(o.Validate(), "");
 }
 
+// The camera's twist above 1/(2 T̄): PWM's pulses put it there, the gain-tuned run with a
+// pose every tick moves smoothly (an exponential decay), and the band is only measured
+// when asked for.
+TEST(Experiment, CameraBandRmsSeesThePulses) {
+  ExperimentOptions o;
+  o.modes = {Modulation::kGain, Modulation::kPwm};
+  const Pose X0 = PaperInitialPose({10, 10, 30}, 0.5);
+  const ExperimentResult off = RunExperiment(o, X0);
+  EXPECT_EQ(off.Find(Modulation::kPwm)->result.camera_band_rms_v, -1.0);
+  o.measure_camera_band = true;
+  o.refresh = PoseRefresh::kEveryTick;
+  const ExperimentResult r = RunExperiment(o, X0);
+  const RunResult& gain = r.Find(Modulation::kGain)->result;
+  const RunResult& pwm = r.Find(Modulation::kPwm)->result;
+  ASSERT_LT(r.Find(Modulation::kPwm)->duty_v, 1.0);  // translation is pulsed in this case
+  EXPECT_GT(pwm.camera_band_rms_v, 100.0 * gain.camera_band_rms_v);
+  EXPECT_GE(gain.camera_band_rms_v, 0.0);
+  // The pulses' size: the pulse height minus its mean, of the order of the initial speed.
+  const double v0 = X0.translation().norm() * o.lambda;
+  EXPECT_GT(pwm.camera_band_rms_v, 0.01 * v0);
+  EXPECT_LT(pwm.camera_band_rms_v, v0);
+}
+
 }  // namespace
 }  // namespace pulsevs::control
