@@ -22,7 +22,8 @@ HighPassRms::HighPassRms(const Options& o) {
   if (const std::string p = o.Validate(); !p.empty()) throw InputError(p);
   const double w0 = 2.0 * M_PI * o.cutoff_hz / o.sample_hz;
   const double c = std::cos(w0), s = std::sin(w0);
-  const double q[2] = {1.0 / (2.0 * std::cos(M_PI / 8.0)), 1.0 / (2.0 * std::cos(3.0 * M_PI / 8.0))};
+  const double q[2] = {1.0 / (2.0 * std::cos(M_PI / 8.0)),
+                       1.0 / (2.0 * std::cos(3.0 * M_PI / 8.0))};
   for (int k = 0; k < 2; ++k) {
     const double alpha = s / (2.0 * q[k]);
     const double a0 = 1.0 + alpha;
@@ -62,6 +63,8 @@ void HighPassRms::Add(const Eigen::Ref<const Eigen::VectorXd>& x) {
   ++n_;
 }
 
-double HighPassRms::Rms() const { return n_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(n_)) : 0.0; }
+double HighPassRms::Rms() const {
+  return n_ > 0 ? std::sqrt(sum_sq_ / static_cast<double>(n_)) : 0.0;
+}
 
 }  // namespace pulsevs::control

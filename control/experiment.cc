@@ -221,6 +221,7 @@ class ModeRunner {
     // (Not when T̄ = Ts: half the frame rate is then the Nyquist frequency, nothing above.)
     if (o_.measure_camera_band && o_.time.tbar > o_.time.ts) {
       so.camera_band_hz = 0.5 / o_.time.tbar;
+      so.camera_band_skip_ticks = kCameraBandSkipPeriods * o_.time.TicksPerPeriod();
     }
     if (mode != Modulation::kPwm && (mode != Modulation::kGain || any_pfm_)) {
       so.sample_offsets = pfm_offsets_;

@@ -36,6 +36,7 @@ struct ExperimentOptions {
   bool stop_on_converge = false;
   // Measure each run's camera twist above half the frame rate, 1/(2 T̄) (RunResult::
   // camera_band_rms_*): the ripple the pulses put into the camera's motion.
+  // The first kCameraBandSkipPeriods frame periods are left out (the start from rest).
   bool measure_camera_band = false;
   // "converged" means both true error norms are at most this at the end of the run (m
   // and rad); 0 means 2·e_final: the discrete model of eq. 13 reaches e_N at tick N, the
@@ -58,6 +59,8 @@ struct ExperimentOptions {
 // The paper's initial pose for (φ_XF, φ_YF, φ_Z) in degrees: the camera turns about the
 // target centre c = (0, 0, D) at constant distance,
 //     R_C*C0 = Rot((φ_XF, φ_YF, 0)) · Rot_z(φ_Z),   p_C*oC0o = c − R_C*C0 c.
+inline constexpr int kCameraBandSkipPeriods = 10;
+
 struct PaperCase {
   double phi_xf_deg = 0.0, phi_yf_deg = 0.0, phi_z_deg = 0.0;
 };

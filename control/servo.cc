@@ -81,7 +81,9 @@ std::string ServoOptions::Validate() const {
   if (!p.empty()) return p;
   std::ostringstream os;
   os.precision(17);
-  if (latency_frames < 0) {
+  if (camera_band_skip_ticks < 0) {
+    os << "camera_band_skip_ticks must be >= 0, got " << camera_band_skip_ticks;
+  } else if (latency_frames < 0) {
     os << "latency_frames must be >= 0, got " << latency_frames;
   } else if (max_ticks < 0) {
     os << "max_ticks must be >= 0, got " << max_ticks;
@@ -440,7 +442,7 @@ bool ServoLoop::EndTick() {
   const double ts = o_.time.ts;
   ++tick_;
   const Eigen::Vector2d p = EmitCentre(true);
-  if (band_v_) {
+  if (band_v_ && tick_ > o_.camera_band_skip_ticks) {
     const Vector6d xi = (X_tick_start_.inverse() * X()).Log() / ts;
     band_v_->Add(xi.head<3>());
     band_w_->Add(xi.tail<3>());

@@ -121,6 +121,9 @@ struct ServoOptions {
   // > 0: measure the RMS of the true camera twist above this frequency (Hz; control/
   // band_rms.h), from the pose at the ends of each tick: RunResult::camera_band_rms_*.
   double camera_band_hz = 0.0;
+  // The first ticks left out of that measure (a carried camera accelerating from rest is a
+  // step response, not ripple).
+  int camera_band_skip_ticks = 0;
 
   std::string Validate() const;
 };

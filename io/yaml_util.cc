@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -111,6 +112,24 @@ void CheckNoDuplicateKeys(const YAML::Node& n, const std::string& file, const st
   }
 }
 
+// "a.b.c" -> {a, b, c}; {} if any part is empty or has a character other than [A-Za-z0-9_].
+std::vector<std::string> SplitDotted(const std::string& key) {
+  std::vector<std::string> parts;
+  std::string cur;
+  for (std::size_t i = 0; i <= key.size(); ++i) {
+    if (i == key.size() || key[i] == '.') {
+      if (cur.empty()) return {};
+      parts.push_back(cur);
+      cur.clear();
+    } else if (std::isalnum(static_cast<unsigned char>(key[i])) || key[i] == '_') {
+      cur += key[i];
+    } else {
+      return {};
+    }
+  }
+  return parts;
+}
+
 }  // namespace
 
 YamlMap YamlMap::LoadFile(const std::string& path) {
@@ -133,6 +152,41 @@ YamlMap YamlMap::LoadFile(const std::string& path) {
   long nodes = 0;
   CheckNoDuplicateKeys(root, path, "", &nodes);
   return YamlMap(root, path, "");
+}
+
+YamlMap YamlMap::LoadFile(const std::string& path, const Overrides& overrides) {
+  YamlMap m = LoadFile(path);
+  for (const auto& [key, text] : overrides) {
+    const std::vector<std::string> parts = SplitDotted(key);
+    if (parts.empty()) {
+      throw InputError(path + ": override key '" + key +
+                       "': expected a dotted path of keys such as robot.drive.mode");
+    }
+    const std::string bad =
+        path + ": override " + key + ": '" + EscapeInvalidUtf8(text) + "': expected one YAML value";
+    if (!Utf8Problem(text).empty() || SecondDocumentLine(text) > 0) throw InputError(bad);
+    YAML::Node value;
+    try {
+      value = YAML::Load(text);
+    } catch (const YAML::Exception&) {
+      throw InputError(bad);
+    }
+    if (!value.IsDefined() || value.IsNull()) throw InputError(bad);
+    long nodes = 0;
+    CheckNoDuplicateKeys(value, path, key, &nodes);
+    YAML::Node n = m.node_;
+    for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+      YAML::Node next = n[parts[i]];
+      if (next.IsDefined() && !next.IsNull() && !next.IsMap()) {
+        throw InputError(path + ": override " + key + ": " + parts[i] +
+                         " is not a mapping in the file");
+      }
+      if (!next.IsDefined() || next.IsNull()) n[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      n.reset(n[parts[i]]);  // (operator= would assign the value, not rebind)
+    }
+    n[parts.back()] = value;
+  }
+  return m;
 }
 
 YamlMap::YamlMap(YAML::Node node, std::string file, std::string path)

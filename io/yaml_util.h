@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -22,8 +23,15 @@ std::string ParseFiniteNumbers(const std::vector<std::string>& items, std::vecto
 // Keys are consumed as they are read; CheckNoUnknownKeys() then rejects the rest.
 class YamlMap {
  public:
+  using Overrides = std::vector<std::pair<std::string, std::string>>;
   // Loads `path`; throws InputError if it cannot be read or parsed or is not a mapping.
   static YamlMap LoadFile(const std::string& path);
+  // The same with values set over the file's own, in order, after the checks of the file:
+  // each a dotted path of mapping keys ("robot.drive.mode", created where absent) and a YAML
+  // text ("pi", "[10, 60, 100]", "{mode: ideal}"). The result is read as if the file said so
+  // (messages name the file and the key). Throws InputError for a malformed key or value, or
+  // a key that goes through a value that is not a mapping.
+  static YamlMap LoadFile(const std::string& path, const Overrides& overrides);
   YamlMap(YAML::Node node, std::string file, std::string path);
 
   bool Has(const std::string& key) const;

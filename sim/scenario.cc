@@ -241,8 +241,11 @@ std::vector<double> ParseNumberList(const std::string& text, std::size_t count,
   throw InputError(message);
 }
 
-ScenarioFile LoadScenario(const std::string& path) {
-  const io::YamlMap root = io::YamlMap::LoadFile(path);
+ScenarioFile LoadScenario(const std::string& path) { return LoadScenario(path, {}); }
+
+ScenarioFile LoadScenario(const std::string& path,
+                          const std::vector<std::pair<std::string, std::string>>& overrides) {
+  const io::YamlMap root = io::YamlMap::LoadFile(path, overrides);
   ScenarioFile s;
   s.path = path;
   control::ExperimentOptions& o = s.options;

@@ -38,6 +38,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/experiment.h"
@@ -74,6 +75,11 @@ struct ScenarioFile {
 ScenarioFile PaperScenario();
 // Throws InputError (file, key, value) on any problem.
 ScenarioFile LoadScenario(const std::string& path);
+// The same with keys set over the file's (io::YamlOverride; `pulsevs vary`): validated as
+// if the file said so.
+// Each override: a dotted key and a YAML text (io::YamlMap::LoadFile).
+ScenarioFile LoadScenario(const std::string& path,
+                          const std::vector<std::pair<std::string, std::string>>& overrides);
 
 // The one check of every vision and image-formation setting, used by LoadScenario and for
 // each grid point of a study. The bounds are those of the renderer's

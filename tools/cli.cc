@@ -20,6 +20,7 @@ int RunCommandLine(int argc, char** argv) {
   RegisterBenchVisionCommand(app);
   RegisterBenchLoopCommand(app);
   RegisterSweepCommand(app);
+  RegisterVaryCommand(app);
   // Arguments reach the outputs (paths and names in summary.json): refuse what JSON cannot
   // hold before anything runs.
   for (int i = 1; i < argc; ++i) {

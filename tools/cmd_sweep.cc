@@ -18,6 +18,21 @@
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
+
+void RunPlotScript(const char* command, const char* script_name, const std::string& dir) {
+  const std::string script = io::AssetsRoot() + "/../tools/" + script_name;
+  io::ProgramResult r;
+  try {
+    r = io::RunProgram({"/usr/bin/python3", script, dir});
+  } catch (const InputError& e) {
+    throw std::runtime_error(std::string(command) + ": plotting failed: " + e.what());
+  }
+  if (r.exit_status != 0) {
+    throw std::runtime_error(std::string(command) + ": plotting failed: " + script + ": " +
+                             r.Describe());
+  }
+}
+
 namespace {
 
 struct SweepArgs {
@@ -45,20 +60,6 @@ void ParseShard(const std::string& text, int* k, int* n) {
   if (!ok) {
     throw InputError("sweep: --shard: expected K/N with 1 <= K <= N (e.g. 2/3), got '" + text +
                      "'");
-  }
-}
-
-// tools/plot_sweep.py DIR, without a shell (io::RunProgram); its failure is the command's.
-void Plot(const std::string& out_dir) {
-  const std::string script = io::AssetsRoot() + "/../tools/plot_sweep.py";
-  io::ProgramResult r;
-  try {
-    r = io::RunProgram({"/usr/bin/python3", script, out_dir});
-  } catch (const InputError& e) {
-    throw std::runtime_error(std::string("sweep: plotting failed: ") + e.what());
-  }
-  if (r.exit_status != 0) {
-    throw std::runtime_error("sweep: plotting failed: " + script + ": " + r.Describe());
   }
 }
 
@@ -91,7 +92,7 @@ void RunSweepCommand(const SweepArgs& a) {
   j["workers"] = r.workers;
   j["peak_rss_mib_per_worker"] = static_cast<double>(r.peak_rss_kib) / 1024.0;
   std::printf("%s\n", j.dump(2).c_str());
-  if (a.plot) Plot(a.out_dir);
+  if (a.plot) RunPlotScript("sweep", "plot_sweep.py", a.out_dir);
 }
 
 struct MergeArgs {

@@ -4,6 +4,7 @@
 // engine; each Register* fills in its subcommand's options and callback (callbacks throw
 // InputError on bad input: exit 2).
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace pulsevs::tools {
 
@@ -24,6 +25,9 @@ inline constexpr CommandInfo kCommands[] = {
     {"sweep",
      "Run a study: a grid of cases x modes x image noise x blur x latency x drops x seeds "
      "through the vision loop; one CSV row per run and mode"},
+    {"vary",
+     "Run a scenario over variants: any of its keys (robot drives, friction, pose refresh, "
+     "...) each over a list of values; one CSV row per variant and mode"},
     {"merge",
      "Join sweep results.csv files (shards) into one sorted by run id; refuses duplicate run "
      "ids and different headers"},
@@ -57,5 +61,10 @@ void RegisterPoseStudyCommand(CLI::App& app);
 void RegisterBenchVisionCommand(CLI::App& app);  // `bench vision`
 void RegisterBenchLoopCommand(CLI::App& app);    // `bench loop`
 void RegisterSweepCommand(CLI::App& app);        // `sweep` and `merge`
+void RegisterVaryCommand(CLI::App& app);
+
+// tools/<script_name> DIR with /usr/bin/python3, without a shell (io::RunProgram); its
+// failure is the command's (std::runtime_error: exit 1, one line).
+void RunPlotScript(const char* command, const char* script_name, const std::string& dir);
 
 }  // namespace pulsevs::tools

@@ -1,0 +1,57 @@
+// pulsevs vary: a scenario over variants of its keys (sim/vary.h).
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "core/error.h"
+#include "io/file.h"
+#include "sim/vary.h"
+#include "tools/commands.h"
+
+namespace pulsevs::tools {
+namespace {
+
+struct VaryArgs {
+  std::string study;
+  std::string out_dir;
+  bool plot = false;
+};
+
+void Progress(const sim::Variant& v, int total) {
+  std::fprintf(stderr, "\rvary: variant %d of %d", v.index + 1, total);
+  if (v.index + 1 == total) std::fputc('\n', stderr);
+}
+
+void RunVaryCommand(const VaryArgs& a) {
+  if (a.out_dir.empty()) throw InputError("vary: --out: expected a directory name, got ''");
+  const sim::VaryStudy s = sim::LoadVaryStudy(a.study);  // every variant validated first
+  struct stat st {};
+  if (::stat(a.out_dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
+    throw InputError("vary: --out " + a.out_dir + ": exists and is not a directory (" +
+                     io::FileKind(a.out_dir) + ")");
+  }
+  const sim::VaryResults r = sim::RunVary(s, ::isatty(2) ? &Progress : nullptr);
+  std::filesystem::create_directories(a.out_dir);  // only now: a failed run leaves nothing
+  io::WriteFileAtomic(a.out_dir + "/results.csv", r.csv);
+  io::WriteFileAtomic(a.out_dir + "/table.md", r.table_md);
+  std::printf("%s\noutputs: %s/results.csv, table.md (%zu variants)\n", r.table_md.c_str(),
+              a.out_dir.c_str(), s.variants.size());
+  if (a.plot) RunPlotScript("vary", "plot_vary.py", a.out_dir);
+}
+
+}  // namespace
+
+void RegisterVaryCommand(CLI::App& app) {
+  CLI::App* c = Subcommand(app, "vary");
+  auto args = std::make_shared<VaryArgs>();
+  c->add_option("study", args->study, "Study YAML (base, vary, set, table; see sim/vary.h)")
+      ->required();
+  c->add_option("--out", args->out_dir, "Output directory (results.csv, table.md)")->required();
+  c->add_flag("--plot", args->plot, "Plot results.csv with tools/plot_vary.py (matplotlib)");
+  c->callback([args] { RunVaryCommand(*args); });
+}
+
+}  // namespace pulsevs::tools
