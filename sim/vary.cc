@@ -190,10 +190,13 @@ VaryStudy LoadVaryStudy(const std::string& path) {
   if (varied && root.Has("base")) root.Fail("base", "given twice: here and under vary");
   if (!varied) s.base_path = Resolve(root.GetString("base"), path);
   const auto set = ParseSet(root);
-  s.table = root.Has("table") ? root.GetStrings("table")
-                              : std::vector<std::string>{"status", "epsilon_table", "delta_table",
-                                                         "convergence_time_s", "camera_band_rms_v",
-                                                         "camera_band_rms_w"};
+  s.table =
+      root.Has("table") ? root.GetStrings("table") : std::vector<std::string>{"status",
+                                                                              "epsilon_table",
+                                                                              "delta_table",
+                                                                              "convergence_time_s",
+                                                                              "camera_band_rms_v",
+                                                                              "camera_band_rms_w"};
   root.CheckNoUnknownKeys();
   long total = 1;
   for (const auto& v : values) {

@@ -24,4 +24,23 @@ fi
 found=$(ls "$dir/sweep"/*.png | wc -l)
 [ "$found" -ge 1 ] || { echo "plot_sweep.py wrote no PNG"; exit 1; }
 for f in "$dir/sweep"/*.png; do is_png "$f" || { echo "not a PNG: $f"; exit 1; }; done
+# A robot run adds the joint, torque and spectrum panels.
+"$bin" run "$src/assets/scenarios/robot-gantry.yaml" --case 10,10,30 --modes gain,pwm --no-timing \
+  --out "$dir/robot" > /dev/null
+/usr/bin/python3 "$src/tools/plot_run.py" "$dir/robot" > /dev/null
+for f in fig_joints fig_torques fig_spectrum; do
+  is_png "$dir/robot/$f.png" || { echo "missing or not a PNG: robot $f.png"; exit 1; }
+done
+[ ! -e "$dir/run/fig_joints.png" ] || { echo "fig_joints.png for a run without a robot"; exit 1; }
+
+# pulsevs vary --plot: vary.png through the command (posix_spawn, no shell).
+cat > "$dir/base.yaml" <<'YAML'
+initial: {paper_case: [10, 10, 30]}
+run: {max_time_s: 1.0}
+modes: [gain, pwm]
+YAML
+printf 'base: base.yaml\nvary: {control.lambda: [0.5, 1, 2]}\ntable: [epsilon_table, delta_table]\n' \
+  > "$dir/vary.yaml"
+"$bin" vary "$dir/vary.yaml" --out "$dir/vary" --plot > /dev/null
+is_png "$dir/vary/vary.png" || { echo "pulsevs vary --plot wrote no vary.png"; exit 1; }
 echo "plot scripts: ok"

@@ -30,24 +30,30 @@ const char* kBase =
 
 TEST(Overrides, AreReadAsTheFilesOwnWithItsChecks) {
   const std::string base = Write("base.yaml", kBase);
-  const ScenarioFile s = LoadScenario(base, {{"control.lambda", "2.5"},
-                                             {"time.tbar", "0.02"},
-                                             {"initial.paper_case", "[60, 60, 100]"}});
+  const ScenarioFile s = LoadScenario(
+      base,
+      {{"control.lambda", "2.5"}, {"time.tbar", "0.02"}, {"initial.paper_case", "[60, 60, 100]"}});
   EXPECT_EQ(s.options.lambda, 2.5);
   EXPECT_EQ(s.options.time.tbar, 0.02);
   ASSERT_TRUE(s.paper_case);
   EXPECT_EQ(s.paper_case->phi_z_deg, 100.0);
   // The scenario's own checks, naming the file and the key.
-  EXPECT_NE(test::ErrorOf([&] { LoadScenario(base, {{"control.lambda", "-1"}}); })
-                .find(base + ": control.lambda"),
+  EXPECT_NE(test::ErrorOf([&] {
+              LoadScenario(base, {{"control.lambda", "-1"}});
+            }).find(base + ": control.lambda"),
             std::string::npos);
-  EXPECT_NE(test::ErrorOf([&] { LoadScenario(base, {{"control.lamda", "1"}}); })
-                .find("control.lamda: unknown key"),
+  EXPECT_NE(test::ErrorOf([&] {
+              LoadScenario(base, {{"control.lamda", "1"}});
+            }).find("control.lamda: unknown key"),
             std::string::npos);
   // Malformed keys and values, and a key through a scalar.
-  for (const auto& [k, v] : std::vector<std::pair<std::string, std::string>>{
-           {"control..lambda", "1"}, {"", "1"}, {"a b", "1"}, {"control.lambda", "[1, 2"},
-           {"control.lambda", ""}, {"name.x", "1"}}) {
+  for (const auto& [k, v] :
+       std::vector<std::pair<std::string, std::string>>{{"control..lambda", "1"},
+                                                        {"", "1"},
+                                                        {"a b", "1"},
+                                                        {"control.lambda", "[1, 2"},
+                                                        {"control.lambda", ""},
+                                                        {"name.x", "1"}}) {
     EXPECT_NE(test::ErrorOf([&] { LoadScenario(base, {{k, v}}); }), "") << k << " = " << v;
   }
 }
@@ -113,8 +119,7 @@ TEST(VaryCli, BadStudyExitsTwoAndWritesNothing) {
             2);
   EXPECT_NE(text.find("pulsevs: error: " + bad + ": variant 0"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(out));
-  const std::string good =
-      Write("cli_good.yaml", "base: base.yaml\nvary: {control.lambda: [1]}\n");
+  const std::string good = Write("cli_good.yaml", "base: base.yaml\nvary: {control.lambda: [1]}\n");
   EXPECT_EQ(test::Shell(std::string(PULSEVS_BINARY) + " vary " + good + " --out " + out.string(),
                         Dir(), &text),
             0)

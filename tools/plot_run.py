@@ -8,7 +8,13 @@ Reads RUN_DIR/trace_<mode>.csv and writes, beside them:
   fig_centre.png      its coordinates px, py over time
   fig_velocity.png    the camera's translational velocities vx, vy, vz over time
   fig_distance.png    the Euclidean distance ||p - p_gain|| to the gain-tuning run
-and, when the traces carry estimates (vision loop), fig_estimation.png.
+and, when the traces carry estimates (vision loop), fig_estimation.png; when they carry a
+robot (q_i, qd_i, qd_cmd_i, tau_i columns):
+  fig_joints.png      commanded vs actual joint velocities (the pulses, and what the drives
+                      make of them), per mode
+  fig_torques.png     joint torques, per mode
+  fig_spectrum.png    amplitude spectrum of the camera's own twist (finite differences of
+                      the pose over each tick), with 1/(2 T̄) and 1/T̄ marked
 Headless (Agg backend); uses Debian's python3-matplotlib and python3-numpy.
 """
 import glob
@@ -140,9 +146,86 @@ def main(argv):
         axes[1].set_title("Pose estimation error at each frame's capture")
         written.append(save(fig, run_dir, "fig_estimation.png"))
 
+    robot = [m for m in order if "qd_1" in traces[m].dtype.names]
+    if robot:
+        written += plot_robot(run_dir, traces, robot)
+
     for w in written:
         print(w)
     return 0
+
+
+def joint_count(d):
+    return sum(1 for n in d.dtype.names if n.startswith("qd_cmd_"))
+
+
+def camera_twist(d):
+    """The camera's own twist per tick from the traced pose of C in C* (tx.., rx..: θu),
+    by finite differences: the translation rate and the rotation-vector rate (a first-order
+    approximation of the body twist, ample for a spectrum)."""
+    dt = np.diff(d["t"])
+    v = np.stack([np.diff(d[k]) / dt for k in ("tx", "ty", "tz")])
+    w = np.stack([np.diff(d[k]) / dt for k in ("rx", "ry", "rz")])
+    return dt, v, w
+
+
+def plot_robot(run_dir, traces, modes):
+    out = []
+    n = joint_count(traces[modes[0]])
+    cmap = plt.get_cmap("tab10")
+    fig, axes = plt.subplots(len(modes), 1, figsize=(8, 2.4 * len(modes)), sharex=True,
+                             squeeze=False)
+    for ax, m in zip(axes[:, 0], modes):
+        d = traces[m]
+        for i in range(1, n + 1):
+            ax.plot(d["t"], d[f"qd_cmd_{i}"], color=cmap(i - 1), lw=0.6, ls="--")
+            ax.plot(d["t"], d[f"qd_{i}"], color=cmap(i - 1), lw=0.9, label=f"joint {i}")
+        ax.set_ylabel(f"{m}\nq̇ (rad/s, m/s)")
+        ax.set_xlim(0, min(2.0, d["t"][-1]))
+    axes[0, 0].set_title("Joint velocities: commanded (dashed) and actual, first 2 s")
+    axes[0, 0].legend(loc="upper right", fontsize=7, ncol=3)
+    axes[-1, 0].set_xlabel("t (s)")
+    out.append(save(fig, run_dir, "fig_joints.png"))
+
+    fig, axes = plt.subplots(len(modes), 1, figsize=(8, 2.4 * len(modes)), sharex=True,
+                             squeeze=False)
+    for ax, m in zip(axes[:, 0], modes):
+        d = traces[m]
+        for i in range(1, n + 1):
+            ax.plot(d["t"], d[f"tau_{i}"], color=cmap(i - 1), lw=0.7, label=f"joint {i}")
+        ax.set_ylabel(f"{m}\nτ (N·m, N)")
+    axes[0, 0].set_title("Joint torques")
+    axes[0, 0].legend(loc="upper right", fontsize=7, ncol=3)
+    axes[-1, 0].set_xlabel("t (s)")
+    out.append(save(fig, run_dir, "fig_torques.png"))
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    ts = None
+    for m in modes:
+        dt, v, w = camera_twist(traces[m])
+        ts = float(np.median(dt))
+        for ax, x in ((axes[0], v), (axes[1], w)):
+            x = x - x.mean(axis=1, keepdims=True)
+            amp = np.sqrt((np.abs(np.fft.rfft(x, axis=1)) ** 2).sum(axis=0)) * 2 / x.shape[1]
+            f = np.fft.rfftfreq(x.shape[1], ts)
+            ax.semilogy(f[1:], np.maximum(amp[1:], 1e-12), color=COLORS.get(m), lw=0.7,
+                        label=m)
+    summary = os.path.join(run_dir, "summary.json")
+    tbar = None
+    if os.path.exists(summary):
+        import json
+        with open(summary, encoding="utf-8") as fh:
+            tbar = json.load(fh).get("inputs", {}).get("tbar")
+    for ax, label in ((axes[0], "|v| amplitude (m/s)"), (axes[1], "|ω| amplitude (rad/s)")):
+        if tbar:
+            ax.axvline(0.5 / tbar, color="0.5", lw=0.8, ls=":")
+            ax.axvline(1.0 / tbar, color="0.5", lw=0.8, ls="--")
+        ax.set_ylabel(label)
+        ax.legend(fontsize=8)
+    axes[0].set_title("Spectrum of the camera's twist (dotted: 1/(2T̄), dashed: 1/T̄)")
+    axes[1].set_xlabel("f (Hz)")
+    out.append(save(fig, run_dir, "fig_spectrum.png"))
+    return out
 
 
 if __name__ == "__main__":
