@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -174,6 +175,46 @@ TEST(RobotPlant, ARunIntoAJointLimitEndsJointLimit) {
   EXPECT_NEAR(plant.arm().q()[0], 1.2, 1e-12);
 }
 
+// The spherical wrist's singularity (q5 = 0: joints 4 and 6 aligned, on every inverse
+// kinematics branch of the gantry; the UR5e's IK would pick a shoulder branch away from it)
+// at the goal: on the way the smallest singular value of ᶜV_e ᵉJ_e falls below
+// singular_sigma and the run ends `singular`, saying when; with the check off the same run
+// goes on (the damped least squares keeps the command finite) and records how close it came.
+TEST(RobotPlant, ARunIntoTheWristSingularityEndsSingular) {
+  const auto model = Model("gantry-wrist");
+  Eigen::VectorXd q_goal = model->home();
+  q_goal[4] = 0.0;
+  RobotPlantOptions po;
+  po.X_EC = Pose::Identity();
+  po.X_CsB = DefaultBasePlacement(model->X_BE(q_goal), po.X_EC, Pose::Identity());
+  const Pose X0 = Pose::FromTranslationThetaU({0.02, -0.01, 0.03}, {0.2, 0.1, 0.0});
+  control::ExperimentOptions o;
+  o.modes = {control::Modulation::kGain};
+  o.max_time_s = 8.0;
+  auto run = [&](double singular_sigma, double* sigma_min) {
+    po.singular_sigma = singular_sigma;
+    RobotPlant plant(model, po);
+    control::ExperimentHooks hooks;
+    hooks.plant = [&](control::Modulation) { return &plant; };
+    const control::RunResult r = control::RunExperiment(o, X0, hooks).runs[0].result;
+    for (const auto& [k, v] : r.plant_summary) {
+      EXPECT_TRUE(std::isfinite(v)) << k;
+      if (k == "robot_sigma_min") *sigma_min = v;
+    }
+    return r;
+  };
+  double smin_checked = 0.0, smin_free = 0.0;
+  const control::RunResult stopped = run(1e-3, &smin_checked);
+  EXPECT_EQ(stopped.status, control::RunStatus::kSingular) << stopped.message;
+  EXPECT_NE(stopped.message.find("singular configuration at t = "), std::string::npos)
+      << stopped.message;
+  EXPECT_LT(smin_checked, 1e-3);
+  const control::RunResult through = run(0.0, &smin_free);
+  EXPECT_NE(through.status, control::RunStatus::kSingular) << through.message;
+  EXPECT_LT(smin_free, 1e-3);
+  EXPECT_TRUE(through.X_CsC_final.translation().allFinite());
+}
+
 TEST(RobotPlant, DeterministicAndPiecesNeedNotLineUpWithThePhysicsStep) {
   // The same command in pieces of 0.3 ms and 0.7 ms against one piece: the mean twist
   // over each physics step is the same, so the poses agree to round-off.
@@ -220,6 +261,37 @@ TEST(RobotScenario, RunWritesRobotColumnsAndFieldsWithoutNaN) {
     EXPECT_NE(summary.find(key), std::string::npos) << key;
   }
   EXPECT_EQ(summary.find("nan"), std::string::npos);
+}
+
+// The robot in the loop through rendered images: the renderer draws the arm's true camera
+// pose, the estimate drives eq. 22; frames and robot columns are written, nothing NaN.
+TEST(RobotScenario, RunsThroughRenderedImages) {
+  const std::string scenario = test::WriteFile(
+      Tmp(), "robot_vision.yaml",
+      "initial: {paper_case: [10, 10, 180]}\n"
+      "modes: [gain, pwm]\n"
+      "run: {max_time_s: 1.0}\n"
+      "robot: {model: gantry-wrist, camera_at_flange: true}\n"
+      "vision: {target: paper-dots, camera: default-640x480, noise_sigma: 2.0, seed: 3}\n");
+  const std::string out = (Tmp() / "robot_vision").string();
+  std::string log;
+  ASSERT_EQ(test::Shell(Bin() + " run " + scenario + " --no-timing --out " + out, Tmp(), &log), 0)
+      << log;
+  for (const char* mode : {"gain", "pwm"}) {
+    const std::string trace = test::ReadFile(out + "/trace_" + mode + ".csv");
+    const std::string frames = test::ReadFile(out + "/frames_" + mode + ".csv");
+    EXPECT_NE(trace.substr(0, trace.find('\n')).find(",est_tx,"), std::string::npos);
+    EXPECT_NE(trace.substr(0, trace.find('\n')).find(",qd_cmd_1,"), std::string::npos);
+    EXPECT_GE(std::count(frames.begin(), frames.end(), '\n'), 25) << mode;  // 1 s at 25 Hz
+    for (const std::string* f : {&trace, &frames}) {
+      EXPECT_EQ(f->find("nan"), std::string::npos) << mode;
+      EXPECT_EQ(f->find("inf"), std::string::npos) << mode;
+    }
+  }
+  const std::string summary = test::ReadFile(out + "/summary.json");
+  EXPECT_NE(summary.find("\"epsilon_table_estimated\""), std::string::npos);
+  EXPECT_NE(summary.find("\"free_flying_epsilon_table\""), std::string::npos);
+  EXPECT_EQ(summary.find("null"), std::string::npos);
 }
 
 TEST(RobotScenario, BadRobotSectionExitsTwoNamingFileAndKey) {
