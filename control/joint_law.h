@@ -57,4 +57,25 @@ JointLawResult JointVelocities(const Vector6d& xi_C, const Pose& X_EC,
                                const Eigen::Matrix<double, 6, Eigen::Dynamic>& J_E,
                                const JointLawOptions& options);
 
+// The same law with the decomposition of one ᵉJ_e kept: the pieces of a control tick share
+// the tick's Jacobian (multirate refresh), so the eigen-decomposition of the Gram matrix is
+// done once per refresh and each twist costs two small products. Apply(ξ) equals
+// JointVelocities(ξ, X_EC, J_E, options) bit for bit.
+class JointLawFactor {
+ public:
+  // Throws InputError as JointVelocities does.
+  JointLawFactor(const Pose& X_EC, const Eigen::Matrix<double, 6, Eigen::Dynamic>& J_E,
+                 const JointLawOptions& options);
+  JointLawResult Apply(const Vector6d& xi_C) const;
+  double sigma_min() const { return sigma_min_; }
+
+ private:
+  Eigen::Matrix<double, 6, Eigen::Dynamic> A_;
+  Eigen::MatrixXd U_;    // eigenvectors of the Gram matrix
+  Eigen::VectorXd inv_;  // 1 / (σ_i² + λ²), 0 where nothing is left
+  Eigen::VectorXd max_speed_;
+  double sigma_min_ = 0.0, lambda_ = 0.0;
+  bool damped_ = false;
+};
+
 }  // namespace pulsevs::control

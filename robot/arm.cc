@@ -153,6 +153,7 @@ void Arm::Reset(const Eigen::VectorXd& q0) {
   t_ = 0.0;
   s.integral.setZero(s.n);
   s.stuck.setConstant(s.n, false);
+  s.v.resize(0);  // the friction sweeps start from the frictionless velocity, as on every Reset
   report_.fault = ArmFault::kNone;
   report_.fault_joint = -1;
   report_.q = q_;

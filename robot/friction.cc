@@ -30,7 +30,7 @@ FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eig
                                    Eigen::Array<bool, Eigen::Dynamic, 1>* stuck) {
   const int n = static_cast<int>(b.size());
   PULSEVS_CHECK(M.rows() == n && M.cols() == n && qd.size() == n && h > 0.0);
-  *v = b;
+  if (v->size() != n || !v->allFinite()) *v = b;
   stuck->setConstant(n, false);
   FrictionSolution sol;
   // Per-joint threshold μ_i and curvature M_ii/h + F_v,i.

@@ -45,7 +45,10 @@ struct FrictionSolution {
 // Solves the step above. M: the n × n mass matrix (armature included); h: the step; qd: the
 // start-of-step velocity; b: the end-of-step velocity without friction; scale multiplies
 // every friction level (0 turns friction off). Writes q̇⁺ into v, the friction torque
-// (M/h)(q̇⁺ − b) into tau_f and whether each joint sticks (q̇⁺_i = 0) into stuck.
+// (M/h)(q̇⁺ − b) into tau_f and whether each joint sticks (q̇⁺_i = 0) into stuck. *v on
+// entry, when it has n entries, is the sweeps' starting point (the previous step's q̇⁺: the
+// problem is strictly convex, so the solution does not depend on it, only the sweep count;
+// from one step to the next it changes little); otherwise they start from b.
 FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eigen::VectorXd& qd,
                                    const Eigen::VectorXd& b, const FrictionParams* params,
                                    double scale, const FrictionSolveOptions& options,

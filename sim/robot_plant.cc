@@ -105,6 +105,7 @@ PlantFault RobotPlant::Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& 
 void RobotPlant::RefreshJacobian() {
   Pose X_BE;
   arm_.JacobianE(&J_, &X_BE);
+  law_.emplace(o_.X_EC, J_, o_.law);
   jacobian_fresh_ = true;
 }
 
@@ -118,7 +119,7 @@ PlantFault RobotPlant::JointCommand(const Vector6d& xi) {
   }
   // The joint law is a function of (ξ, J) only: reuse the last command when neither changed.
   if (jacobian_fresh_ || xi != last_xi_) {
-    const control::JointLawResult law = control::JointVelocities(xi, o_.X_EC, J_, o_.law);
+    const control::JointLawResult law = law_->Apply(xi);
     qd_cmd_ = law.qd;
     last_xi_ = xi;
     last_speed_saturated_ = law.saturated;

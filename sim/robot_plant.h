@@ -117,6 +117,7 @@ class RobotPlant final : public control::Plant {
   Vector6d acc_ = Vector6d::Zero();
   // Joint law state: ᵉJ_e at the last refresh and the tick it belongs to; the last command.
   robot::Matrix6Xd J_;
+  std::optional<control::JointLawFactor> law_;  // eq. 22 at J_, decomposed once per refresh
   long jacobian_tick_ = -1;
   bool jacobian_fresh_ = false;
   Vector6d last_xi_ = Vector6d::Zero();

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include "robot/arm_model.h"
 #include "sim/robot_file.h"
@@ -84,6 +85,33 @@ TEST(JointLaw, IsEquation22WithTheInteractionMatrix) {
   const Vector6d xi_C = -K * L.inverse() * e;
   const JointLawResult r = JointVelocities(xi_C, Mount(), arm->JacobianE(arm->home()), {});
   EXPECT_LT((r.qd - paper).norm(), 1e-10 * paper.norm());
+}
+
+// One decomposition per Jacobian serves every twist of a tick: applied in any order, the
+// factor gives what a fresh law gives for each twist, near a singularity (damped) too, and
+// the command is linear in the twist where no joint saturates.
+TEST(JointLaw, AFactorServesManyTwistsAsFreshLaws) {
+  const auto arm = LoadArm("ur5e");
+  Eigen::VectorXd q = arm->home();
+  std::mt19937_64 rng(5);
+  for (double q5 : {q[4], 1e-4}) {
+    q[4] = q5;
+    const Matrix6Xd J = arm->JacobianE(q);
+    const JointLawOptions o;
+    const JointLawFactor f(Mount(), J, o);
+    std::vector<Vector6d> xis;
+    for (int k = 0; k < 6; ++k) xis.push_back(RandomTwist(rng));
+    for (int pass = 0; pass < 2; ++pass) {
+      for (const Vector6d& xi : xis) {
+        const JointLawResult a = f.Apply(xi), b = JointVelocities(xi, Mount(), J, o);
+        EXPECT_EQ(a.qd, b.qd);
+        EXPECT_EQ(a.damped, b.damped);
+        EXPECT_EQ(a.sigma_min, b.sigma_min);
+      }
+    }
+    const Eigen::VectorXd sum = f.Apply(xis[0] + xis[1]).qd;
+    EXPECT_LT((sum - f.Apply(xis[0]).qd - f.Apply(xis[1]).qd).norm(), 1e-9 * (1.0 + sum.norm()));
+  }
 }
 
 TEST(JointLaw, DampsOnlyBelowTheThresholdAndStaysBounded) {
