@@ -1,6 +1,7 @@
 #include "robot/arm_model.h"
 
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -135,10 +136,16 @@ void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
 
 // The dynamics pulsevs assumes: Euler at the description's step, no constraints, its own
 // friction.
+constexpr int kStackDoubles = 1 << 16;
+
 void ConfigureDynamics(double physics_step, mjModel* m) {
   m->opt.timestep = physics_step;
   m->opt.integrator = mjINT_EULER;
   m->opt.disableflags |= mjDSBL_CONTACT | mjDSBL_LIMIT | mjDSBL_FRICTIONLOSS | mjDSBL_EQUALITY;
+  // MuJoCo sizes the mjData stack for contacts (1.28e6 doubles, 10 MB for the UR5e, zeroed by
+  // every mj_makeData: a fifth of a short run's time); with no contacts or constraints a step
+  // of a chain uses a few hundred. 2^16 doubles (512 KB) keeps a wide margin.
+  m->nstack = std::min(m->nstack, kStackDoubles);
   // Recompute the model constants that depend on the armature: for a "simple" body (one
   // dof, diagonal inertia) MuJoCo uses the precomputed dof_M0 instead of running the
   // composite rigid-body pass, so a changed dof_armature would otherwise be ignored.
