@@ -101,4 +101,20 @@ RobotPlantOptions PlantOptionsFor(const RobotSettings& s, double ts) {
   return o;
 }
 
+std::function<control::Plant*(control::Modulation)> RobotPlantHook(const RobotSettings& s,
+                                                                   double ts) {
+  struct State {
+    std::shared_ptr<const robot::ArmModel> model;
+    RobotPlantOptions options;
+    std::vector<std::unique_ptr<RobotPlant>> plants;
+  };
+  auto st = std::make_shared<State>();
+  st->model = robot::ArmModel::Load(DescriptionFor(s));
+  st->options = PlantOptionsFor(s, ts);
+  return [st](control::Modulation) -> control::Plant* {
+    st->plants.push_back(std::make_unique<RobotPlant>(st->model, st->options));
+    return st->plants.back().get();
+  };
+}
+
 }  // namespace pulsevs::sim

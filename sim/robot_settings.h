@@ -16,9 +16,13 @@
 //     jacobian_refresh: tick         # tick | physics
 //     gravity_compensation: gravity  # none | gravity | bias
 //     singular_sigma: 0.001          # σ_min(ᶜV_e ᵉJ_e) below this ends a run `singular`
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
+#include "control/schedule.h"
 #include "core/pose.h"
 #include "robot/arm.h"
 #include "sim/robot_plant.h"
@@ -52,5 +56,9 @@ RobotSettings LoadRobotSection(const io::YamlMap& robot_map);
 robot::ArmDescription DescriptionFor(const RobotSettings& s);
 // The plant options for the settings and a control tick ts.
 RobotPlantOptions PlantOptionsFor(const RobotSettings& s, double ts);
+// A plant hook (control::ExperimentHooks::plant) for the settings: one ArmModel loaded now,
+// a new RobotPlant for every run, owned by the hook.
+std::function<control::Plant*(control::Modulation)> RobotPlantHook(const RobotSettings& s,
+                                                                   double ts);
 
 }  // namespace pulsevs::sim

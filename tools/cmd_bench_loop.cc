@@ -12,6 +12,7 @@
 #include "control/pbvs.h"
 #include "core/error.h"
 #include "io/target_io.h"
+#include "sim/robot_settings.h"
 #include "sim/run_scenario.h"
 #include "sim/scenario.h"
 #include "sim/stats.h"
@@ -72,6 +73,8 @@ void Run(const Args& a) {
     loop->Reset(sc.vision->seed, control::ToString(m));
     return m == mode ? static_cast<control::PoseSource*>(&timed) : loop;
   };
+  // With a robot section the arm carries the camera, as in `pulsevs run`.
+  if (sc.robot) hooks.plant = sim::RobotPlantHook(*sc.robot, o.time.ts);
   const double render0 = loop->render_seconds(), vision0 = loop->vision_seconds();
   const std::clock_t cpu0 = std::clock();
   control::RunExperiment(o, X0, hooks);
@@ -82,6 +85,7 @@ void Run(const Args& a) {
   nlohmann::ordered_json j;
   j["scenario"] = sc.path;
   j["mode"] = a.mode;
+  j["plant"] = sc.robot ? "robot " + sc.robot->model : std::string("free-flying");
   j["frames"] = static_cast<int>(timed.intervals_ms.size());
   j["median_ms_per_frame"] = median;
   j["p90_ms_per_frame"] = sim::Percentile(timed.intervals_ms, 0.9);
