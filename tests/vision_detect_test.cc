@@ -254,6 +254,58 @@ TEST_F(Rendered, CircleGridAndCheckerboard) {
 }
 
 // Drawn anti-aliased ellipse: the gray-weighted centroid is the ellipse centre.
+// Strong image noise (issue 12): at σ = 48 and 64 gray levels (blur 0.5 px) every frame of
+// paper-dots and circle-grid is still detected, cold and tracking, and every assignment is
+// right (each feature within 4 px of its true projection: a wrong disc is ≥ 20 px away; a
+// symmetric grid seen cold is assigned by convention, flagged, and then only its discs are
+// checked, as without noise). The
+// frame is smoothed before segmentation above 10 gray levels of estimated noise; the centres'
+// σ then still describes the frame's noise (within a factor 2 of the true centre error).
+TEST_F(Rendered, StrongNoiseKeepsEveryFrameAndEveryAssignment) {
+  NEED_RENDERER();
+  for (const char* name : {"paper-dots", "circle-grid"}) {
+    const PlanarTarget t = Load(name);
+    TargetDetector det(t);
+    for (double sigma : {48.0, 64.0}) {
+      double err2 = 0.0, pred2 = 0.0;
+      int n = 0;
+      for (int k = 0; k < 12; ++k) {
+        const Pose X = BiasPoses()[k % BiasPoses().size()];
+        renderer::ImageFormation f;
+        f.noise_sigma = sigma;
+        f.blur_sigma_px = 0.5;
+        f.seed = 1000 + k;
+        renderer_->SetFormation(f);
+        renderer_->Render(X, cam_, &img_);
+        for (const Pose* prior : {static_cast<const Pose*>(nullptr), &X}) {
+          const Detection d = det.Detect(img_, cam_, prior);
+          SCOPED_TRACE(std::string(name) + " sigma " + std::to_string(sigma) + " frame " +
+                       std::to_string(k) + (prior ? " tracking" : " cold"));
+          ASSERT_EQ(d.status, Status::kOk) << d.message;
+          ASSERT_EQ(d.features.size(), t.features.size());
+          for (const Correspondence& c : d.features) {
+            Eigen::Vector2d truth = cam_.ToPixel(ProjectNormalized(X * c.p_T));
+            if (d.by_convention) {  // a symmetric grid seen cold: any feature's image will do
+              for (const TargetFeature& tf : t.features) {
+                const Eigen::Vector2d p = cam_.ToPixel(ProjectNormalized(X * tf.p_TF_T));
+                if ((c.uv - p).norm() < (c.uv - truth).norm()) truth = p;
+              }
+            }
+            EXPECT_LT((c.uv - truth).norm(), 4.0) << "feature " << c.feature_index;
+            err2 += (c.uv - truth).squaredNorm() / 2.0;
+            pred2 += c.sigma_px * c.sigma_px;
+            ++n;
+          }
+        }
+      }
+      renderer_->SetFormation(renderer::ImageFormation{});
+      const double ratio = std::sqrt(pred2 / err2);
+      EXPECT_GT(ratio, 0.5) << name << " sigma " << sigma;
+      EXPECT_LT(ratio, 2.0) << name << " sigma " << sigma;
+    }
+  }
+}
+
 TEST(Detector, DrawnEllipseCentroid) {
   PlanarTarget t = PlanarTarget::PaperSquare();
   TargetDetector det(t);

@@ -165,6 +165,9 @@ std::string DetectorOptions::Validate() const {
     os << "max_shape_error and size_tolerance must be > 0 and gate_fraction in (0, 1)";
   } else if (!(track_margin_px >= 0.0) || !(sigma_floor_px > 0.0) || corner_window_px < 1) {
     os << "track_margin_px >= 0, sigma_floor_px > 0 and corner_window_px >= 1 required";
+  } else if (!(smooth_above_sigma >= 0.0) || !(smooth_sigma_px > 0.0 && smooth_sigma_px <= 4.0)) {
+    os << "smooth_above_sigma >= 0 and smooth_sigma_px in (0, 4] required, got "
+       << smooth_above_sigma << ", " << smooth_sigma_px;
   }
   return os.str();
 }
@@ -178,6 +181,13 @@ struct TargetDetector::Impl {
   double corner_orientation = 1.0;    // sign of the corner quad's area in T
   double min_spacing_T = 0.0;         // smallest distance between two features/markers
   std::vector<std::uint8_t> gray;     // RGB -> gray scratch
+  std::vector<std::uint16_t> smooth_rows;  // Denoise scratch (horizontal pass)
+  std::vector<std::uint8_t> smooth;        // the smoothed frame
+  std::vector<int> smooth_acc;             // one row of the vertical pass
+  // The frame's own pixel noise over that of the image measured (1: not smoothed). Each
+  // centre's σ uses the frame's noise: the weighted centroid is linear in the gray levels,
+  // so smoothing does not reduce its error, only the noise seen in the smoothed pixels.
+  double noise_scale = 1.0;
   struct Run {
     int i0, i1, j, parent;
   };
@@ -193,6 +203,7 @@ struct TargetDetector::Impl {
   mutable std::vector<int> fill_stack;
 
   const std::uint8_t* Gray(const Image8& im);
+  const std::uint8_t* Denoise(const std::uint8_t* g, int w, int h);
   void Scan(const std::uint8_t* g, int w, int h, const Rect& r, std::vector<Blob>* out);
   bool Refine(const std::uint8_t* g, int w, int h, int thr, Rect box, Blob* b) const;
   bool FillDarkBlob(const std::uint8_t* g, int w, int h, int thr, const Rect& box,
@@ -279,6 +290,90 @@ const std::uint8_t* TargetDetector::Impl::Gray(const Image8& im) {
     gray[i] = static_cast<std::uint8_t>((299 * p[0] + 587 * p[1] + 114 * p[2] + 500) / 1000);
   }
   return gray.data();
+}
+
+namespace {
+
+// The frame's noise as a Gaussian σ in gray levels: the median absolute difference of
+// horizontal neighbours, every other pair on every 16th row (about 10^4 pairs on 640×480:
+// ~5 µs; robust to the few edge pixels), / (0.6745 √2).
+double NoiseSigma(const std::uint8_t* g, int w, int h) {
+  int hist[256] = {0};
+  int n = 0;
+  for (int y = 0; y < h; y += 16) {
+    const std::uint8_t* row = g + static_cast<std::size_t>(y) * w;
+    for (int x = 1; x < w; x += 2) {
+      ++hist[std::abs(int{row[x]} - int{row[x - 1]})];
+      ++n;
+    }
+  }
+  int acc = 0, median = 0;
+  while (median < 255 && (acc += hist[median]) * 2 < n) ++median;
+  return median / (0.6745 * std::sqrt(2.0));
+}
+
+}  // namespace
+
+// A separable Gaussian of options.smooth_sigma_px (integer weights summing to 2^12, edges
+// clamped) when the frame is noisier than options.smooth_above_sigma; else g itself.
+const std::uint8_t* TargetDetector::Impl::Denoise(const std::uint8_t* g, int w, int h) {
+  noise_scale = 1.0;
+  if (options.smooth_above_sigma <= 0.0 || NoiseSigma(g, w, h) <= options.smooth_above_sigma) {
+    return g;
+  }
+  const double s = options.smooth_sigma_px;
+  const int r = static_cast<int>(std::ceil(3.0 * s));
+  std::vector<int> k(2 * r + 1);
+  double total = 0.0;
+  for (int i = -r; i <= r; ++i) total += std::exp(-0.5 * i * i / (s * s));
+  int sum = 0;
+  for (int i = -r; i <= r; ++i) {
+    k[i + r] = static_cast<int>(std::lround(4096.0 * std::exp(-0.5 * i * i / (s * s)) / total));
+    sum += k[i + r];
+  }
+  k[r] += 4096 - sum;  // exactly 2^12
+  // White noise through the separable kernel keeps Σk² / 2^24 of its σ (per axis, squared).
+  double k2 = 0.0;
+  for (int ki : k) k2 += static_cast<double>(ki) * ki;
+  noise_scale = 4096.0 * 4096.0 / k2;
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  smooth_rows.resize(n);
+  smooth.resize(n);
+  smooth_acc.resize(w);
+  // Rows: 8-bit in, 8.4 fixed point out (2^12 / 2^8); clamped taps only near the edges so
+  // that the interior loops vectorise.
+  for (int y = 0; y < h; ++y) {
+    const std::uint8_t* in = g + static_cast<std::size_t>(y) * w;
+    std::uint16_t* out = smooth_rows.data() + static_cast<std::size_t>(y) * w;
+    const auto at = [&](int x) {
+      int acc = 0;
+      for (int i = -r; i <= r; ++i) acc += k[i + r] * in[std::clamp(x + i, 0, w - 1)];
+      return static_cast<std::uint16_t>((acc + 128) >> 8);
+    };
+    for (int x = 0; x < std::min(r, w); ++x) out[x] = at(x);
+    for (int x = r; x < w - r; ++x) {
+      int acc = 0;
+      for (int i = -r; i <= r; ++i) acc += k[i + r] * in[x + i];
+      out[x] = static_cast<std::uint16_t>((acc + 128) >> 8);
+    }
+    for (int x = std::max(r, w - r); x < w; ++x) out[x] = at(x);
+  }
+  // Columns: whole rows at a time into an int32 row, 8.4 in, 8-bit out.
+  int* acc = smooth_acc.data();
+  for (int y = 0; y < h; ++y) {
+    std::fill(acc, acc + w, 0);
+    for (int i = -r; i <= r; ++i) {
+      const std::uint16_t* in =
+          smooth_rows.data() + static_cast<std::size_t>(std::clamp(y + i, 0, h - 1)) * w;
+      const int ki = k[i + r];
+      for (int x = 0; x < w; ++x) acc[x] += ki * in[x];
+    }
+    std::uint8_t* out = smooth.data() + static_cast<std::size_t>(y) * w;
+    for (int x = 0; x < w; ++x) {
+      out[x] = static_cast<std::uint8_t>(std::min(255, (acc[x] + (1 << 15)) >> 16));
+    }
+  }
+  return smooth.data();
 }
 
 namespace {
@@ -498,7 +593,7 @@ bool TargetDetector::Impl::GrayPass(const std::uint8_t* g, int w, int h, int thr
   // σ_x² = σ_g² Σ_lin (x − c)² / (contrast · Σw)².
   const double ex = std::max(0.0, s.lxx - 2.0 * mx * s.lx + mx * mx * s.ln);
   const double ey = std::max(0.0, s.lyy - 2.0 * my * s.ly + my * my * s.ln);
-  const double sc = rim.noise * inv / s.sw;
+  const double sc = rim.noise * noise_scale * inv / s.sw;
   b->sigma_px = std::max(options.sigma_floor_px, sc * std::sqrt(0.5 * (ex + ey)));
   return true;
 }
@@ -1056,9 +1151,10 @@ Detection TargetDetector::Detect(const Image8& image, const PinholeCamera& camer
     return d;
   }
   if (prior != nullptr && !(prior->translation().z() > 0.0)) prior = nullptr;
-  const std::uint8_t* g = m.Gray(image);
   const int w = image.width, h = image.height;
+  const std::uint8_t* g = m.Gray(image);
   if (m.corners) return m.DetectCorners(image, g, camera, prior);
+  g = m.Denoise(g, w, h);
   m.blobs.clear();
   if (prior != nullptr) {
     m.TrackBlobs(g, w, h, camera, *prior);

@@ -61,6 +61,13 @@ struct DetectorOptions {
   double track_margin_px = 8.0;   // search margin around predicted blobs when tracking
   double sigma_floor_px = 0.005;  // floor of each centre's σ (gray-centroid accuracy)
   int corner_window_px = 5;       // cornerSubPix half window
+  // Strong image noise: when the noise estimated from the frame (median absolute difference
+  // of horizontal neighbours, as a Gaussian σ) exceeds smooth_above_sigma gray levels, the
+  // frame is smoothed by a Gaussian of smooth_sigma_px before discs are segmented and
+  // measured (symmetric: disc centres stay put; the noise drops ~3.5× at 1.5 px). Below it
+  // the frame is used as rendered. smooth_above_sigma 0 disables.
+  double smooth_above_sigma = 10.0;
+  double smooth_sigma_px = 1.5;
   std::string Validate() const;
 };
 
