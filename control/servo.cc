@@ -22,12 +22,17 @@ const char* ToString(PoseRefresh r) {
       return "every-tick";
     case PoseRefresh::kPredict:
       return "predict";
+    case PoseRefresh::kPoly1:
+      return "poly1";
+    case PoseRefresh::kPoly2:
+      return "poly2";
   }
   return "?";
 }
 
 bool ParsePoseRefresh(const std::string& s, PoseRefresh* out) {
-  for (PoseRefresh r : {PoseRefresh::kHold, PoseRefresh::kEveryTick, PoseRefresh::kPredict}) {
+  for (PoseRefresh r : {PoseRefresh::kHold, PoseRefresh::kEveryTick, PoseRefresh::kPredict,
+                        PoseRefresh::kPoly1, PoseRefresh::kPoly2}) {
     if (s == ToString(r)) {
       *out = r;
       return true;
@@ -205,6 +210,7 @@ PeriodPlan MakePlan(const ChannelSchedule& sv, const ChannelSchedule& sw, const 
 
 struct Pending {
   Measurement m;
+  double captured = 0.0;
   double available = 0.0;
   Pose odometry_at_capture;  // commanded motion integrated from t = 0 to the capture
 };
@@ -239,6 +245,10 @@ class ServoLoop {
   bool NeedsOdometry() const {
     return o_.refresh == PoseRefresh::kPredict || o_.lost == LostPolicy::kPredict;
   }
+  bool Polynomial() const {
+    return o_.refresh == PoseRefresh::kPoly1 || o_.refresh == PoseRefresh::kPoly2;
+  }
+  Pose Extrapolated(double t) const;
   bool CurrentInvalidWhilePredicting() const {
     return o_.lost == LostPolicy::kPredict && have_current_ && !current_.valid;
   }
@@ -289,11 +299,16 @@ class ServoLoop {
   // The camera's twist above ServoOptions::camera_band_hz, and the pose at the tick's start.
   std::optional<HighPassRms> band_v_, band_w_;
   Pose X_tick_start_;
+  // Polynomial holds: the last valid measurements (capture time, pose), newest first, and
+  // the instant UpdateCommand refreshes for.
+  std::deque<std::pair<double, Pose>> history_;
+  double now_ = 0.0;
 };
 
 void ServoLoop::Capture(double t) {
   Pending p;
   p.m = source_->Measure(t, X());
+  p.captured = t;
   p.available = t + o_.latency_frames * o_.time.tbar;
   p.odometry_at_capture = odometry_;
   ++r_.frames;
@@ -310,6 +325,8 @@ bool ServoLoop::Receive(double t) {
     if (current_.valid) {
       last_valid_ = pending_.front();
       have_valid_ = true;
+      history_.push_front({last_valid_.captured, last_valid_.m.X_CsC});
+      if (history_.size() > 3) history_.pop_back();
     }
     pending_.pop_front();
     if (!current_.valid && o_.lost == LostPolicy::kStop) return false;
@@ -317,9 +334,28 @@ bool ServoLoop::Receive(double t) {
   return true;
 }
 
+// The polynomial hold's pose at t (servo.h): Lagrange in the Lie algebra about the latest.
+Pose ServoLoop::Extrapolated(double t) const {
+  const int order = std::min<int>(o_.refresh == PoseRefresh::kPoly2 ? 2 : 1,
+                                  static_cast<int>(history_.size()) - 1);
+  const auto& [t0, X0] = history_[0];
+  if (order < 1) return X0;
+  Vector6d phi = Vector6d::Zero();
+  for (int i = 1; i <= order; ++i) {
+    double L = (t - t0) / (history_[i].first - t0);
+    for (int j = 1; j <= order; ++j) {
+      if (j != i) L *= (t - history_[j].first) / (history_[i].first - history_[j].first);
+    }
+    phi += L * (X0.inverse() * history_[i].second).Log();
+  }
+  return X0 * Pose::Exp(phi.head<3>(), phi.tail<3>(), 1.0);
+}
+
 void ServoLoop::UpdateCommand(bool tick_instant) {
   if (!have_valid_) return;
-  if (o_.refresh == PoseRefresh::kPredict || CurrentInvalidWhilePredicting()) {
+  if (Polynomial()) {
+    estimate_ = Extrapolated(now_);
+  } else if (o_.refresh == PoseRefresh::kPredict || CurrentInvalidWhilePredicting()) {
     estimate_ = last_valid_.m.X_CsC * (last_valid_.odometry_at_capture.inverse() * odometry_);
   } else {
     if (!tick_instant && o_.refresh == PoseRefresh::kHold) return;
@@ -340,8 +376,11 @@ bool ServoLoop::StopLost(double t) {
 bool ServoLoop::RunPeriod(long j) {
   const double t0 = static_cast<double>(j) * o_.time.tbar;
   const bool refresh_each_tick = o_.refresh != PoseRefresh::kHold;
-  if (!refresh_each_tick || o_.refresh == PoseRefresh::kPredict) Capture(t0);
+  const bool every_frame =
+      !refresh_each_tick || o_.refresh == PoseRefresh::kPredict || Polynomial();
+  if (every_frame) Capture(t0);
   if (!Receive(t0)) return StopLost(t0);
+  now_ = t0;
   UpdateCommand(true);
   // Held command: every piece of a class has the same exponential this period.
   const bool use_cache = o_.refresh == PoseRefresh::kHold && !CurrentInvalidWhilePredicting();
@@ -357,6 +396,7 @@ bool ServoLoop::RunPeriod(long j) {
       if (o_.refresh == PoseRefresh::kEveryTick) Capture(t_start);
       if (refresh_each_tick || !use_cache) {
         if (!Receive(t_start)) return StopLost(t_start);
+        now_ = t_start;
         UpdateCommand(false);
       }
       StartTick();

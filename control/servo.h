@@ -15,7 +15,15 @@
 //  - kEveryTick: a measurement is captured and the command refreshed every Ts (an ideal
 //    fast sensor);
 //  - kPredict: measurements every T̄; the command is refreshed every Ts from the last
-//    measurement propagated with the twists commanded since its capture.
+//    measurement propagated with the twists commanded since its capture;
+//  - kPoly1, kPoly2 (dual-rate polynomial holds): measurements every T̄; the command is
+//    refreshed every Ts from the pose extrapolated to the tick by a polynomial of order 1
+//    or 2 through the last 2 or 3 valid measurements, on SE(3): with X₀ the latest
+//    (captured at t₀) and ξᵢ = Log(X₀⁻¹ Xᵢ) the others (at tᵢ),
+//        X̂(t) = X₀ · Exp(Σᵢ ξᵢ Lᵢ(t)),   Lᵢ the Lagrange basis on t₀, t₁ (, t₂) (Lᵢ(t₀) = 0),
+//    Newton's backward extrapolation when the captures are T̄ apart. Extrapolated from the
+//    capture, it also spans the latency. With fewer measurements, the highest order they
+//    allow (order 0: hold).
 // A measurement captured at t is used from t + latency_frames·T̄ on. Before the first one
 // arrives the camera is held still.
 #include <Eigen/Core>
@@ -30,9 +38,10 @@
 
 namespace pulsevs::control {
 
-enum class PoseRefresh { kHold, kEveryTick, kPredict };
+enum class PoseRefresh { kHold, kEveryTick, kPredict, kPoly1, kPoly2 };
 const char* ToString(PoseRefresh r);
-bool ParsePoseRefresh(const std::string& s, PoseRefresh* out);  // hold|every-tick|predict
+// hold|every-tick|predict|poly1|poly2
+bool ParsePoseRefresh(const std::string& s, PoseRefresh* out);
 
 // What the loop does with an invalid measurement (features lost, PnP failure).
 enum class LostPolicy { kHoldLast, kPredict, kStop };

@@ -92,7 +92,7 @@ void LoadControlSection(const io::YamlMap& c, control::ExperimentOptions* o) {
   o->duty_w = LoadDuty(c, "duty_w", o->time.TicksPerPeriod());
   const std::string r = c.GetString("pose_refresh", "hold");
   if (!control::ParsePoseRefresh(r, &o->refresh)) {
-    c.Fail("pose_refresh", "expected hold, every-tick or predict, got '" + r + "'");
+    c.Fail("pose_refresh", "expected hold, every-tick, predict, poly1 or poly2, got '" + r + "'");
   }
   o->latency_frames = c.GetInt("latency_frames", 0);
   if (o->latency_frames < 0 || o->latency_frames > 1000) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "control/experiment.h"
@@ -139,6 +140,63 @@ TEST(Servo, LatencyDelaysTheFirstMotionByWholeFrames) {
   RunServo(Start(), s, s, kPointsCs, o, &ideal, &rec);
   EXPECT_EQ(rec.records[39].v.norm(), 0.0);  // still waiting at t = 78 ms
   EXPECT_GT(rec.records[40].v.norm(), 0.0);  // first measurement used at t = 80 ms
+}
+
+// Measures a known curve whatever the camera does: the estimate in force at each tick can
+// then be checked against the curve itself.
+class CurveSource final : public PoseSource {
+ public:
+  explicit CurveSource(Pose (*curve)(double)) : curve_(curve) {}
+  Measurement Measure(double t, const Pose&) override { return {t, true, curve_(t), 0}; }
+
+ private:
+  Pose (*curve_)(double);
+};
+
+Pose Geodesic(double t) {  // a constant body twist: the screw motion X(t) = A · Exp(ξ t)
+  return Start() * Pose::Exp(Vector3d(0.03, -0.02, 0.05), Vector3d(0.2, -0.1, 0.3), t);
+}
+Pose Parabola(double t) {  // a pure translation, quadratic in t
+  return Pose(Start().rotation(), Start().translation() + Vector3d(0.01, 0.02, -0.01) * t +
+                                      Vector3d(0.3, -0.2, 0.1) * t * t);
+}
+
+// Max over ticks (once the hold has its measurements) of the distance between the estimate
+// in force and the curve at the tick.
+double HoldError(PoseRefresh refresh, Pose (*curve)(double), int latency) {
+  ServoOptions o;
+  o.max_ticks = 200;
+  o.refresh = refresh;
+  o.latency_frames = latency;
+  const ChannelSchedule s(Modulation::kGain, 1.0, 20, 20, 0.002);
+  CurveSource src(curve);
+  Recorder rec;
+  RunServo(Start(), s, s, kPointsCs, o, &src, &rec);
+  double worst = 0.0;
+  rec.records.pop_back();  // the final record: the end state, after the last tick's command
+  for (const TickRecord& r : rec.records) {
+    if (r.t < (latency + 3) * 0.040 || !r.has_estimate) continue;
+    worst = std::max(worst, PoseDistance(r.X_CsC_estimate, curve(r.t)));
+  }
+  return worst;
+}
+
+// Dual-rate polynomial holds: order 1 follows a screw motion exactly (Log/Exp on SE(3)), and
+// order 2 a quadratic translation, between frames and across two frames of latency; the
+// plain hold lags, order 1 lags on the parabola.
+TEST(Servo, PolynomialHoldsAreExactOnTheirCurves) {
+  for (int latency : {0, 2}) {
+    SCOPED_TRACE(latency);
+    EXPECT_LT(HoldError(PoseRefresh::kPoly1, &Geodesic, latency), 1e-12);
+    EXPECT_LT(HoldError(PoseRefresh::kPoly2, &Geodesic, latency), 1e-9);
+    EXPECT_LT(HoldError(PoseRefresh::kPoly2, &Parabola, latency), 1e-12);
+    EXPECT_GT(HoldError(PoseRefresh::kHold, &Geodesic, latency), 1e-3);
+    EXPECT_GT(HoldError(PoseRefresh::kPoly1, &Parabola, latency), 1e-4);
+  }
+  PoseRefresh r;
+  EXPECT_TRUE(ParsePoseRefresh("poly2", &r));
+  EXPECT_EQ(r, PoseRefresh::kPoly2);
+  EXPECT_STREQ(ToString(PoseRefresh::kPoly1), "poly1");
 }
 
 class FailingSource final : public PoseSource {

@@ -98,8 +98,8 @@ void RunRun(const RunArgs& a) {
     if (!problem.empty()) throw InputError("--modes: " + problem + " (in '" + a.modes + "')");
   }
   if (!a.refresh.empty() && !control::ParsePoseRefresh(a.refresh, &o.refresh)) {
-    throw InputError("--pose-refresh: expected hold, every-tick or predict, got '" + a.refresh +
-                     "'");
+    throw InputError("--pose-refresh: expected hold, every-tick, predict, poly1 or poly2, got '" +
+                     a.refresh + "'");
   }
   if (a.dump_images >= 0) {
     if (!sc.vision) throw InputError("--dump-images needs a scenario with a vision section");
@@ -139,7 +139,8 @@ void RegisterRunCommand(CLI::App& app) {
   cmd->add_option("--case", args->case_text,
                   "Paper initial pose PHI_XF,PHI_YF,PHI_Z in degrees (overrides the scenario)");
   cmd->add_option("--modes", args->modes, "Comma-separated modes: gain,pwm,pfm,pfm-grid");
-  cmd->add_option("--pose-refresh", args->refresh, "hold (paper), every-tick or predict");
+  cmd->add_option("--pose-refresh", args->refresh,
+                  "hold (paper), every-tick, predict, poly1 or poly2 (dual-rate polynomial holds)");
   cmd->add_option("--dump-images", args->dump_images,
                   "Write every EVERY-th frame as an annotated PNG under OUT/images (vision)");
   cmd->add_option("--out", args->out_dir, "Output directory")->required();
