@@ -320,14 +320,15 @@ void RunOutcome::WriteFiles(const std::string& dir) const {
       field(ToString(f.status));
       field(f.in_view ? "1" : "0");
       field(std::to_string(f.features_detected));
-      field(io::Num(f.rms_reprojection_px));
+      // (io::CsvField: an empty cell where a frame has no finite value, never "null".)
+      field(io::CsvField(f.rms_reprojection_px));
       const Eigen::Vector3d t = f.X_CsC_true.translation(), u = f.X_CsC_true.ThetaU();
-      for (int k = 0; k < 3; ++k) field(io::Num(t[k]));
-      for (int k = 0; k < 3; ++k) field(io::Num(u[k]));
+      for (int k = 0; k < 3; ++k) field(io::CsvField(t[k]));
+      for (int k = 0; k < 3; ++k) field(io::CsvField(u[k]));
       const bool valid = f.status == FrameStatus::kOk || f.status == FrameStatus::kAmbiguous;
       const Eigen::Vector3d et = f.X_CsC_estimate.translation(), eu = f.X_CsC_estimate.ThetaU();
-      for (int k = 0; k < 3; ++k) field(valid ? io::Num(et[k]) : "");
-      for (int k = 0; k < 3; ++k) field(valid ? io::Num(eu[k]) : "");
+      for (int k = 0; k < 3; ++k) field(valid ? io::CsvField(et[k]) : "");
+      for (int k = 0; k < 3; ++k) field(valid ? io::CsvField(eu[k]) : "");
       csv += '\n';
     }
     io::WriteFileAtomic(dir + "/frames_" + mode + ".csv", csv);
