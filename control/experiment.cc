@@ -218,6 +218,7 @@ class ModeRunner {
     so.stop_on_converge = o_.stop_on_converge && o_.max_time_s > 0.0;
     so.record_estimates = with_hooks && hooks_.source;
     so.keep_centres = false;  // measured online: memory independent of the run's length
+    so.pulse_phase_seed = o_.pulse_phase_seed;
     // (Not when T̄ = Ts: half the frame rate is then the Nyquist frequency, nothing above.)
     if (o_.measure_camera_band && o_.time.tbar > o_.time.ts) {
       so.camera_band_hz = 0.5 / o_.time.tbar;

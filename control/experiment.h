@@ -7,6 +7,7 @@
 // X_C*T = (I, (0, 0, D)) with D = 0.5 m, λ = 1 s⁻¹, e_N = 1e-3, round-to-nearest duty,
 // Ts = 2 ms, T̄ = 40 ms, command held for T̄, and a run of exactly the N ticks of eq. 15.
 #include <Eigen/Core>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -38,6 +39,9 @@ struct ExperimentOptions {
   // camera_band_rms_*): the ripple the pulses put into the camera's motion.
   // The first kCameraBandSkipPeriods frame periods are left out (the start from rest).
   bool measure_camera_band = false;
+  // ServoOptions::pulse_phase_seed: 0 locks the pulses to the frames (the paper), else a
+  // random whole-tick shift of each period's pulses from this seed.
+  std::uint64_t pulse_phase_seed = 0;
   // "converged" means both true error norms are at most this at the end of the run (m
   // and rad); 0 means 2·e_final: the discrete model of eq. 13 reaches e_N at tick N, the
   // continuous-time camera a little later, so a run of exactly N ticks ends just above e_N.

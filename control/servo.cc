@@ -5,6 +5,7 @@
 #include <deque>
 #include <limits>
 #include <optional>
+#include <random>
 #include <sstream>
 
 #include "control/band_rms.h"
@@ -144,19 +145,27 @@ struct PeriodPlan {
   std::vector<SegmentClass> classes;
 };
 
-PeriodPlan MakePlan(const ChannelSchedule& sv, const ChannelSchedule& sw, const ServoOptions& o) {
+// The plan with every pulse and sample instant `shift` ticks later in the period (wrapping
+// round its end; 0: as scheduled, phase-locked to the frame).
+PeriodPlan MakePlan(const ChannelSchedule& sv, const ChannelSchedule& sw, const ServoOptions& o,
+                    int shift = 0) {
   const double ts = o.time.ts, tbar = o.time.tbar;
   const int M = o.time.TicksPerPeriod();
   const double tol = 1e-12 * tbar;
+  const double phi = shift * ts;
+  // An instant of the schedule moved by phi, within [0, tbar] (the period's end stays its end).
+  const auto moved = [&](double x) { return x + phi > tbar + tol ? x + phi - tbar : x + phi; };
   std::vector<double> b;
   for (int m = 0; m <= M; ++m) b.push_back(m == M ? tbar : m * ts);
   for (const ChannelSchedule* s : {&sv, &sw}) {
     for (const Interval& iv : s->on_intervals()) {
-      b.push_back(iv.begin);
-      b.push_back(iv.end);
+      b.push_back(moved(iv.begin));
+      b.push_back(moved(iv.end));
     }
   }
-  for (double s : o.sample_offsets) b.push_back(std::min(s, tbar));
+  std::vector<double> samples;
+  for (double s : o.sample_offsets) samples.push_back(moved(std::min(s, tbar)));
+  for (double s : samples) b.push_back(s);
   std::sort(b.begin(), b.end());
   // Merge breakpoints closer than tol, preferring tick-grid values (listed first above
   // and equal within tol: keep the first of each run).
@@ -181,12 +190,13 @@ PeriodPlan MakePlan(const ChannelSchedule& sv, const ChannelSchedule& sw, const 
     Segment s;
     s.dur = u[k + 1] - u[k];
     const double mid = 0.5 * (u[k] + u[k + 1]);
-    s.gain_v = sv.GainAt(mid);
-    s.gain_w = sw.GainAt(mid);
+    const double at = mid - phi < 0.0 ? mid - phi + tbar : mid - phi;  // in the schedule
+    s.gain_v = sv.GainAt(at);
+    s.gain_w = sw.GainAt(at);
     s.starts_tick = on_grid(u[k]);
     s.ends_tick = on_grid(u[k + 1]);
     s.end = u[k + 1];
-    for (double off : o.sample_offsets) {
+    for (double off : samples) {
       if (std::abs(off - u[k + 1]) <= tol) s.ends_sample = true;
     }
     // Classes: equal gains and durations (to 1e-15 s) share one exponential per period.
@@ -220,17 +230,20 @@ struct Pending {
 // the plant piece by piece, recording the centre at tick ends and sample instants.
 class ServoLoop {
  public:
-  ServoLoop(const PeriodPlan& plan, const std::vector<Eigen::Vector3d>& points_Cs,
+  // plans: one, or one per pulse shift (ServoOptions::pulse_phase_seed).
+  ServoLoop(const std::vector<PeriodPlan>& plans, const std::vector<Eigen::Vector3d>& points_Cs,
             const ServoOptions& o, PoseSource* source, Plant* plant, TickObserver* observer,
             CentreSink* centres)
-      : plan_(plan),
+      : plans_(plans),
+        plan_(&plans.front()),
+        phase_rng_(o.pulse_phase_seed),
         points_Cs_(points_Cs),
         o_(o),
         source_(source),
         plant_(plant),
         observer_(observer),
         centres_(centres),
-        class_exp_(plan.classes.size()) {
+        class_exp_(plans.front().classes.size()) {
     if (o.camera_band_hz > 0.0) {
       const HighPassRms::Options b{o.camera_band_hz, 1.0 / o.time.ts};
       band_v_.emplace(b);
@@ -272,7 +285,9 @@ class ServoLoop {
     return has_estimate_ ? FeatureCentre(estimate_, points_Cs_) : Eigen::Vector2d(nan, nan);
   }
 
-  const PeriodPlan& plan_;
+  const std::vector<PeriodPlan>& plans_;
+  const PeriodPlan* plan_;     // this period's
+  std::mt19937_64 phase_rng_;  // draws each period's pulse shift (random phase)
   const std::vector<Eigen::Vector3d>& points_Cs_;
   const ServoOptions& o_;
   PoseSource* source_;
@@ -381,16 +396,20 @@ bool ServoLoop::RunPeriod(long j) {
   if (every_frame) Capture(t0);
   if (!Receive(t0)) return StopLost(t0);
   now_ = t0;
+  if (plans_.size() > 1) {  // random pulse phase: this period's shift, in whole ticks
+    plan_ = &plans_[phase_rng_() % plans_.size()];
+    class_exp_.resize(plan_->classes.size());
+  }
   UpdateCommand(true);
   // Held command: every piece of a class has the same exponential this period.
   const bool use_cache = o_.refresh == PoseRefresh::kHold && !CurrentInvalidWhilePredicting();
   if (use_cache && NeedsOdometry()) {
-    for (std::size_t c = 0; c < plan_.classes.size(); ++c) {
-      const SegmentClass& sc = plan_.classes[c];
+    for (std::size_t c = 0; c < plan_->classes.size(); ++c) {
+      const SegmentClass& sc = plan_->classes[c];
       class_exp_[c] = Pose::Exp(sc.gain_v * cmd_.v_hat, sc.gain_w * cmd_.w_hat, sc.dur);
     }
   }
-  for (const Segment& s : plan_.segments) {
+  for (const Segment& s : plan_->segments) {
     if (s.starts_tick) {
       const double t_start = t0 + (s.end - s.dur);
       if (o_.refresh == PoseRefresh::kEveryTick) Capture(t_start);
@@ -429,7 +448,7 @@ bool ServoLoop::AdvanceSegment(const Segment& s, double t0, bool use_cache) {
   const Eigen::Vector3d v = s.gain_v * cmd_.v_hat, w = s.gain_w * cmd_.w_hat;
   // With the held command a piece takes its class's duration (equal to 1e-15 s), so that
   // equal pieces integrate to bit-identical motions.
-  const double tau = use_cache ? plan_.classes[s.cls].dur : s.dur;
+  const double tau = use_cache ? plan_->classes[s.cls].dur : s.dur;
   const PlantFault fault = plant_->Advance(v, w, tau);
   if (NeedsOdometry())
     odometry_ = odometry_ * (use_cache ? class_exp_[s.cls] : Pose::Exp(v, w, tau));
@@ -567,9 +586,11 @@ RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelS
           "through the optical centre); expected a pose that sees the target";
     throw InputError(os.str());
   }
-  const PeriodPlan plan = MakePlan(sv, sw, o);
+  std::vector<PeriodPlan> plans;
+  const int shifts = o.pulse_phase_seed != 0 ? M : 1;
+  for (int k = 0; k < shifts; ++k) plans.push_back(MakePlan(sv, sw, o, k));
   FreeFlyingCamera free_flying;
-  ServoLoop loop(plan, points_Cs, o, source, plant ? plant : &free_flying, observer, centres);
+  ServoLoop loop(plans, points_Cs, o, source, plant ? plant : &free_flying, observer, centres);
   return loop.Run(X_CsC0);
 }
 

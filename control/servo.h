@@ -27,6 +27,7 @@
 // A measurement captured at t is used from t + latency_frames·T̄ on. Before the first one
 // arrives the camera is held still.
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -127,6 +128,12 @@ struct ServoOptions {
   // Keep the centres in RunResult (p_ticks, p_samples, ...). Off, a run's memory does not
   // depend on its length: the centres only go to the CentreSink.
   bool keep_centres = true;
+  // 0: the pulses are phase-locked to the frames (the paper). Else each vision period's
+  // pulses and sample instants are shifted by a whole number of ticks k ∈ [0, M), wrapping
+  // round the period's end, k drawn per period by std::mt19937_64(pulse_phase_seed) as
+  // draw % M (the same sequence for every mode of an experiment, so that the ripple
+  // compares the same instants): separates the pulses' dither from their aliasing.
+  std::uint64_t pulse_phase_seed = 0;
   // > 0: measure the RMS of the true camera twist above this frequency (Hz; control/
   // band_rms.h), from the pose at the ends of each tick: RunResult::camera_band_rms_*.
   double camera_band_hz = 0.0;

@@ -127,6 +127,7 @@ nlohmann::ordered_json SummaryInputs(const ScenarioFile& sc, const Pose& X0) {
   in["duty_w_override"] = o.duty_w;
   in["pose_refresh"] = control::ToString(o.refresh);
   in["latency_frames"] = o.latency_frames;
+  if (o.pulse_phase_seed != 0) in["pulse_phase_seed"] = o.pulse_phase_seed;  // random phase
   in["lost_policy"] = control::ToString(o.lost);
   in["max_time_s"] = o.max_time_s;
   in["stop_on_converge"] = o.stop_on_converge;

@@ -94,6 +94,13 @@ void LoadControlSection(const io::YamlMap& c, control::ExperimentOptions* o) {
   if (!control::ParsePoseRefresh(r, &o->refresh)) {
     c.Fail("pose_refresh", "expected hold, every-tick, predict, poly1 or poly2, got '" + r + "'");
   }
+  const double phase_seed = c.GetDouble("pulse_phase_seed", 0.0);
+  if (!(phase_seed >= 0.0 && phase_seed <= 4294967295.0 && phase_seed == std::floor(phase_seed))) {
+    c.Fail(
+        "pulse_phase_seed",
+        io::Expected("0 (pulses locked to the frames) or a whole seed up to 2^32 - 1", phase_seed));
+  }
+  o->pulse_phase_seed = static_cast<std::uint64_t>(phase_seed);
   o->latency_frames = c.GetInt("latency_frames", 0);
   if (o->latency_frames < 0 || o->latency_frames > 1000) {
     c.Fail("latency_frames", io::Expected("0 to 1000 frames", o->latency_frames));

@@ -15,8 +15,9 @@
 //     quantization: nearest            # nearest | floor | ceil
 //     duty_v: 0                        # 0 = tuned; else a multiple of ts/tbar in (0, 1]
 //     duty_w: 0
-//     pose_refresh: hold               # hold | every-tick | predict
+//     pose_refresh: hold               # hold | every-tick | predict | poly1 | poly2
 //     latency_frames: 0
+//     pulse_phase_seed: 0              # 0: pulses locked to the frames; N: random phase
 //     lost_policy: hold                # hold | predict | stop
 //   run: {max_time_s: 0, stop_on_converge: false, converge_threshold: 0}
 //        # max_time_s 0 = exactly the paper's N ticks; converge_threshold 0 = 2 e_final

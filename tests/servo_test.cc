@@ -199,6 +199,43 @@ TEST(Servo, PolynomialHoldsAreExactOnTheirCurves) {
   EXPECT_STREQ(ToString(PoseRefresh::kPoly1), "poly1");
 }
 
+// Random pulse phase: each period's pulses start a whole number of ticks later, drawn from
+// the seed. The duty (on-time per period) is kept, the positions change from period to
+// period, the same seed gives the same run, and seed 0 is the phase-locked schedule.
+TEST(Servo, RandomPulsePhaseShiftsWholePulsesPerPeriod) {
+  IdealPoseSource ideal;
+  const ChannelSchedule sv(Modulation::kPwm, 1.0, 7, 20, 0.002),
+      sw(Modulation::kPwm, 1.0, 13, 20, 0.002);
+  auto run = [&](std::uint64_t seed, Recorder* rec) {
+    ServoOptions o;
+    o.max_ticks = 400;
+    o.pulse_phase_seed = seed;
+    return RunServo(Start(), sv, sw, kPointsCs, o, &ideal, rec);
+  };
+  Recorder locked, shifted, again, zero;
+  run(0, &locked);
+  const RunResult a = run(7, &shifted), b = run(7, &again);
+  EXPECT_EQ(a.X_CsC_final.translation(), b.X_CsC_final.translation());
+  ASSERT_EQ(locked.records.size(), shifted.records.size());
+  int moved = 0;
+  for (int j = 0; j < 20; ++j) {
+    double on_locked = 0.0, on_shifted = 0.0;
+    bool same = true;
+    for (int m = 0; m < 20; ++m) {
+      const TickRecord& l = locked.records[j * 20 + m];
+      const TickRecord& r = shifted.records[j * 20 + m];
+      on_locked += l.gain_v + l.gain_w;
+      on_shifted += r.gain_v + r.gain_w;
+      same = same && l.gain_v == r.gain_v && l.gain_w == r.gain_w;
+    }
+    EXPECT_NEAR(on_shifted, on_locked, 1e-12) << "period " << j;
+    moved += same ? 0 : 1;
+  }
+  EXPECT_GE(moved, 15);  // 19 of 20 shifts move a pulse of 7 (or 13) ticks
+  run(0, &zero);
+  EXPECT_EQ(zero.records.back().X_CsC.translation(), locked.records.back().X_CsC.translation());
+}
+
 class FailingSource final : public PoseSource {
  public:
   explicit FailingSource(double t_fail) : t_fail_(t_fail) {}
