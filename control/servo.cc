@@ -377,6 +377,12 @@ void ServoLoop::UpdateCommand(bool tick_instant) {
     estimate_ = last_valid_.m.X_CsC;
   }
   cmd_ = DecoupledPbvs(estimate_);
+  if (!has_estimate_) {
+    // ω̂ = −λ θu of the estimate: toward −u₀ is the short way round when θ₀ < π.
+    const Eigen::Vector3d tu0 = X().ThetaU();
+    const double along = cmd_.w_hat.dot(tu0);
+    if (tu0.norm() > 0.0 && along != 0.0) r_.first_turn = along < 0.0 ? 1 : -1;
+  }
   has_estimate_ = true;
 }
 

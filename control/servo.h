@@ -167,6 +167,11 @@ struct RunResult {
   double convergence_time_s = -1.0;  // < 0: never converged
   int frames = 0;                    // measurements captured
   int frames_invalid = 0;            // of which invalid
+  // Which way the run turned: +1 when the first commanded rotation undoes the true initial
+  // error θu₀ of X_C*C0 (ω̂·θu₀ < 0), −1 when it turns the other way round, 0 when there was
+  // no rotation to command (θ₀ = 0, or no valid measurement). At θ₀ = π the two ways are
+  // equally short and the first estimate picks one (the bifurcation of the 180° cases).
+  int first_turn = 0;
   // With ServoOptions::camera_band_hz > 0: the RMS of the camera's own twist (v in m/s, ω in
   // rad/s, body frame C, finite differences over each tick) above that frequency; else -1.
   double camera_band_rms_v = -1.0, camera_band_rms_w = -1.0;

@@ -173,6 +173,7 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
   if (!m.result.message.empty()) j["status_message"] = m.result.message;
   j["frames"] = m.result.frames;
   j["frames_invalid"] = m.result.frames_invalid;
+  j["first_turn"] = m.result.first_turn;
   if (m.result.camera_band_rms_v >= 0.0) {
     j["camera_band_rms_v"] = m.result.camera_band_rms_v;
     j["camera_band_rms_w"] = m.result.camera_band_rms_w;

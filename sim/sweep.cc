@@ -162,6 +162,7 @@ std::string RowsFor(const GridPoint& p, const RunOutcome& r) {
     add(io::CsvField(e.translation_m));
     add(io::CsvField(e.rotation_rad));
     add(io::CsvField(m.result.convergence_time_s >= 0 ? m.result.convergence_time_s : nan));
+    add(std::to_string(m.result.first_turn));
     row += '\n';
     out += row;
   }
@@ -906,7 +907,7 @@ std::string SweepCsvHeader() {
          "drop_probability,seed,status,n_ticks,frames,frames_invalid,epsilon_table,delta_table,"
          "epsilon_table_estimated,delta_table_estimated,epsilon_table_vs_ideal,"
          "delta_table_vs_ideal,final_translation_error_m,final_rotation_error_rad,"
-         "convergence_time_s\n";
+         "convergence_time_s,first_turn\n";
 }
 
 Study LoadStudy(const std::string& path) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -234,6 +235,41 @@ TEST(Servo, RandomPulsePhaseShiftsWholePulsesPerPeriod) {
   EXPECT_GE(moved, 15);  // 19 of 20 shifts move a pulse of 7 (or 13) ticks
   run(0, &zero);
   EXPECT_EQ(zero.records.back().X_CsC.translation(), locked.records.back().X_CsC.translation());
+}
+
+// Measures the true pose turned by a fixed small rotation about the initial error's axis.
+class TurnedSource final : public PoseSource {
+ public:
+  TurnedSource(const Vector3d& axis, double angle) : R_(Eigen::AngleAxisd(angle, axis)) {}
+  Measurement Measure(double t, const Pose& X) override {
+    return {t, true, Pose(X.rotation() * R_, X.translation()), 0};
+  }
+
+ private:
+  Eigen::Matrix3d R_;
+};
+
+// At θ₀ = π the first estimate decides the way round: a measurement just past π (the same
+// rotation reads as θ < π about −u₀) turns the run the other way (first_turn −1), one just
+// short of π the true way (+1); away from π a small error does not change the way.
+TEST(Servo, FirstTurnRecordsTheBranchAtAHalfTurn) {
+  const ChannelSchedule s(Modulation::kGain, 1.0, 20, 20, 0.002);
+  ServoOptions o;
+  o.max_ticks = 40;
+  for (double phi_z : {180.0, 100.0}) {
+    const Pose X0 = PaperInitialPose({10, 10, phi_z}, 0.5);
+    const Vector3d u0 = X0.ThetaU().normalized();
+    IdealPoseSource ideal;
+    EXPECT_EQ(RunServo(X0, s, s, kPointsCs, o, &ideal).first_turn, 1) << phi_z;
+    TurnedSource past(u0, 0.01), short_of(u0, -0.01);
+    EXPECT_EQ(RunServo(X0, s, s, kPointsCs, o, &past).first_turn, phi_z == 180.0 ? -1 : 1);
+    EXPECT_EQ(RunServo(X0, s, s, kPointsCs, o, &short_of).first_turn, 1) << phi_z;
+  }
+  IdealPoseSource ideal;  // no rotation to command
+  EXPECT_EQ(
+      RunServo(Pose(Eigen::Matrix3d::Identity(), Vector3d(0.01, 0, 0)), s, s, kPointsCs, o, &ideal)
+          .first_turn,
+      0);
 }
 
 class FailingSource final : public PoseSource {
