@@ -1,8 +1,11 @@
 #include "sim/run_scenario.h"
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -42,7 +45,9 @@ class Progress final : public control::TickObserver {
 };
 
 // Per-channel convergence from the tick records: the first instant from which the true
-// translation (rotation) error norm stays at or below the threshold; −1: never.
+// translation (rotation) error norm stays at or below the threshold; −1: never. And the
+// hunting of the last second of the run (a limit cycle of stick-slip would show there):
+// the peak-to-peak of each error norm over it and the number of its local maxima.
 class ChannelConvergence final : public control::TickObserver {
  public:
   ChannelConvergence(control::TickObserver* inner, double threshold)
@@ -52,10 +57,28 @@ class ChannelConvergence final : public control::TickObserver {
     const control::ErrorNorms e = control::ErrorNormsOf(r.X_CsC);
     Update(e.translation_m, r.t, &t_v);
     Update(e.rotation_rad, r.t, &t_w);
+    tail_.push_back({r.t, e.translation_m, e.rotation_rad});
+    while (!tail_.empty() && tail_.front()[0] < r.t - 1.0) tail_.pop_front();
   }
   double t_v = -1.0, t_w = -1.0;
 
+  // {peak-to-peak, local maxima} of error k (1 translation, 2 rotation) over the last second.
+  std::pair<double, int> Hunting(int k) const {
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    int peaks = 0;
+    for (std::size_t i = 0; i < tail_.size(); ++i) {
+      lo = std::min(lo, tail_[i][k]);
+      hi = std::max(hi, tail_[i][k]);
+      if (i > 0 && i + 1 < tail_.size() && tail_[i][k] > tail_[i - 1][k] &&
+          tail_[i][k] >= tail_[i + 1][k]) {
+        ++peaks;
+      }
+    }
+    return {tail_.empty() ? 0.0 : hi - lo, peaks};
+  }
+
  private:
+  std::deque<std::array<double, 3>> tail_;  // (t, translation, rotation), the last second
   void Update(double e, double t, double* since) const {
     if (!(e <= threshold_)) {
       *since = -1.0;
@@ -122,6 +145,14 @@ void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& ro
     const ChannelConvergence* fc = ff_channels.count(mode) ? ff_channels.at(mode).get() : nullptr;
     fields.emplace_back("convergence_time_translation_s", rc ? rc->t_v : -1.0);
     fields.emplace_back("convergence_time_rotation_s", rc ? rc->t_w : -1.0);
+    if (rc) {
+      const auto [ptp_v, peaks_v] = rc->Hunting(1);
+      const auto [ptp_w, peaks_w] = rc->Hunting(2);
+      fields.emplace_back("tail_translation_ptp_m", ptp_v);
+      fields.emplace_back("tail_translation_peaks", peaks_v);
+      fields.emplace_back("tail_rotation_ptp_rad", ptp_w);
+      fields.emplace_back("tail_rotation_peaks", peaks_w);
+    }
     if (f == nullptr) continue;
     fields.emplace_back("free_flying_epsilon_table", f->ripple_table.epsilon);
     fields.emplace_back("free_flying_delta_table", f->ripple_table.delta);

@@ -257,7 +257,8 @@ TEST(RobotScenario, RunWritesRobotColumnsAndFieldsWithoutNaN) {
   const std::string summary = test::ReadFile(out + "/summary.json");
   for (const char* key : {"\"robot\"", "\"X_EC\"", "\"robot_tau_rms\"", "\"robot_time_stuck_s\"",
                           "\"free_flying_epsilon_table\"", "\"epsilon_table_ratio\"",
-                          "\"convergence_time_translation_s\"", "\"robot_tau_squared_dt\""}) {
+                          "\"convergence_time_translation_s\"", "\"robot_tau_squared_dt\"",
+                          "\"tail_translation_ptp_m\"", "\"tail_rotation_peaks\""}) {
     EXPECT_NE(summary.find(key), std::string::npos) << key;
   }
   EXPECT_EQ(summary.find("nan"), std::string::npos);

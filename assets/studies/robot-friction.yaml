@@ -14,4 +14,4 @@ set:
   initial.paper_case: [10, 10, 30]
   run.max_time_s: 12
 table: [status, final_translation_error_m, final_rotation_error_rad, convergence_time_s,
-        robot_time_stuck_s, camera_band_rms_v]
+        robot_time_stuck_s, tail_translation_ptp_m, tail_translation_peaks, camera_band_rms_v]
