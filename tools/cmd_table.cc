@@ -1,5 +1,6 @@
 // pulsevs table: the paper's Tables 1–2 (9 cases × {PWM, PFM}, with (60,10) and (10,60)
-// both printed), computed with the ideal pose in the paper scenario.
+// both printed), computed with the ideal pose in the paper scenario, or with --vision
+// through rendered images (sim/table_vision.h).
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,6 +9,7 @@
 #include "io/file.h"
 #include "sim/scenario.h"
 #include "sim/table.h"
+#include "sim/table_vision.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -18,9 +20,26 @@ struct TableArgs {
   std::string index = "table";
   std::string out_dir;
   std::string scenario;
+  bool vision = false;
+  int seeds = 3;
+  int jobs = 1;
 };
 
+void RunTableVision(const TableArgs& a) {
+  sim::VisionTableOptions o;
+  o.scenario = a.scenario;
+  o.seeds = a.seeds;
+  o.jobs = a.jobs;
+  o.out_dir = a.out_dir;
+  const sim::VisionTable t = sim::RunVisionTable(o);
+  io::WriteFileAtomic(a.out_dir + "/table.csv", t.csv);
+  io::WriteFileAtomic(a.out_dir + "/table.md", t.markdown);
+  const std::string& text = a.format == "csv" ? t.csv : t.markdown;
+  std::fwrite(text.data(), 1, text.size(), stdout);
+}
+
 void RunTable(const TableArgs& a) {
+  if (a.vision) return RunTableVision(a);
   const sim::ScenarioFile sc =
       a.scenario.empty() ? sim::PaperScenario() : sim::LoadScenario(a.scenario);
   const sim::PaperTable t = sim::MakePaperTable(sc, a.index == "literal");
@@ -48,7 +67,13 @@ void RegisterTableCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", args->out_dir, "Also write DIR/table.csv and DIR/table.md");
   cmd->add_option("--scenario", args->scenario,
-                  "Scenario YAML overriding the paper scenario's parameters");
+                  "Scenario YAML overriding the paper scenario's parameters (with --vision: "
+                  "a scenario with a vision section; default assets/scenarios/paper-vision.yaml)");
+  cmd->add_flag("--vision", args->vision,
+                "Through rendered images: every observable case as a sweep in DIR/runs (needs "
+                "--out), mean and range over the seeds beside the ideal values");
+  cmd->add_option("--seeds", args->seeds, "With --vision: seeds 1..N")->capture_default_str();
+  cmd->add_option("--jobs", args->jobs, "With --vision: worker processes")->capture_default_str();
   cmd->callback([args] { RunTable(*args); });
 }
 

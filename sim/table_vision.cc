@@ -1,0 +1,230 @@
+#include "sim/table_vision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string_view>
+#include <vector>
+
+#include "control/experiment.h"
+#include "core/error.h"
+#include "io/file.h"
+#include "io/target_io.h"
+#include "io/text.h"
+#include "io/yaml_util.h"
+#include "sim/scenario.h"
+#include "sim/sweep.h"
+#include "sim/table.h"
+
+namespace pulsevs::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string CaseKey(const control::PaperCase& c) {
+  return io::Num(c.phi_xf_deg) + "," + io::Num(c.phi_yf_deg) + "," + io::Num(c.phi_z_deg);
+}
+
+// The plate's tilt from the optical axis at the case's start (deg): the angle between the
+// target's normal and the camera's z axis.
+double StartTiltDeg(const control::PaperCase& c, const control::ExperimentOptions& o) {
+  const Pose X_CT = control::PaperInitialPose(c, o.depth_m).inverse() * o.X_CsT();
+  return std::acos(std::min(1.0, std::abs(X_CT.rotation()(2, 2)))) * 180.0 / M_PI;
+}
+
+// Splits a CSV line of plain fields (the sweep's results: no quoted commas).
+std::vector<std::string> Fields(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line + ",");
+  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+  return f;
+}
+
+struct Stat {
+  std::vector<double> v;
+  void Add(const std::string& x) {
+    double d;
+    if (io::ParseFiniteNumber(x, &d)) v.push_back(d);
+  }
+  std::string Mean() const {
+    if (v.empty()) return "";
+    double s = 0.0;
+    for (double x : v) s += x;
+    return io::Num(s / v.size());
+  }
+  std::string Min() const { return v.empty() ? "" : io::Num(*std::min_element(v.begin(), v.end())); }
+  std::string Max() const { return v.empty() ? "" : io::Num(*std::max_element(v.begin(), v.end())); }
+};
+
+constexpr const char* kColumns[] = {"epsilon_table",          "delta_table",
+                                    "epsilon_table_estimated", "delta_table_estimated",
+                                    "epsilon_table_vs_ideal",  "delta_table_vs_ideal"};
+
+struct Cell {
+  std::map<std::string, Stat> stats;  // by column of results.csv
+  long frames = 0, invalid = 0;
+  int runs = 0;
+};
+
+// results.csv of the sweep, by case and mode.
+std::map<std::string, Cell> ReadRuns(const std::string& path) {
+  std::stringstream in(io::ReadRegularFile(path));
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> head = Fields(line);
+  auto col = [&head](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    PULSEVS_CHECK(it != head.end());
+    return static_cast<std::size_t>(it - head.begin());
+  };
+  std::map<std::string, Cell> cells;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = Fields(line);
+    if (f.size() != head.size()) continue;
+    const std::string key = f[col("phi_xf_deg")] + "," + f[col("phi_yf_deg")] + "," +
+                            f[col("phi_z_deg")] + "," + f[col("mode")];
+    Cell& c = cells[key];
+    for (const char* k : kColumns) c.stats[k].Add(f[col(k)]);
+    c.frames += std::atol(f[col("frames")].c_str());
+    c.invalid += std::atol(f[col("frames_invalid")].c_str());
+    ++c.runs;
+  }
+  return cells;
+}
+
+// The ideal table's ε and Δ by "case,mode".
+std::map<std::string, std::pair<std::string, std::string>> IdealValues(const ScenarioFile& sc) {
+  ScenarioFile ideal = sc;
+  ideal.vision.reset();
+  std::stringstream in(MakePaperTable(ideal, false).csv);
+  std::string line;
+  std::getline(in, line);  // phi_xf_deg,phi_yf_deg,phi_z_deg,ratio,mode,epsilon,delta,n_ticks
+  std::map<std::string, std::pair<std::string, std::string>> out;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = Fields(line);
+    if (f.size() >= 7) out[f[0] + "," + f[1] + "," + f[2] + "," + f[4]] = {f[5], f[6]};
+  }
+  return out;
+}
+
+
+std::string Short(const std::string& num) {
+  double d;
+  if (!io::ParseFiniteNumber(num, &d)) return "–";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", d);
+  return buf;
+}
+
+// (Rows are built by appending: GCC 12 -O3 warns falsely, -Wrestrict, on "literal" + string.)
+void Put(std::string* out, std::initializer_list<std::string_view> parts) {
+  for (std::string_view p : parts) out->append(p);
+}
+
+void AppendRow(const control::PaperCase& c, const char* mode,
+               const std::map<std::string, Cell>& cells,
+               const std::map<std::string, std::pair<std::string, std::string>>& ideal,
+               const std::map<std::string, std::string>& note, VisionTable* t) {
+  const std::string ck = CaseKey(c);
+  std::string key = ck;
+  Put(&key, {",", mode});
+  const auto id = ideal.count(key) ? ideal.at(key) : std::pair<std::string, std::string>();
+  const std::string why = note.count(ck) ? note.at(ck) : "";
+  const Cell cell = cells.count(key) ? cells.at(key) : Cell{};
+  const auto stat = [&cell](const char* k) {
+    return cell.stats.count(k) ? cell.stats.at(k) : Stat{};
+  };
+  Put(&t->csv, {key, ",", std::to_string(cell.runs), ",", id.first, ",", id.second});
+  for (const char* k : kColumns) {
+    const Stat s = stat(k);
+    Put(&t->csv, {",", s.Mean(), ",", s.Min(), ",", s.Max()});
+  }
+  Put(&t->csv, {",", std::to_string(cell.frames), ",", std::to_string(cell.invalid), ","});
+  if (!why.empty()) Put(&t->csv, {"\"", why, "\""});
+  t->csv += '\n';
+  const Stat et = stat("epsilon_table");
+  std::string true_eps = "–", frames = "–";
+  if (why.empty()) {
+    true_eps = Short(et.Mean());
+    Put(&true_eps, {" (", Short(et.Min()), "–", Short(et.Max()), ")"});
+    frames = std::to_string(cell.invalid);
+    Put(&frames, {" of ", std::to_string(cell.frames)});
+  }
+  Put(&t->markdown, {"| (", ck, ") | ", mode, " | ", Short(id.first), " | ", true_eps, " | ",
+                     Short(stat("epsilon_table_estimated").Mean()), " | ",
+                     Short(stat("epsilon_table_vs_ideal").Mean()), " | ", Short(id.second),
+                     " | ", Short(stat("delta_table").Mean()), " | ", frames, " | ", why, " |\n"});
+}
+
+std::string StudyYaml(const std::string& base, const std::vector<control::PaperCase>& cases,
+                      int seeds) {
+  std::string y = "# Written by pulsevs table --vision.\nbase: ";
+  Put(&y, {base, "\ngrid:\n  cases: ["});
+  for (std::size_t i = 0; i < cases.size(); ++i) Put(&y, {i ? ", [" : "[", CaseKey(cases[i]), "]"});
+  Put(&y, {"]\n  modes: [gain, pwm, pfm]\n  seeds: {first: 1, count: ", std::to_string(seeds),
+           "}\n"});
+  return y;
+}
+
+}  // namespace
+
+std::string VisionTableOptions::Validate() const {
+  if (seeds < 1 || seeds > 1000) return "--seeds: expected 1 to 1000, got " + std::to_string(seeds);
+  if (jobs < 1 || jobs > 256) return "--jobs: expected 1 to 256, got " + std::to_string(jobs);
+  if (out_dir.empty()) return "table --vision needs --out DIR (the runs are kept there)";
+  return "";
+}
+
+VisionTable RunVisionTable(const VisionTableOptions& o) {
+  if (const std::string p = o.Validate(); !p.empty()) throw InputError(p);
+  const std::string path =
+      o.scenario.empty() ? io::AssetsRoot() + "/scenarios/paper-vision.yaml" : o.scenario;
+  const ScenarioFile sc = LoadScenario(path);
+  if (!sc.vision) throw InputError(path + ": vision: table --vision needs a vision section");
+  std::vector<control::PaperCase> seen;
+  std::map<std::string, std::string> note;  // unobservable cases and why
+  for (const control::PaperCase& c : control::PaperTableCases()) {
+    const double tilt = StartTiltDeg(c, sc.options);
+    if (tilt > kMaxObservableTiltDeg) {
+      char buf[120];
+      std::snprintf(buf, sizeof buf, "not observable: the plate starts %.0f deg off the optical axis",
+                    tilt);
+      note[CaseKey(c)] = buf;
+    } else if (std::none_of(seen.begin(), seen.end(), [&](const auto& s) {
+                 return CaseKey(s) == CaseKey(c);
+               })) {
+      seen.push_back(c);
+    }
+  }
+  fs::create_directories(o.out_dir);
+  const std::string study = o.out_dir + "/study.yaml";
+  io::WriteFileAtomic(study, StudyYaml(fs::absolute(path).lexically_normal().string(), seen,
+                                       o.seeds));
+  SweepOptions so;
+  so.out_dir = o.out_dir + "/runs";
+  so.jobs = o.jobs;
+  so.resume = fs::exists(so.out_dir);
+  RunSweep(LoadStudy(study), so);
+  const auto cells = ReadRuns(so.out_dir + "/results.csv");
+  const auto ideal = IdealValues(sc);
+  VisionTable t;
+  t.csv = "phi_xf_deg,phi_yf_deg,phi_z_deg,mode,seeds,epsilon_ideal,delta_ideal";
+  for (const char* k : kColumns) {
+    for (const char* s : {"_mean", "_min", "_max"}) t.csv.append(",").append(k).append(s);
+  }
+  t.csv += ",frames,frames_invalid,note\n";
+  t.markdown =
+      "| case | mode | ε ideal | ε true (min–max) | ε estimated | ε vs ideal gain | Δ ideal | "
+      "Δ true | invalid frames | note |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const control::PaperCase& c : control::PaperTableCases()) {
+    for (const char* mode : {"pwm", "pfm"}) {
+      AppendRow(c, mode, cells, ideal, note, &t);
+    }
+  }
+  return t;
+}
+
+}  // namespace pulsevs::sim

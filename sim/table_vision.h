@@ -1,0 +1,32 @@
+#pragma once
+// `pulsevs table --vision`: the paper's Tables 1–2 through rendered images. Every case of
+// control::PaperTableCases() whose plate can be seen at the start (tilted at most
+// kMaxObservableTiltDeg from the optical axis) runs through the vision loop as a sweep
+// (sim/sweep.h: seeds 1..N, gain, PWM and PFM per experiment, out_dir/runs, --jobs,
+// resumable); per case and modulated mode the table gives ε and Δ (table convention) of the
+// true centre, of the estimated one, and of the true centre against the ideal noise-free
+// gain run, as mean, min and max over the seeds, beside the ideal-pose values. A case that
+// cannot be observed is listed with its reason, never dropped.
+#include <string>
+
+namespace pulsevs::sim {
+
+inline constexpr double kMaxObservableTiltDeg = 80.0;
+
+struct VisionTableOptions {
+  std::string scenario;  // with a vision section; "" = assets/scenarios/paper-vision.yaml
+  int seeds = 3;
+  int jobs = 1;
+  std::string out_dir;  // required: study.yaml, runs/ (the sweep), table.csv, table.md
+  std::string Validate() const;
+};
+
+struct VisionTable {
+  std::string csv;       // one row per case and mode (pwm, pfm); stable columns
+  std::string markdown;  // the same, compact
+};
+
+// Throws InputError for bad options or a scenario without a vision section.
+VisionTable RunVisionTable(const VisionTableOptions& options);
+
+}  // namespace pulsevs::sim

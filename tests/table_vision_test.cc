@@ -1,0 +1,82 @@
+// `pulsevs table --vision`: the paper's cases through rendered images with the wide camera,
+// noise-free, against the ideal table; unobservable cases flagged, never dropped.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/test_util.h"
+
+namespace pulsevs {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line + ",");
+  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+  return f;
+}
+
+TEST(TableVision, NoiseFreeImagesReproduceTheIdealTableAndFlagWhatCannotBeSeen) {
+  const fs::path dir = test::TempDir("table_vision_test");
+  const std::string scenario = test::WriteFile(dir, "clean.yaml",
+                                               "target: {side_m: 0.1}\n"
+                                               "modes: [gain, pwm, pfm]\n"
+                                               "vision: {target: paper-dots, camera: "
+                                               "wide-1280x960, noise_sigma: 0, blur_sigma_px: 0}\n");
+  const std::string out = (dir / "out").string();
+  std::string log;
+  const std::string cmd = std::string(PULSEVS_BINARY) + " table --vision --scenario " + scenario +
+                          " --seeds 1 --jobs 2 --format csv --out " + out;
+  ASSERT_EQ(test::Shell(cmd, dir, &log), 0) << log;
+  const std::string csv = test::ReadFile(out + "/table.csv");
+  std::stringstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("phi_xf_deg,phi_yf_deg,phi_z_deg,mode,seeds,epsilon_ideal,delta_ideal,"
+                       "epsilon_table_mean,epsilon_table_min,epsilon_table_max,",
+                       0),
+            0u)
+      << line;
+  const std::vector<std::string> head = Split(line);
+  auto col = [&head](const std::string& k) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), k) - head.begin());
+  };
+  int rows = 0, flagged = 0, compared = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    const std::vector<std::string> f = Split(line);
+    SCOPED_TRACE(line);
+    const bool unobservable = line.find("not observable") != std::string::npos;
+    if (f[0] == "60" && f[1] == "60") {
+      EXPECT_TRUE(unobservable);  // the plate starts 85° off the optical axis
+      EXPECT_EQ(f[col("seeds")], "0");
+      ++flagged;
+      continue;
+    }
+    EXPECT_FALSE(unobservable);
+    EXPECT_EQ(f[col("seeds")], "1");
+    if (f[col("frames_invalid")] != "0") continue;  // a case that loses frames takes its own path
+    const double ideal = std::stod(f[col("epsilon_ideal")]);
+    const double images = std::stod(f[col("epsilon_table_mean")]);
+    // PWM's ripple is far above the rendering's centre bias; PFM's (5e-5 to 1.5e-3) is not
+    // always: 10 %.
+    EXPECT_NEAR(images / ideal, 1.0, f[3] == "pwm" ? 0.01 : 0.10);
+    ++compared;
+  }
+  EXPECT_EQ(rows, 24);  // 12 cases x {pwm, pfm}
+  EXPECT_EQ(flagged, 6);
+  EXPECT_GE(compared, 16);
+  EXPECT_TRUE(fs::is_regular_file(out + "/table.md"));
+  EXPECT_TRUE(fs::is_regular_file(out + "/runs/results.csv"));
+}
+
+}  // namespace
+}  // namespace pulsevs
