@@ -2,10 +2,10 @@
 # Sweep throughput against the number of workers: runs STUDY with --jobs 1 and --jobs N
 # alternately, REPS times each, and prints the median runs per minute of each and their
 # ratio (JSON). Usage: scripts/bench-sweep.sh [STUDY] [REPS] [N]
-# (default assets/studies/noise.yaml, 5, 2). Needs a Release build in build/.
+# (default assets/studies/noise-180-small.yaml, 5, 2). Needs a Release build in build/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-study=${1:-assets/studies/noise.yaml}
+study=${1:-assets/studies/noise-180-small.yaml}
 reps=${2:-5}
 n=${3:-2}
 tmp=$(mktemp -d)

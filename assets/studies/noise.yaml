@@ -1,16 +1,19 @@
-# Noise sensitivity of PWM and PFM ripple through the vision loop, on the default
-# scenario's case (10, 10, 180) deg: additive Gaussian pixel noise sigma in gray levels,
-# 3 seeds each, gain / PWM / PFM in one experiment per grid point (so the ripple of each
-# modulated run is measured against the gain-tuning run with the same noise sequence, and
-# every mode against the ideal noise-free gain run).
+# (The earlier small study, σ = 0–4 on (10, 10, 180) only, is noise-180-small.yaml.)
+# Ripple against estimation noise, where they cross (issue 12): image noise from none to
+# where detection would break, on a case away from θ = π, (10, 10, 100), and on the
+# default's (10, 10, 180) as a separate panel (there the first noisy estimate decides which
+# way the camera turns). Per mode, epsilon_table_vs_ideal is the true centre's deviation from
+# the ideal noise-free gain run; the ripple of a mode is its epsilon_table at σ = 0. The
+# crossover σ* is where the gain run's noise-driven deviation reaches a mode's ripple.
 #
 #   pulsevs sweep assets/studies/noise.yaml --out out/noise --jobs 2 --plot
 #
-# 12 grid points x 3 modes = 36 rows. Each point runs 8 s simulated per mode (the paper's
-# N ticks for this case is shorter; 8 s shows the steady ripple), about 10 s of CPU.
+# 2 cases x 8 sigmas x 4 seeds = 64 grid points x 3 modes = 192 rows, 8 s simulated each.
 base: ../scenarios/default.yaml
 grid:
+  cases: [[10, 10, 100], [10, 10, 180]]
   modes: [gain, pwm, pfm]
-  noise_sigma: [0, 1, 2, 4]
-  seeds: [1, 2, 3]
+  noise_sigma: [0, 2, 8, 16, 32, 48, 64, 96]
+  blur_sigma_px: [0.5]
+  seeds: {first: 1, count: 4}
 max_time_s: 8.0
