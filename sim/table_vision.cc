@@ -11,10 +11,12 @@
 
 #include "control/experiment.h"
 #include "core/error.h"
+#include "io/camera_io.h"
 #include "io/file.h"
 #include "io/target_io.h"
 #include "io/text.h"
 #include "io/yaml_util.h"
+#include "sim/run_scenario.h"
 #include "sim/scenario.h"
 #include "sim/sweep.h"
 #include "sim/table.h"
@@ -33,6 +35,46 @@ std::string CaseKey(const control::PaperCase& c) {
 double StartTiltDeg(const control::PaperCase& c, const control::ExperimentOptions& o) {
   const Pose X_CT = control::PaperInitialPose(c, o.depth_m).inverse() * o.X_CsT();
   return std::acos(std::min(1.0, std::abs(X_CT.rotation()(2, 2)))) * 180.0 / M_PI;
+}
+
+// Records the first instant at which a target feature leaves the image along the ideal
+// (noise-free, ideal-pose) trajectory.
+class ViewCheck final : public control::TickObserver {
+ public:
+  ViewCheck(const PinholeCamera& cam, const std::vector<Eigen::Vector3d>& p_T, const Pose& X_CsT)
+      : cam_(cam), p_T_(p_T), X_CsT_(X_CsT) {}
+  void OnTick(const control::TickRecord& r) override {
+    if (left_at >= 0.0) return;
+    const Pose X_CT = r.X_CsC.inverse() * X_CsT_;
+    for (const Eigen::Vector3d& p : p_T_) {
+      const Eigen::Vector3d c = X_CT * p;
+      const Eigen::Vector2d uv = cam_.ToPixel(ProjectNormalized(c));
+      if (!(c.z() > 0.0) || !(uv.x() >= 0.0 && uv.x() <= cam_.width - 1.0 && uv.y() >= 0.0 &&
+                              uv.y() <= cam_.height - 1.0)) {
+        left_at = r.t;
+        return;
+      }
+    }
+  }
+  double left_at = -1.0;
+
+ private:
+  const PinholeCamera& cam_;
+  const std::vector<Eigen::Vector3d>& p_T_;
+  Pose X_CsT_;
+};
+
+// The instant a case's features first leave the image on its ideal gain run; < 0: never.
+double LeavesViewAt(const ScenarioFile& sc, const control::PaperCase& c) {
+  const PinholeCamera cam = io::LoadCamera(ResolveCameraPath(sc.vision->camera));
+  const std::vector<Eigen::Vector3d> p_T = io::LoadTarget(sc.vision->target).target.Points();
+  control::ExperimentOptions o = sc.options;
+  o.modes = {control::Modulation::kGain};
+  ViewCheck check(cam, p_T, o.X_CsT());
+  control::ExperimentHooks hooks;
+  hooks.observer = [&check](control::Modulation) { return &check; };
+  control::RunExperiment(o, control::PaperInitialPose(c, o.depth_m), hooks);
+  return check.left_at;
 }
 
 // Splits a CSV line of plain fields (the sweep's results: no quoted commas).
@@ -55,11 +97,15 @@ struct Stat {
     for (double x : v) s += x;
     return io::Num(s / v.size());
   }
-  std::string Min() const { return v.empty() ? "" : io::Num(*std::min_element(v.begin(), v.end())); }
-  std::string Max() const { return v.empty() ? "" : io::Num(*std::max_element(v.begin(), v.end())); }
+  std::string Min() const {
+    return v.empty() ? "" : io::Num(*std::min_element(v.begin(), v.end()));
+  }
+  std::string Max() const {
+    return v.empty() ? "" : io::Num(*std::max_element(v.begin(), v.end()));
+  }
 };
 
-constexpr const char* kColumns[] = {"epsilon_table",          "delta_table",
+constexpr const char* kColumns[] = {"epsilon_table",           "delta_table",
                                     "epsilon_table_estimated", "delta_table_estimated",
                                     "epsilon_table_vs_ideal",  "delta_table_vs_ideal"};
 
@@ -110,7 +156,6 @@ std::map<std::string, std::pair<std::string, std::string>> IdealValues(const Sce
   return out;
 }
 
-
 std::string Short(const std::string& num) {
   double d;
   if (!io::ParseFiniteNumber(num, &d)) return "–";
@@ -153,10 +198,17 @@ void AppendRow(const control::PaperCase& c, const char* mode,
     frames = std::to_string(cell.invalid);
     Put(&frames, {" of ", std::to_string(cell.frames)});
   }
-  Put(&t->markdown, {"| (", ck, ") | ", mode, " | ", Short(id.first), " | ", true_eps, " | ",
-                     Short(stat("epsilon_table_estimated").Mean()), " | ",
-                     Short(stat("epsilon_table_vs_ideal").Mean()), " | ", Short(id.second),
-                     " | ", Short(stat("delta_table").Mean()), " | ", frames, " | ", why, " |\n"});
+  Put(&t->markdown, {"| (",  ck,
+                     ") | ", mode,
+                     " | ",  Short(id.first),
+                     " | ",  true_eps,
+                     " | ",  Short(stat("epsilon_table_estimated").Mean()),
+                     " | ",  Short(stat("epsilon_table_vs_ideal").Mean()),
+                     " | ",  Short(id.second),
+                     " | ",  Short(stat("delta_table").Mean()),
+                     " | ",  frames,
+                     " | ",  why,
+                     " |\n"});
 }
 
 std::string StudyYaml(const std::string& base, const std::vector<control::PaperCase>& cases,
@@ -164,8 +216,8 @@ std::string StudyYaml(const std::string& base, const std::vector<control::PaperC
   std::string y = "# Written by pulsevs table --vision.\nbase: ";
   Put(&y, {base, "\ngrid:\n  cases: ["});
   for (std::size_t i = 0; i < cases.size(); ++i) Put(&y, {i ? ", [" : "[", CaseKey(cases[i]), "]"});
-  Put(&y, {"]\n  modes: [gain, pwm, pfm]\n  seeds: {first: 1, count: ", std::to_string(seeds),
-           "}\n"});
+  Put(&y,
+      {"]\n  modes: [gain, pwm, pfm]\n  seeds: {first: 1, count: ", std::to_string(seeds), "}\n"});
   return y;
 }
 
@@ -188,21 +240,24 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
   std::map<std::string, std::string> note;  // unobservable cases and why
   for (const control::PaperCase& c : control::PaperTableCases()) {
     const double tilt = StartTiltDeg(c, sc.options);
+    char buf[120];
     if (tilt > kMaxObservableTiltDeg) {
-      char buf[120];
-      std::snprintf(buf, sizeof buf, "not observable: the plate starts %.0f deg off the optical axis",
-                    tilt);
+      std::snprintf(buf, sizeof buf,
+                    "not observable: the plate starts %.0f deg off the optical axis", tilt);
       note[CaseKey(c)] = buf;
-    } else if (std::none_of(seen.begin(), seen.end(), [&](const auto& s) {
-                 return CaseKey(s) == CaseKey(c);
-               })) {
+    } else if (const double t_out = LeavesViewAt(sc, c); t_out >= 0.0) {
+      std::snprintf(buf, sizeof buf,
+                    "not observable: its features leave this camera's image at t = %.2f s", t_out);
+      note[CaseKey(c)] = buf;
+    } else if (std::none_of(seen.begin(), seen.end(),
+                            [&](const auto& s) { return CaseKey(s) == CaseKey(c); })) {
       seen.push_back(c);
     }
   }
   fs::create_directories(o.out_dir);
   const std::string study = o.out_dir + "/study.yaml";
-  io::WriteFileAtomic(study, StudyYaml(fs::absolute(path).lexically_normal().string(), seen,
-                                       o.seeds));
+  io::WriteFileAtomic(study,
+                      StudyYaml(fs::absolute(path).lexically_normal().string(), seen, o.seeds));
   SweepOptions so;
   so.out_dir = o.out_dir + "/runs";
   so.jobs = o.jobs;

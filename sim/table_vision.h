@@ -1,12 +1,13 @@
 #pragma once
 // `pulsevs table --vision`: the paper's Tables 1–2 through rendered images. Every case of
-// control::PaperTableCases() whose plate can be seen at the start (tilted at most
-// kMaxObservableTiltDeg from the optical axis) runs through the vision loop as a sweep
+// control::PaperTableCases() that can be observed runs through the vision loop as a sweep
 // (sim/sweep.h: seeds 1..N, gain, PWM and PFM per experiment, out_dir/runs, --jobs,
 // resumable); per case and modulated mode the table gives ε and Δ (table convention) of the
 // true centre, of the estimated one, and of the true centre against the ideal noise-free
 // gain run, as mean, min and max over the seeds, beside the ideal-pose values. A case that
-// cannot be observed is listed with its reason, never dropped.
+// cannot be observed is listed with its reason, never dropped: its plate starts tilted more
+// than kMaxObservableTiltDeg from the optical axis, or its features leave the camera's image
+// on the ideal (ideal-pose, gain-tuned) trajectory.
 #include <string>
 
 namespace pulsevs::sim {

@@ -30,7 +30,8 @@ TEST(TableVision, NoiseFreeImagesReproduceTheIdealTableAndFlagWhatCannotBeSeen) 
                                                "target: {side_m: 0.1}\n"
                                                "modes: [gain, pwm, pfm]\n"
                                                "vision: {target: paper-dots, camera: "
-                                               "wide-1280x960, noise_sigma: 0, blur_sigma_px: 0}\n");
+                                               "wide-1280x960, noise_sigma: 0, blur_sigma_px: 0, "
+                                               "msaa: 4}\n");
   const std::string out = (dir / "out").string();
   std::string log;
   const std::string cmd = std::string(PULSEVS_BINARY) + " table --vision --scenario " + scenario +
@@ -55,25 +56,31 @@ TEST(TableVision, NoiseFreeImagesReproduceTheIdealTableAndFlagWhatCannotBeSeen) 
     const std::vector<std::string> f = Split(line);
     SCOPED_TRACE(line);
     const bool unobservable = line.find("not observable") != std::string::npos;
-    if (f[0] == "60" && f[1] == "60") {
-      EXPECT_TRUE(unobservable);  // the plate starts 85° off the optical axis
-      EXPECT_EQ(f[col("seeds")], "0");
+    if (f[0] == "60" && f[1] == "60") {  // the plate starts 85° off the optical axis
+      EXPECT_NE(line.find("the plate starts 85 deg off the optical axis"), std::string::npos);
+    }
+    if (f[0] == "60" && f[1] == "10" && f[2] == "180") {  // swings out of even a 90° view
+      EXPECT_NE(line.find("its features leave this camera's image at t = "), std::string::npos);
+    }
+    if (unobservable) {
+      EXPECT_EQ(f[col("seeds")], "0");  // listed, not run
       ++flagged;
       continue;
     }
-    EXPECT_FALSE(unobservable);
     EXPECT_EQ(f[col("seeds")], "1");
     if (f[col("frames_invalid")] != "0") continue;  // a case that loses frames takes its own path
-    const double ideal = std::stod(f[col("epsilon_ideal")]);
-    const double images = std::stod(f[col("epsilon_table_mean")]);
-    // PWM's ripple is far above the rendering's centre bias; PFM's (5e-5 to 1.5e-3) is not
-    // always: 10 %.
-    EXPECT_NEAR(images / ideal, 1.0, f[3] == "pwm" ? 0.01 : 0.10);
+    // The bound, 5 %, on ε and Δ (with 4x MSAA: without it the rendering's own
+    // centre bias takes PFM on (10, 10, 30) to −5.6 %); PWM, far above that bias, 1 %.
+    for (const char* k : {"epsilon", "delta"}) {
+      const double ideal = std::stod(f[col(std::string(k) + "_ideal")]);
+      const double images = std::stod(f[col(std::string(k) + "_table_mean")]);
+      EXPECT_NEAR(images / ideal, 1.0, f[3] == "pwm" ? 0.01 : 0.05) << k;
+    }
     ++compared;
   }
   EXPECT_EQ(rows, 24);  // 12 cases x {pwm, pfm}
-  EXPECT_EQ(flagged, 6);
-  EXPECT_GE(compared, 16);
+  EXPECT_EQ(flagged, 8);
+  EXPECT_EQ(compared, 16);  // every observable case loses no frame
   EXPECT_TRUE(fs::is_regular_file(out + "/table.md"));
   EXPECT_TRUE(fs::is_regular_file(out + "/runs/results.csv"));
 }

@@ -28,3 +28,4 @@ vision:
   drop_probability: 0.0
   seed: 1
   dump_images_every: 0
+  msaa: 4                  # without it the rendering's centre bias reaches PFM's smallest ripple
