@@ -100,6 +100,7 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
       }
       // The bound at the detector's empirical centre noise (none on noise-free renders).
       const double centre_sigma = centre_n > 0 ? std::sqrt(centre_ss / centre_n) : 0.0;
+      row.centre_sigma_px = centre_sigma;
       acc.Finish(pts, o.camera, pc.X_CT, sig[is] > 0.0 ? centre_sigma : 0.0, &row);
       rows.push_back(row);
     }

@@ -156,6 +156,7 @@ std::vector<PoseStudyRow> RunPoseStudy(const PoseStudyOptions& options) {
       PoseStudyRow row;
       row.pose = pc.name;
       row.sigma_px = sigma;
+      row.centre_sigma_px = sigma;
       row.estimator = options.estimator;
       row.trials = options.trials;
       PoseStudyAccumulator acc;
@@ -192,7 +193,7 @@ std::vector<PoseStudyRow> RunPoseStudy(const PoseStudyOptions& options) {
 std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
   std::string s =
       "pose,sigma_px,estimator,rms_rot_deg,rms_trans_mm,crb_rot_deg,crb_trans_mm,ratio_rot,"
-      "ratio_trans,flips,median_us,failures,status\n";
+      "ratio_trans,flips,median_us,failures,status,centre_sigma_px\n";
   for (const auto& r : rows) {
     const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
     s += CsvField(r.pose) + "," + Fmt("%.17g", r.sigma_px) + "," + r.estimator + "," +
@@ -201,7 +202,8 @@ std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
          Cell(crb, "%.17g", r.crb_trans_mm, "") + "," +
          Cell(pose && crb, "%.17g", r.ratio_rot, "") + "," +
          Cell(pose && crb, "%.17g", r.ratio_trans, "") + "," + std::to_string(r.flips) + "," +
-         Fmt("%.3f", r.median_us) + "," + std::to_string(r.failures) + "," + r.status + "\n";
+         Fmt("%.3f", r.median_us) + "," + std::to_string(r.failures) + "," + r.status + "," +
+         Fmt("%.17g", r.centre_sigma_px) + "\n";
   }
   return s;
 }
@@ -209,8 +211,9 @@ std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
 std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
   std::string s =
       "| pose | σ px | estimator | RMS rot ° | RMS trans mm | CRB rot ° | CRB trans mm | "
-      "ratio rot | ratio trans | flips | pred σ rot ° | pred σ trans mm | median µs |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "ratio rot | ratio trans | flips | pred σ rot ° | pred σ trans mm | median µs | "
+      "centre σ px |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool has_pred = r.pred_rot_deg > 0.0;
     const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
@@ -222,7 +225,8 @@ std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
          Cell(pose && crb, "%.3f", r.ratio_trans, "–") + " | " + std::to_string(r.flips) +
          (r.failures ? " (+" + std::to_string(r.failures) + " failed)" : "") + " | " +
          Cell(has_pred, "%.4f", r.pred_rot_deg, "–") + " | " +
-         Cell(has_pred, "%.4f", r.pred_trans_mm, "–") + " | " + Fmt("%.1f", r.median_us) + " |\n";
+         Cell(has_pred, "%.4f", r.pred_trans_mm, "–") + " | " + Fmt("%.1f", r.median_us) + " | " +
+         Fmt("%.3f", r.centre_sigma_px) + " |\n";
   }
   return s;
 }

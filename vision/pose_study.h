@@ -60,6 +60,9 @@ struct PoseStudyRow {
   // is singular at this pose (no CRB, no ratio). Missing cells are "–" (markdown) or empty
   // (CSV), never NaN.
   std::string status = "ok";
+  // The σ of the image points the estimator saw (px): the study's σ for synthetic points,
+  // the detector's empirical centre error for rendered images (0: none measured).
+  double centre_sigma_px = 0.0;
   // Mean over trials of the covariance-predicted σ (sqrt of the block trace); 0 if the
   // estimator gives no covariance.
   double pred_rot_deg = 0.0, pred_trans_mm = 0.0;
