@@ -254,6 +254,11 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
       seen.push_back(c);
     }
   }
+  std::error_code ec;
+  if (fs::exists(o.out_dir, ec) && !fs::is_directory(o.out_dir, ec)) {
+    throw InputError("table --vision: --out " + o.out_dir + ": exists and is not a directory (" +
+                     io::FileKind(o.out_dir) + ")");
+  }
   fs::create_directories(o.out_dir);
   const std::string study = o.out_dir + "/study.yaml";
   io::WriteFileAtomic(study,
