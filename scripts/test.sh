@@ -13,6 +13,10 @@ if [ "${1:-}" = "--sanitize" ]; then
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
   export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/.ci/lsan.supp:print_suppressions=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+  # llvmpipe rasterises on the calling thread: its worker threads, torn down as a test
+  # process exits, can crash LeakSanitizer's exit-time stop-the-world ("Tracer caught
+  # signal 11"), a failure of the sanitizer rather than of the test.
+  export LP_NUM_THREADS=${LP_NUM_THREADS:-0}
   ctest --test-dir build-asan --output-on-failure -j "$jobs"
 else
   bash scripts/check-format.sh
