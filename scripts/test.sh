@@ -11,12 +11,12 @@ if [ "${1:-}" = "--sanitize" ]; then
   bash scripts/build.sh build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPULSEVS_WERROR=ON \
     -DPULSEVS_SANITIZE=ON -DPULSEVS_BUILD_BENCHMARKS=OFF
   export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}
-  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/.ci/lsan.supp:print_suppressions=0}
+  # use_tls=0: LeakSanitizer's exit-time tracer reads every thread's TLS and, in processes
+  # that hold a Mesa EGL context, crashes on one of Mesa's threads ("Tracer caught signal
+  # 11"), depending on the memory layout. Not scanning TLS can only add false reports (glibc's
+  # dlopen table, suppressed in .ci/lsan.supp), never hide a leak.
+  export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/.ci/lsan.supp:print_suppressions=0:use_tls=0}
   export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
-  # llvmpipe rasterises on the calling thread: its worker threads, torn down as a test
-  # process exits, can crash LeakSanitizer's exit-time stop-the-world ("Tracer caught
-  # signal 11"), a failure of the sanitizer rather than of the test.
-  export LP_NUM_THREADS=${LP_NUM_THREADS:-0}
   ctest --test-dir build-asan --output-on-failure -j "$jobs"
 else
   bash scripts/check-format.sh
