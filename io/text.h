@@ -23,6 +23,19 @@ inline std::string Num(double v) {
 // A CSV field: Num(v), or empty where v has no finite value (never "nan" or "null").
 inline std::string CsvField(double v) { return std::isfinite(v) ? Num(v) : std::string(); }
 
+// A CSV field of text: as is, or quoted (RFC 4180, "" for ") when it holds a comma, a quote
+// or a newline.
+inline std::string CsvField(std::string_view t) {
+  if (t.find_first_of(",\"\n") == std::string_view::npos) return std::string(t);
+  std::string q = "\"";
+  for (char c : t) {
+    q += c;
+    if (c == '"') q += '"';
+  }
+  q += '"';
+  return q;
+}
+
 // "expected <what>, got <v>" (io::Num) for messages about a number.
 inline std::string Expected(const std::string& what, double v) {
   std::string m = "expected ";

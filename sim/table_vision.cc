@@ -65,9 +65,8 @@ class ViewCheck final : public control::TickObserver {
 };
 
 // The instant a case's features first leave the image on its ideal gain run; < 0: never.
-double LeavesViewAt(const ScenarioFile& sc, const control::PaperCase& c) {
-  const PinholeCamera cam = io::LoadCamera(ResolveCameraPath(sc.vision->camera));
-  const std::vector<Eigen::Vector3d> p_T = io::LoadTarget(sc.vision->target).target.Points();
+double LeavesViewAt(const ScenarioFile& sc, const PinholeCamera& cam,
+                    const std::vector<Eigen::Vector3d>& p_T, const control::PaperCase& c) {
   control::ExperimentOptions o = sc.options;
   o.modes = {control::Modulation::kGain};
   ViewCheck check(cam, p_T, o.X_CsT());
@@ -236,6 +235,8 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
       o.scenario.empty() ? io::AssetsRoot() + "/scenarios/paper-vision.yaml" : o.scenario;
   const ScenarioFile sc = LoadScenario(path);
   if (!sc.vision) throw InputError(path + ": vision: table --vision needs a vision section");
+  const PinholeCamera cam = io::LoadCamera(ResolveCameraPath(sc.vision->camera));
+  const std::vector<Eigen::Vector3d> p_T = io::LoadTarget(sc.vision->target).target.Points();
   std::vector<control::PaperCase> seen;
   std::map<std::string, std::string> note;  // unobservable cases and why
   for (const control::PaperCase& c : control::PaperTableCases()) {
@@ -245,7 +246,7 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
       std::snprintf(buf, sizeof buf,
                     "not observable: the plate starts %.0f deg off the optical axis", tilt);
       note[CaseKey(c)] = buf;
-    } else if (const double t_out = LeavesViewAt(sc, c); t_out >= 0.0) {
+    } else if (const double t_out = LeavesViewAt(sc, cam, p_T, c); t_out >= 0.0) {
       std::snprintf(buf, sizeof buf,
                     "not observable: its features leave this camera's image at t = %.2f s", t_out);
       note[CaseKey(c)] = buf;

@@ -112,11 +112,7 @@ Variant MakeVariant(const VaryStudy& s, const std::vector<std::vector<std::strin
 std::string Cell(const nlohmann::ordered_json& v) {
   if (v.is_number()) return io::Num(v.get<double>());
   if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
-  std::string t = v.is_string() ? v.get<std::string>() : v.dump();
-  if (t.find_first_of(",\"\n") == std::string::npos) return t;
-  std::string q = "\"";
-  for (char c : t) q += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return q + "\"";
+  return io::CsvField(v.is_string() ? v.get<std::string>() : v.dump());
 }
 
 std::string Short(const nlohmann::ordered_json& v) {
@@ -141,13 +137,15 @@ std::string Csv(const VaryStudy& s, const std::vector<Row>& rows) {
     }
   }
   std::string out = "variant";
-  for (const std::string& k : s.keys) out.append(",").append(Cell(k));
+  for (const std::string& k : s.keys) out.append(",").append(io::CsvField(std::string_view(k)));
   out += ",mode";
   for (const std::string& c : cols) out.append(",").append(c);
   out += '\n';
   for (const Row& r : rows) {
     out += std::to_string(r.variant->index);
-    for (const std::string& v : r.variant->values) out.append(",").append(Cell(v));
+    for (const std::string& v : r.variant->values) {
+      out.append(",").append(io::CsvField(std::string_view(v)));
+    }
     out.append(",").append(r.mode);
     for (const std::string& c : cols) {
       out += ',';
