@@ -42,10 +42,11 @@ std::string EncodePng(const Image8& image) {
   p.width = static_cast<png_uint_32>(image.width);
   p.height = static_cast<png_uint_32>(image.height);
   p.format = image.channels == 1 ? PNG_FORMAT_GRAY : PNG_FORMAT_RGB;
-  png_alloc_size_t size = 0;
-  if (!png_image_write_to_memory(&p, nullptr, &size, 0, image.data.data(), 0, nullptr)) {
-    throw InputError(std::string("cannot encode PNG: ") + p.message);
-  }
+  // One compression pass into a buffer of the worst-case size (asking libpng for the size
+  // first would compress twice). FAST: no row filters and zlib level 3, several times
+  // faster on noisy camera images, for files ~10 % larger; the pixels are the same.
+  p.flags = PNG_IMAGE_FLAG_FAST;
+  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(p);
   std::string out(size, '\0');
   if (!png_image_write_to_memory(&p, out.data(), &size, 0, image.data.data(), 0, nullptr)) {
     throw InputError(std::string("cannot encode PNG: ") + p.message);

@@ -149,6 +149,16 @@ std::string AssetsRoot() {
   return PULSEVS_ASSETS_DIR;
 }
 
+std::optional<TargetPrint> ParseTargetPrint(const std::string& name) {
+  if (name == "texture") return TargetPrint::kTexture;
+  if (name == "discs") return TargetPrint::kDiscs;
+  return std::nullopt;
+}
+
+const char* TargetPrintName(TargetPrint p) {
+  return p == TargetPrint::kDiscs ? "discs" : "texture";
+}
+
 namespace {
 
 // The target.yaml that a name (under ASSETS/targets), a folder or a YAML path designates.
@@ -189,6 +199,19 @@ TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
     root.Fail("lod_bias", "expected a texture LOD bias in [-4, 4] mip levels, got " +
                               std::to_string(a.lod_bias));
   }
+  if (root.Has("print")) {
+    const std::string print = root.GetString("print");
+    const std::optional<TargetPrint> p = ParseTargetPrint(print);
+    if (!p) root.Fail("print", "expected texture or discs, got '" + print + "'");
+    a.print = *p;
+  }
+  a.ink_gray = root.GetInt("ink_gray", 0);
+  a.paper_gray = root.GetInt("paper_gray", 255);
+  if (a.ink_gray < 0 || a.paper_gray > 255 || a.ink_gray >= a.paper_gray) {
+    root.Fail("ink_gray", "expected 0 <= ink_gray < paper_gray <= 255, got ink_gray " +
+                              std::to_string(a.ink_gray) + " paper_gray " +
+                              std::to_string(a.paper_gray));
+  }
   const fs::path dir = yaml.parent_path();
   a.mesh_path = (dir / root.GetString("mesh")).string();
   a.texture_path = (dir / root.GetString("texture")).string();
@@ -226,6 +249,18 @@ TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
     for (double v : root.GetDoubles("texture_size")) tex_size->push_back(static_cast<int>(v));
   }
   root.CheckNoUnknownKeys();
+  if (a.print == TargetPrint::kDiscs) {
+    auto all_discs = [&](const std::vector<TargetFeature>& list, const char* key) {
+      for (size_t i = 0; i < list.size(); ++i) {
+        if (list[i].kind != FeatureKind::kDisc) {
+          root.Fail("print", std::string("print: discs needs every mark to be a disc, but ") + key +
+                                 "[" + std::to_string(i) + "] is a corner");
+        }
+      }
+    };
+    all_discs(t.features, "features");
+    all_discs(t.markers, "markers");
+  }
   if (fs::path(a.mesh_path).extension() != ".obj") {
     root.Fail("mesh", "expected a Wavefront .obj file, got '" + a.mesh_path + "'");
   }

@@ -13,13 +13,24 @@
 //     - {kind: disc, p: [0.0, -0.05, 0.0], radius: 0.004, role: orientation}
 //   texture_size: [4096, 4096]         (checked against the PNG)
 //   lod_bias: 0.5                      (render hint: texture LOD bias, mip levels; default 1)
+//   print: discs                       (render hint: texture (default) samples the texture;
+//                                       discs shades the disc features and markers
+//                                       analytically, ink_gray on paper_gray, and the
+//                                       texture is not decoded; every mark must be a disc)
+//   ink_gray: 0, paper_gray: 255       (print: discs only; defaults 0 and 255)
 //   description: ...                   (optional)
 // Points lie in z = 0 and inside the plate, which the mesh must cover exactly (checked).
+#include <optional>
 #include <string>
 
 #include "core/target.h"
 
 namespace pulsevs::io {
+
+enum class TargetPrint { kTexture, kDiscs };
+// "texture", "discs"; nullopt for anything else.
+std::optional<TargetPrint> ParseTargetPrint(const std::string& name);
+const char* TargetPrintName(TargetPrint p);
 
 struct TargetAsset {
   PlanarTarget target;
@@ -34,6 +45,10 @@ struct TargetAsset {
   // Texture level-of-detail bias to render this print with (mip levels; `lod_bias` key,
   // default 1): disc prints want 0.5, checker corners 1 (band-limited edges).
   double lod_bias = 1.0;
+  // How the renderer draws the print (`print` key): the texture, or the discs shaded
+  // analytically in ink_gray on paper_gray.
+  TargetPrint print = TargetPrint::kTexture;
+  int ink_gray = 0, paper_gray = 255;
   std::string description;
 };
 

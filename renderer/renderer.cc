@@ -4,6 +4,7 @@
 #include <EGL/eglext.h>
 #include <GLES3/gl32.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -106,6 +107,73 @@ void main() {
 }
 )";
 
+// The plate of a DiscPrint: one gray.
+const char* kFlatFs = R"(#version 300 es
+precision highp float;
+uniform float u_gray;
+out vec4 o_color;
+void main() { o_color = vec4(u_gray, u_gray, u_gray, 1.0); }
+)";
+
+// DiscPrint discs: one quad per disc (its square, grown by the pixel footprint), each
+// vertex carrying its disc.
+const char* kDiscVs = R"(#version 300 es
+layout(location = 0) in vec2 a_xy;
+layout(location = 1) in vec3 a_disc;
+uniform mat4 u_mvp;
+flat out vec3 v_disc;
+void main() {
+  v_disc = a_disc;
+  gl_Position = u_mvp * vec4(a_xy, 0.0, 1.0);
+}
+)";
+
+// Ink coverage c of the pixel, written as (paper − ink)/255 · c and subtracted from the
+// plate by the blend (discs do not overlap, so the subtractions add up exactly).
+// The pixel centre (u, v) = gl_FragCoord − 0.5 (OpenCV's convention) maps to the plate
+// point q = dehom(H⁻¹ (u, v, 1)); ρ = |q − centre|; ∇ρ (m per px) from ∂q/∂u, ∂q/∂v of
+// the homography. The edge is straight across the pixel at signed distance
+// s = (r − ρ)/|∇ρ| px with unit normal n = ∇ρ/|∇ρ|; with a = max|nᵢ|, b = min|nᵢ| the
+// covered area of the unit square is 0.5 + s/a in the middle band |s| ≤ (a − b)/2 and a
+// corner triangle t²/(2ab), t = (a + b)/2 − |s|, beyond it; s is corrected for the edge's
+// curvature to first order.
+const char* kDiscFs = R"(#version 300 es
+precision highp float;
+uniform mat3 u_hinv;
+uniform vec2 u_half;
+uniform float u_depth;
+flat in vec3 v_disc;
+out vec4 o_color;
+float EdgeCoverage(float s, float a, float b) {
+  float h = 0.5 * (a + b);
+  if (s >= h) return 1.0;
+  if (s <= -h) return 0.0;
+  if (abs(s) <= 0.5 * (a - b)) return 0.5 + s / a;
+  float t = h - abs(s);
+  float tri = t * t / (2.0 * a * b);
+  return s > 0.0 ? 1.0 - tri : tri;
+}
+void main() {
+  vec3 h = u_hinv * vec3(gl_FragCoord.xy - 0.5, 1.0);
+  vec2 q = h.xy / h.z;
+  if (any(greaterThan(abs(q), u_half))) discard;
+  vec2 qu = (u_hinv[0].xy - q * u_hinv[0].z) / h.z;
+  vec2 qv = (u_hinv[1].xy - q * u_hinv[1].z) / h.z;
+  vec2 d = q - v_disc.xy;
+  float rho = length(d);
+  vec2 n = rho > 0.0 ? d / rho : vec2(1.0, 0.0);
+  vec2 g = vec2(dot(n, qu), dot(n, qv));
+  float len = length(g);
+  vec2 ab = abs(g) / len;
+  // Curvature: over the pixel the circle bends away from its tangent by (t·x)²/(2R) at
+  // offset x (R = ρ/|∇ρ| px), 1/(24R) on average over the unit square, which the tangent
+  // line would count as ink.
+  float s = (v_disc.z - rho) / len - len / (24.0 * max(rho, 1e-12));
+  float c = EdgeCoverage(s, max(ab.x, ab.y), min(ab.x, ab.y));
+  o_color = vec4(u_depth * c, 0.0, 0.0, 1.0);
+}
+)";
+
 }  // namespace
 
 bool AnyDisplayInitialized() {
@@ -165,6 +233,61 @@ std::string RendererOptions::Validate() const {
   return os.str();
 }
 
+DiscPrint DiscPrint::Of(const PlanarTarget& target, int ink_gray, int paper_gray) {
+  DiscPrint p;
+  p.ink_gray = ink_gray;
+  p.paper_gray = paper_gray;
+  p.plate_width_m = target.plate_width_m;
+  p.plate_height_m = target.plate_height_m;
+  for (const auto* list : {&target.features, &target.markers}) {
+    for (const TargetFeature& f : *list) {
+      if (f.kind != FeatureKind::kDisc) {
+        throw InputError("target '" + target.name +
+                         "': a disc print needs every mark to be a disc, and one is a corner");
+      }
+      p.discs.push_back({f.p_TF_T.head<2>(), f.radius_m});
+    }
+  }
+  return p;
+}
+
+std::string DiscPrint::Validate() const {
+  std::ostringstream os;
+  if (ink_gray < 0 || ink_gray > 255 || paper_gray < 0 || paper_gray > 255 ||
+      ink_gray >= paper_gray) {
+    os << "ink and paper grays must be in 0..255 with ink < paper, got ink " << ink_gray
+       << " paper " << paper_gray;
+    return os.str();
+  }
+  if (!(std::isfinite(plate_width_m) && plate_width_m > 0.0 && std::isfinite(plate_height_m) &&
+        plate_height_m > 0.0)) {
+    os << "plate size must be positive, got " << plate_width_m << " x " << plate_height_m << " m";
+    return os.str();
+  }
+  for (std::size_t i = 0; i < discs.size(); ++i) {
+    const Disc& d = discs[i];
+    if (!(d.centre_T.allFinite() && std::isfinite(d.radius_m) && d.radius_m > 0.0)) {
+      os << "disc " << i << ": expected a finite centre and a positive radius, got centre ("
+         << d.centre_T.x() << ", " << d.centre_T.y() << ") radius " << d.radius_m;
+      return os.str();
+    }
+    if (std::abs(d.centre_T.x()) + d.radius_m > 0.5 * plate_width_m ||
+        std::abs(d.centre_T.y()) + d.radius_m > 0.5 * plate_height_m) {
+      os << "disc " << i << " (centre (" << d.centre_T.x() << ", " << d.centre_T.y()
+         << ") m, radius " << d.radius_m << " m) is not on the " << plate_width_m << " x "
+         << plate_height_m << " m plate";
+      return os.str();
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if ((d.centre_T - discs[j].centre_T).norm() < d.radius_m + discs[j].radius_m) {
+        os << "discs " << j << " and " << i << " overlap";
+        return os.str();
+      }
+    }
+  }
+  return os.str();
+}
+
 struct Renderer::Impl {
   RendererOptions options;
   GlInfo info;
@@ -176,6 +299,14 @@ struct Renderer::Impl {
   GLint u_mvp = -1;
   GLuint vao = 0, vbo = 0, texture = 0;
   int vertex_count = 0;
+
+  // Analytic disc print (used when `analytic`; the texture is then not made).
+  bool analytic = false;
+  DiscPrint print;
+  GLuint program_flat = 0, program_disc = 0;
+  GLint u_flat_mvp = -1, u_flat_gray = -1, u_disc_mvp = -1, u_disc_hinv = -1;
+  GLuint disc_vao = 0, disc_vbo = 0;
+  std::vector<float> disc_vertices;  // per frame: 6 vertices a disc, (x, y, cx, cy, r)
 
   // Framebuffers of the current camera size.
   int width = 0, height = 0;
@@ -196,6 +327,10 @@ struct Renderer::Impl {
   void CreateContext();
   bool TryDisplay(EGLDisplay d, const std::string& what, std::vector<std::string>* failures);
   void CreatePrograms();
+  void UploadMesh(std::string_view mesh_obj, const std::string& mesh_name);
+  void UpdateDiscQuads(const Eigen::Matrix3d& H);
+  void DrawTextured(const Eigen::Matrix4f& mvp);
+  void DrawDiscPrint(const Eigen::Matrix4f& mvp, const Eigen::Matrix3d& H);
   void MakeCurrent();
   void EnsureFramebuffers(int w, int h);
   void DestroyFramebuffers();
@@ -450,6 +585,12 @@ void Renderer::Impl::CreatePrograms() {
   glUniform1i(glGetUniformLocation(program_scene, "u_tex"), 0);
   glUniform1f(glGetUniformLocation(program_scene, "u_lod_bias"),
               static_cast<float>(options.lod_bias));
+  program_flat = Link(kSceneVs, kFlatFs);
+  u_flat_mvp = glGetUniformLocation(program_flat, "u_mvp");
+  u_flat_gray = glGetUniformLocation(program_flat, "u_gray");
+  program_disc = Link(kDiscVs, kDiscFs);
+  u_disc_mvp = glGetUniformLocation(program_disc, "u_mvp");
+  u_disc_hinv = glGetUniformLocation(program_disc, "u_hinv");
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
   glDisable(GL_DITHER);
@@ -553,12 +694,107 @@ Renderer::~Renderer() {
   if (eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context)) {
     m.DestroyFramebuffers();
     glDeleteProgram(m.program_scene);
-    glDeleteBuffers(1, &m.vbo);
+    glDeleteProgram(m.program_flat);
+    glDeleteProgram(m.program_disc);
+    const GLuint buffers[] = {m.vbo, m.disc_vbo};
+    glDeleteBuffers(2, buffers);
     glDeleteTextures(1, &m.texture);
-    glDeleteVertexArrays(1, &m.vao);
+    const GLuint vaos[] = {m.vao, m.disc_vao};
+    glDeleteVertexArrays(2, vaos);
   }
   eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(m.display, m.context);
+}
+
+void Renderer::Impl::UploadMesh(std::string_view mesh_obj, const std::string& mesh_name) {
+  const internal::MeshData mesh = internal::LoadMesh(mesh_obj, mesh_name);
+  if (vao == 0) {
+    glGenVertexArrays(1, &vao);
+    glGenBuffers(1, &vbo);
+  }
+  glBindVertexArray(vao);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(float)),
+               mesh.vertices.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float),
+                        reinterpret_cast<const void*>(3 * sizeof(float)));
+  glBindVertexArray(0);
+  vertex_count = mesh.vertex_count;
+}
+
+void Renderer::LoadTarget(std::string_view mesh_obj, const DiscPrint& print,
+                          const std::string& mesh_name, const std::string& print_name) {
+  const std::string problem = print.Validate();
+  if (!problem.empty()) throw InputError(print_name + ": " + problem);
+  Impl& m = *impl_;
+  m.MakeCurrent();
+  m.UploadMesh(mesh_obj, mesh_name);
+  glDeleteTextures(1, &m.texture);  // no texture: the print is shaded
+  m.texture = 0;
+  m.analytic = true;
+  m.print = print;
+  if (m.disc_vao == 0) {
+    glGenVertexArrays(1, &m.disc_vao);
+    glGenBuffers(1, &m.disc_vbo);
+  }
+  m.disc_vertices.assign(print.discs.size() * 6 * 5, 0.0f);
+  glBindVertexArray(m.disc_vao);
+  glBindBuffer(GL_ARRAY_BUFFER, m.disc_vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.disc_vertices.size() * sizeof(float)),
+               nullptr, GL_DYNAMIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float),
+                        reinterpret_cast<const void*>(2 * sizeof(float)));
+  glBindVertexArray(0);
+  glUseProgram(m.program_flat);
+  glUniform1f(m.u_flat_gray, static_cast<float>(print.paper_gray) / 255.0f);
+  glUseProgram(m.program_disc);
+  glUniform2f(glGetUniformLocation(m.program_disc, "u_half"),
+              static_cast<float>(0.5 * print.plate_width_m),
+              static_cast<float>(0.5 * print.plate_height_m));
+  glUniform1f(glGetUniformLocation(m.program_disc, "u_depth"),
+              static_cast<float>(print.paper_gray - print.ink_gray) / 255.0f);
+}
+
+// Each disc's quad: its square grown by δ ≥ one pixel footprint (the largest plate
+// distance a pixel spans, 1/σ_min of ∂u/∂x, at the grown square's corners, twice), so it
+// holds every pixel the disc edge touches (coverage vanishes beyond 0.71 px).
+void Renderer::Impl::UpdateDiscQuads(const Eigen::Matrix3d& H) {
+  float* v = disc_vertices.data();
+  for (const DiscPrint::Disc& d : print.discs) {
+    const double r = d.radius_m;
+    double grow = 0.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      double footprint = 0.0;
+      const double e = r + grow;
+      for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-e, -e), Eigen::Vector2d(e, -e),
+                                            Eigen::Vector2d(e, e), Eigen::Vector2d(-e, e)}) {
+        const Eigen::Vector2d p = d.centre_T + corner;
+        const double w = H(2, 0) * p.x() + H(2, 1) * p.y() + H(2, 2);
+        const Eigen::Matrix2d J = HomographyJacobian(H, p);
+        const Eigen::Matrix2d G = J.transpose() * J;
+        const double half_trace = 0.5 * (G(0, 0) + G(1, 1));
+        const double lmin = half_trace - std::hypot(0.5 * (G(0, 0) - G(1, 1)), G(0, 1));
+        // Behind the camera or seen edge-on: no bound; a quad of twice the disc's size.
+        footprint = std::max(footprint, (w > 0.0 && lmin > 0.0) ? 1.0 / std::sqrt(lmin) : r);
+      }
+      grow = footprint;
+    }
+    const double e = r + grow;
+    const double xs[6] = {-e, e, e, -e, e, -e}, ys[6] = {-e, -e, e, -e, e, e};
+    for (int k = 0; k < 6; ++k) {
+      *v++ = static_cast<float>(d.centre_T.x() + xs[k]);
+      *v++ = static_cast<float>(d.centre_T.y() + ys[k]);
+      *v++ = static_cast<float>(d.centre_T.x());
+      *v++ = static_cast<float>(d.centre_T.y());
+      *v++ = static_cast<float>(r);
+    }
+  }
 }
 
 void Renderer::LoadTarget(std::string_view mesh_obj, const Image8& tex,
@@ -574,7 +810,6 @@ void Renderer::LoadTarget(std::string_view mesh_obj, const Image8& tex,
                      std::to_string(tex.width) + "x" + std::to_string(tex.height) + "x" +
                      std::to_string(tex.channels));
   }
-  const internal::MeshData mesh = internal::LoadMesh(mesh_obj, mesh_name);
   Impl& m = *impl_;
   m.MakeCurrent();
   GLint max_tex = 0;
@@ -584,22 +819,8 @@ void Renderer::LoadTarget(std::string_view mesh_obj, const Image8& tex,
                      std::to_string(tex.height) + " exceeds GL_MAX_TEXTURE_SIZE " +
                      std::to_string(max_tex));
   }
-  if (m.vao == 0) {
-    glGenVertexArrays(1, &m.vao);
-    glGenBuffers(1, &m.vbo);
-    glGenTextures(1, &m.texture);
-  }
-  glBindVertexArray(m.vao);
-  glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(float)),
-               mesh.vertices.data(), GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float),
-                        reinterpret_cast<const void*>(3 * sizeof(float)));
-  glBindVertexArray(0);
-  m.vertex_count = mesh.vertex_count;
+  m.UploadMesh(mesh_obj, mesh_name);
+  m.analytic = false;
   glUseProgram(m.program_scene);
   glUniform1f(glGetUniformLocation(m.program_scene, "u_lod_bias"),
               static_cast<float>(lod_bias.value_or(m.options.lod_bias)));
@@ -626,6 +847,38 @@ void Renderer::LoadTarget(std::string_view mesh_obj, const Image8& tex,
   }
 }
 
+void Renderer::Impl::DrawTextured(const Eigen::Matrix4f& mvp) {
+  glUseProgram(program_scene);
+  glUniformMatrix4fv(u_mvp, 1, GL_FALSE, mvp.data());
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, texture);
+  glBindVertexArray(vao);
+  glDrawArrays(GL_TRIANGLES, 0, vertex_count);
+}
+
+// The plate in the paper's gray, then the discs' ink subtracted (dst − src).
+void Renderer::Impl::DrawDiscPrint(const Eigen::Matrix4f& mvp, const Eigen::Matrix3d& H) {
+  glUseProgram(program_flat);
+  glUniformMatrix4fv(u_flat_mvp, 1, GL_FALSE, mvp.data());
+  glBindVertexArray(vao);
+  glDrawArrays(GL_TRIANGLES, 0, vertex_count);
+  if (print.discs.empty()) return;
+  UpdateDiscQuads(H);
+  const Eigen::Matrix3f hinv = H.inverse().cast<float>();  // column-major, as GL expects
+  glUseProgram(program_disc);
+  glUniformMatrix4fv(u_disc_mvp, 1, GL_FALSE, mvp.data());
+  glUniformMatrix3fv(u_disc_hinv, 1, GL_FALSE, hinv.data());
+  glBindVertexArray(disc_vao);
+  glBindBuffer(GL_ARRAY_BUFFER, disc_vbo);
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(disc_vertices.size() * sizeof(float)),
+                  disc_vertices.data());
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_REVERSE_SUBTRACT);
+  glBlendFunc(GL_ONE, GL_ONE);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(6 * print.discs.size()));
+  glDisable(GL_BLEND);
+}
+
 void Renderer::Render(const Pose& X_CT, const PinholeCamera& camera, Image8* out) {
   PULSEVS_CHECK(out != nullptr);
   Impl& m = *impl_;
@@ -647,12 +900,11 @@ void Renderer::Render(const Pose& X_CT, const PinholeCamera& camera, Image8* out
   const float bg = static_cast<float>(m.options.background_gray) / 255.0f;
   glClearColor(bg, bg, bg, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
-  glUseProgram(m.program_scene);
-  glUniformMatrix4fv(m.u_mvp, 1, GL_FALSE, mvp.data());
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, m.texture);
-  glBindVertexArray(m.vao);
-  glDrawArrays(GL_TRIANGLES, 0, m.vertex_count);
+  if (m.analytic) {
+    m.DrawDiscPrint(mvp, PlaneToPixelHomography(X_CT, camera));
+  } else {
+    m.DrawTextured(mvp);
+  }
   if (m.msaa_fbo) {
     glBindFramebuffer(GL_READ_FRAMEBUFFER, m.msaa_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, m.out_fbo);

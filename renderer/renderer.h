@@ -3,8 +3,11 @@
 //
 // One EGL context (surfaceless or device platform, no display, no window) is created when
 // the Renderer is constructed and kept; Render() is the per-frame path: it draws the target
-// mesh, textured with trilinear mipmaps, into a framebuffer object of the camera's size
-// and reads it back into a caller-owned Image8 whose storage is reused between frames.
+// into a framebuffer object of the camera's size and reads it back into a caller-owned
+// Image8 whose storage is reused between frames. The print is either a texture (sampled
+// with trilinear mipmaps) or a DiscPrint, shaded analytically: each pixel gets the exact
+// area coverage of the disc edge over its square footprint (no texture, no mip pyramid,
+// no level-of-detail blur).
 // The projection matches OpenCV's pixel convention exactly (renderer/projection.h).
 //
 // Image formation (all off by default, all seeded): MSAA (in GL), then on the read-back
@@ -13,15 +16,19 @@
 //
 // No GL or EGL types appear here (pimpl). A Renderer and its context belong to the thread
 // that uses it; use one Renderer per worker thread.
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/pose.h"
+#include "core/target.h"
 
 namespace pulsevs::renderer {
 
@@ -79,6 +86,29 @@ struct RendererOptions {
   std::string Validate() const;
 };
 
+// A print of dark discs on a uniform plate, drawn without a texture. Gray of a pixel:
+//   g = paper − (paper − ink) · c,  c = ∫ over the pixel's square of 1[inside a disc],
+// evaluated at each pixel from the exact pixel-to-plate homography H⁻¹ (pixel centre and
+// its Jacobian), with the disc edge taken as straight across the pixel less its mean
+// curvature offset 1/(24 r) (r the radius in pixels): the ink is the ellipse's area to
+// within 0.5 % down to r = 2 px. Discs must not overlap and lie on the plate.
+struct DiscPrint {
+  struct Disc {
+    Eigen::Vector2d centre_T = Eigen::Vector2d::Zero();  // in the plane z = 0 of T, m
+    double radius_m = 0.0;
+  };
+  std::vector<Disc> discs;
+  int ink_gray = 0, paper_gray = 255;
+  // The plate, centred on T's origin: coverage is cut at its edges.
+  double plate_width_m = 0.0, plate_height_m = 0.0;
+  // The discs of a target's features and markers, its plate. Throws InputError if a mark
+  // is not a disc (a checkerboard corner).
+  static DiscPrint Of(const PlanarTarget& target, int ink_gray = 0, int paper_gray = 255);
+  // Empty when valid, else what is wrong (positive finite radii, discs on the plate and
+  // apart, grays in 0..255 with ink darker than paper).
+  std::string Validate() const;
+};
+
 struct GlInfo {
   std::string platform;  // "surfaceless" or "device"
   std::string egl_vendor, egl_version;
@@ -105,6 +135,12 @@ class Renderer {
                   std::optional<double> lod_bias = std::nullopt,
                   const std::string& mesh_name = "mesh",
                   const std::string& texture_name = "texture");
+
+  // Loads the target mesh (as above; texture coordinates unused) with an analytic disc
+  // print instead of a texture. Throws InputError for a malformed mesh or an invalid print
+  // (`print_name` names it).
+  void LoadTarget(std::string_view mesh_obj, const DiscPrint& print,
+                  const std::string& mesh_name = "mesh", const std::string& print_name = "print");
 
   // Renders the target seen from the camera at X_CT (pose of T in the camera frame C) into
   // *out (gray, camera.width × camera.height, rows top first). Storage is reused when the

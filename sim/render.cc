@@ -31,7 +31,13 @@ renderer::RendererOptions ValidOptions(const RenderRequest& a) {
 }  // namespace
 
 void LoadAsset(const io::TargetAsset& asset, renderer::Renderer* renderer,
-               std::optional<double> lod_bias) {
+               std::optional<double> lod_bias, std::optional<io::TargetPrint> print) {
+  if (print.value_or(asset.print) == io::TargetPrint::kDiscs) {
+    renderer->LoadTarget(asset.mesh_obj,
+                         renderer::DiscPrint::Of(asset.target, asset.ink_gray, asset.paper_gray),
+                         asset.mesh_path, asset.yaml_path);
+    return;
+  }
   renderer->LoadTarget(asset.mesh_obj, io::DecodePngGray(asset.texture_png, asset.texture_path),
                        lod_bias.value_or(asset.lod_bias), asset.mesh_path, asset.texture_path);
 }
@@ -81,7 +87,7 @@ std::string RenderToPng(const RenderRequest& a, bool overlay, const std::string&
   PULSEVS_CHECK(a.X_CT.has_value());
   const Pose X_CT = *a.X_CT;
   renderer::Renderer r(ValidOptions(a));
-  LoadAsset(asset, &r, a.lod_bias);
+  LoadAsset(asset, &r, a.lod_bias, a.print);
   Image8 img;
   r.Render(X_CT, cam, &img);
   io::WritePng(out_png, overlay ? OverlayProjections(img, asset.target, X_CT, cam) : img);
@@ -114,7 +120,7 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   const auto t0 = Clock::now();
   renderer::Renderer r(ValidOptions(a));
   const auto t1 = Clock::now();
-  LoadAsset(asset, &r, a.lod_bias);
+  LoadAsset(asset, &r, a.lod_bias, a.print);
   const auto t2 = Clock::now();
   Image8 img;
   for (int i = 0; i < warmup; ++i) r.Render(X_CT, cam, &img);
@@ -146,6 +152,7 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   j["height"] = cam.height;
   j["target"] = asset.target.name;
   j["plate_fraction"] = std::abs(0.5 * area2) / (static_cast<double>(cam.width) * cam.height);
+  j["print"] = io::TargetPrintName(a.print.value_or(asset.print));
   j["msaa"] = a.renderer.formation.msaa_samples;
   j["post_process"] = a.renderer.formation.PostProcess();
   j["context_ms"] = ms(t1 - t0);

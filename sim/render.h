@@ -19,14 +19,18 @@ struct RenderRequest {
   // X_CT; absent (bench only): fronto-parallel at the distance where the plate covers half
   // of the frame.
   std::optional<Pose> X_CT;
-  renderer::RendererOptions renderer;  // validated here
-  std::optional<double> lod_bias;      // default: the target's own (target.yaml lod_bias)
+  renderer::RendererOptions renderer;    // validated here
+  std::optional<double> lod_bias;        // default: the target's own (target.yaml lod_bias)
+  std::optional<io::TargetPrint> print;  // default: the target's own (target.yaml print)
 };
 
-// Loads a target asset into the renderer: its mesh, its texture (decoded by io's PNG
-// codec) and its LOD bias (`lod_bias` overrides the asset's own).
+// Loads a target asset into the renderer: its mesh and its print, as the asset says or
+// `print` overrides: the texture (decoded by io's PNG codec) at its LOD bias (`lod_bias`
+// overrides the asset's own), or the analytic disc print of its features and markers
+// (DiscPrint::Of; the texture is then not decoded).
 void LoadAsset(const io::TargetAsset& asset, renderer::Renderer* renderer,
-               std::optional<double> lod_bias = std::nullopt);
+               std::optional<double> lod_bias = std::nullopt,
+               std::optional<io::TargetPrint> print = std::nullopt);
 
 // X_CT of the paper scenario's initial pose (φ_XF, φ_YF, φ_Z) in degrees:
 // X_C0T = X_C*C0⁻¹ · X_C*T with X_C*T = (I, (0, 0, D)).

@@ -12,6 +12,7 @@
 
 #include "control/pbvs.h"
 #include "core/error.h"
+#include "io/file.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
 #include "sim/run_scenario.h"
@@ -156,9 +157,14 @@ std::string OccludedPaperDots() {
   const io::TargetAsset src = io::LoadTarget("paper-dots");
   const fs::path dir = TempDir() / "occluded-dots";
   fs::create_directories(dir);
-  for (const char* f : {"target.yaml", "plate.obj"}) {
-    fs::copy_file(fs::path(src.dir) / f, dir / f, fs::copy_options::overwrite_existing);
-  }
+  fs::copy_file(fs::path(src.dir) / "plate.obj", dir / "plate.obj",
+                fs::copy_options::overwrite_existing);
+  // The disc is painted out of the texture, so the copy is drawn through it.
+  std::string yaml = io::ReadRegularFile(src.yaml_path);
+  const std::size_t at = yaml.find("print: discs");
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos) yaml.replace(at, 12, "print: texture");
+  io::WriteFileAtomic((dir / "target.yaml").string(), yaml);
   Image8 img = io::ReadPngGray(src.texture_path);
   cv::Mat tex(img.height, img.width, CV_8UC1, img.data.data());
   const TargetFeature& d = src.target.features[2];

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,16 @@ Pose MakePose(double tx, double ty, double tz, const Eigen::Matrix3d& R) {
 }
 Eigen::Matrix3d Rot(double rx, double ry, double rz) {
   return RotationFromThetaU(Eigen::Vector3d(rx, ry, rz));
+}
+
+// Loads the asset as its target.yaml says (print: texture or discs), or as `print` forces.
+void LoadInto(Renderer& r, const io::TargetAsset& a,
+              std::optional<io::TargetPrint> print = std::nullopt) {
+  if (print.value_or(a.print) == io::TargetPrint::kDiscs) {
+    r.LoadTarget(a.mesh_obj, DiscPrint::Of(a.target, a.ink_gray, a.paper_gray));
+  } else {
+    r.LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path), a.lod_bias);
+  }
 }
 
 struct NamedPose {
@@ -57,9 +68,10 @@ class RendererTest : public ::testing::Test {
     renderer_ = nullptr;
   }
   static Renderer& R() { return *renderer_; }
-  static io::TargetAsset Load(const std::string& name) {
+  static io::TargetAsset Load(const std::string& name,
+                              std::optional<io::TargetPrint> print = std::nullopt) {
     io::TargetAsset a = io::LoadTarget(name, kAssets);
-    R().LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path), a.lod_bias);
+    LoadInto(R(), a, print);
     return a;
   }
   static Renderer* renderer_;
@@ -178,10 +190,14 @@ TEST_F(RendererTest, ReportsGlAndPlatform) {
   EXPECT_NE(i.gl_version.find("OpenGL ES 3"), std::string::npos) << i.gl_version;
 }
 
-class DiscCentreTest : public RendererTest, public ::testing::WithParamInterface<const char*> {};
+class DiscCentreTest
+    : public RendererTest,
+      public ::testing::WithParamInterface<std::tuple<const char*, io::TargetPrint>> {};
 
+// Both prints, texture and analytic discs, on both disc targets.
 TEST_P(DiscCentreTest, GrayCentroidsMatchAnalyticEllipseCentres) {
-  const io::TargetAsset a = Load(GetParam());
+  const char* name = std::get<0>(GetParam());
+  const io::TargetAsset a = Load(name, std::get<1>(GetParam()));
   const PinholeCamera cam;  // 640x480, fx = fy = 800
   Image8 img;
   for (const NamedPose& np : TestPoses(0.5)) {
@@ -189,17 +205,104 @@ TEST_P(DiscCentreTest, GrayCentroidsMatchAnalyticEllipseCentres) {
     ASSERT_EQ(img.width, 640);
     ASSERT_EQ(img.height, 480);
     const CentreErrors e = DiscCentreErrors(img, a, np.X_CT, cam);
-    EXPECT_LE(e.rms, 0.02) << GetParam() << " " << np.name << " (" << e.n << " discs)";
+    EXPECT_LE(e.rms, 0.02) << name << " " << np.name << " (" << e.n << " discs)";
     if (np.name.find("tilt") != std::string::npos) {
       // The test can tell the ellipse centre from the projected disc centre.
       EXPECT_GT(e.max_projected_offset, 0.05) << np.name;
     }
-    std::printf("%-12s %-15s rms %.4f px  (projected-centre offset up to %.3f px)\n", GetParam(),
-                np.name.c_str(), e.rms, e.max_projected_offset);
+    std::printf("%-12s %-7s %-15s rms %.4f px  (projected-centre offset up to %.3f px)\n", name,
+                io::TargetPrintName(std::get<1>(GetParam())), np.name.c_str(), e.rms,
+                e.max_projected_offset);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Targets, DiscCentreTest, ::testing::Values("paper-dots", "circle-grid"));
+INSTANTIATE_TEST_SUITE_P(Targets, DiscCentreTest,
+                         ::testing::Combine(::testing::Values("paper-dots", "circle-grid"),
+                                            ::testing::Values(io::TargetPrint::kTexture,
+                                                              io::TargetPrint::kDiscs)));
+
+// The analytic print puts exactly the disc's area of ink in the image, however small or
+// oblique the disc (the quads reach every pixel the edge touches): Σ (255 − I) / 255 equals
+// the area of the imaged ellipse, π a b, over poses from near to 30 px-wide plates and up
+// to 75° of tilt. The texture print cannot pass this at its LOD blur near the plate edge.
+TEST_F(RendererTest, DiscPrintInkEqualsTheEllipseArea) {
+  const io::TargetAsset a = io::LoadTarget("paper-dots", kAssets);
+  RendererOptions o;
+  o.background_gray = 255;  // paper all round: only the discs are ink
+  Renderer r(o);
+  LoadInto(r, a, io::TargetPrint::kDiscs);
+  const PinholeCamera cam;
+  Image8 img;
+  double worst = 0.0;
+  for (const auto& [d, tilt] : std::vector<std::pair<double, double>>{
+           {0.3, 0.0}, {0.5, 45.0}, {0.5, 75.0}, {2.0, 30.0}, {4.0, 0.0}}) {
+    const Pose X = MakePose(0.0013, -0.0021, d, Rot(tilt * kDeg, 0.2 * tilt * kDeg, 0.3));
+    r.Render(X, cam, &img);
+    for (const TargetFeature& f : a.target.features) {
+      const ImageEllipse e = ImageOfCircle(X, cam, f.p_TF_T, f.radius_m);
+      ASSERT_TRUE(e.valid);
+      double ink = 0.0;
+      const int reach = static_cast<int>(e.axes.x()) + 4;
+      for (int v = static_cast<int>(e.centre.y()) - reach; v <= e.centre.y() + reach; ++v) {
+        for (int u = static_cast<int>(e.centre.x()) - reach; u <= e.centre.x() + reach; ++u) {
+          if (e.Contains(u, v, 2.0)) ink += (255.0 - img.row(v)[u]) / 255.0;
+        }
+      }
+      const double area = M_PI * e.axes.x() * e.axes.y();
+      // 8-bit rounding: ±0.5/255 per edge pixel, ~2π a of them.
+      EXPECT_NEAR(ink, area, 0.005 * area + 2.0 * M_PI * e.axes.x() / 255.0)
+          << "d " << d << " tilt " << tilt << " axes " << e.axes.transpose();
+      worst = std::max(worst, std::abs(ink / area - 1.0));
+    }
+  }
+  std::printf("disc print: ink / ellipse area within %.4f %%\n", 100.0 * worst);
+}
+
+// A pixel of the analytic print is the exact box-filtered coverage: along a fronto-parallel
+// horizontal edge (the disc's lowest point, where the edge is straight across a pixel) the
+// pixel straddling it holds paper − (paper − ink) · (covered fraction).
+TEST_F(RendererTest, DiscPrintEdgePixelIsItsCoveredFraction) {
+  Load("paper-dots", io::TargetPrint::kDiscs);
+  const PinholeCamera cam;  // fx = 800, cx = 319.5, cy = 239.5
+  Image8 img;
+  // Disc 0 centre at (-0.05, -0.05); at depth D its lowest point images to
+  // v = cy + fy (ty - 0.05 + 0.009) / D. Put it at 0.37 of the way down pixel row 200.
+  const double D = 0.5, v_edge = 200.0 - 0.5 + 0.37;
+  const double ty = (v_edge - 239.5) * D / 800.0 + 0.05 - 0.009;
+  const double tx = (200.0 - 319.5) * D / 800.0 + 0.05;  // disc centre on column 200
+  R().Render(MakePose(tx, ty, D, Eigen::Matrix3d::Identity()), cam, &img);
+  EXPECT_EQ(img.row(200)[200], static_cast<int>(std::lround(255.0 * 0.63)));  // 0.37 inked
+  EXPECT_EQ(img.row(199)[200], 0);
+  EXPECT_EQ(img.row(201)[200], 255);
+}
+
+TEST(DiscPrint, ValidateNamesTheProblem) {
+  DiscPrint p;
+  p.plate_width_m = p.plate_height_m = 0.1;
+  p.discs = {{Eigen::Vector2d(0.0, 0.0), 0.01}};
+  EXPECT_EQ(p.Validate(), "");
+  DiscPrint q = p;
+  q.discs.push_back({Eigen::Vector2d(0.015, 0.0), 0.01});
+  EXPECT_NE(q.Validate().find("overlap"), std::string::npos) << q.Validate();
+  q = p;
+  q.discs[0].centre_T.x() = 0.045;
+  EXPECT_NE(q.Validate().find("not on the"), std::string::npos) << q.Validate();
+  q = p;
+  q.discs[0].radius_m = 0.0;
+  EXPECT_NE(q.Validate().find("positive radius"), std::string::npos) << q.Validate();
+  q = p;
+  q.ink_gray = 255;
+  EXPECT_NE(q.Validate().find("ink < paper"), std::string::npos) << q.Validate();
+  Renderer r;
+  const io::TargetAsset t = io::LoadTarget("paper-dots", kAssets);
+  try {
+    r.LoadTarget(t.mesh_obj, q, "mesh", "my-print");
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("my-print: "), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(DiscPrint::Of(io::LoadTarget("checkerboard", kAssets).target), InputError);
+}
 
 TEST_F(RendererTest, CheckerboardCornersMatchAnalyticProjection) {
   const io::TargetAsset a = Load("checkerboard");
@@ -244,7 +347,7 @@ TEST_F(RendererTest, RenderingIsDeterministic) {
   // A second renderer (a new context) gives the same bytes.
   Renderer other;
   const io::TargetAsset t = io::LoadTarget("paper-dots", kAssets);
-  other.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
+  LoadInto(other, t);
   other.Render(kGeneric, cam, &c);
   EXPECT_EQ(a.data, c.data);
   // The storage is reused frame to frame.
@@ -264,8 +367,8 @@ TEST_F(RendererTest, NoiseIsSeededAndHasTheRequestedSigma) {
   o.formation.seed = 7;
   Renderer a(o), b(o);
   const io::TargetAsset t = io::LoadTarget("paper-dots", kAssets);
-  a.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
-  b.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
+  LoadInto(a, t);
+  LoadInto(b, t);
   a.Render(X, cam, &n1);
   b.Render(X, cam, &n2);
   EXPECT_EQ(n1.data, n2.data);  // same seed, same frame index: same noise
@@ -279,7 +382,7 @@ TEST_F(RendererTest, NoiseIsSeededAndHasTheRequestedSigma) {
   RendererOptions o8 = o;
   o8.formation.seed = 8;
   Renderer c(o8);
-  c.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
+  LoadInto(c, t);
   Image8 c1;
   c.Render(X, cam, &c1);
   a.SetFormation(o8.formation);
@@ -321,7 +424,7 @@ TEST_F(RendererTest, ExposureContrastBlurAndMsaa) {
   RendererOptions o;
   o.formation.exposure = 0.5;
   Renderer r(o);
-  r.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
+  LoadInto(r, t);
   r.Render(X, cam, &img);
   EXPECT_EQ(img.row(240)[320], 128);  // 127.5 rounds up
   ImageFormation f;
@@ -366,7 +469,7 @@ TEST_F(RendererTest, PlatformsCanBeForced) {
     o.platform = p;
     Renderer r(o);
     EXPECT_EQ(r.info().platform, EglPlatformName(p));
-    r.LoadTarget(t.mesh_obj, io::DecodePngGray(t.texture_png, t.texture_path), t.lod_bias);
+    LoadInto(r, t);
     Image8 img;
     r.Render(kGeneric, PinholeCamera{}, &img);
     EXPECT_EQ(img.data, ref.data) << EglPlatformName(p);
@@ -393,8 +496,15 @@ TEST_F(RendererTest, PlatformsCanBeForced) {
 // PULSEVS_UPDATE_GOLDEN=1.
 class GoldenTest : public RendererTest, public ::testing::WithParamInterface<const char*> {};
 
+// "<target>:texture" renders a disc target through its texture (golden <target>-texture.png).
 TEST_P(GoldenTest, MatchesGoldenImage) {
-  Load(GetParam());
+  std::string name = GetParam();
+  std::optional<io::TargetPrint> print;
+  if (const std::size_t colon = name.find(':'); colon != std::string::npos) {
+    print = io::ParseTargetPrint(name.substr(colon + 1));
+    name = name.substr(0, colon) + "-" + name.substr(colon + 1);
+  }
+  Load(std::string(GetParam()).substr(0, std::string(GetParam()).find(':')), print);
   PinholeCamera cam;
   cam.width = 160;
   cam.height = 120;
@@ -403,7 +513,7 @@ TEST_P(GoldenTest, MatchesGoldenImage) {
   cam.cy = 59.5;
   Image8 img;
   R().Render(kGeneric, cam, &img);
-  const std::string path = std::string(PULSEVS_SOURCE_DIR) + "/tests/golden/" + GetParam() + ".png";
+  const std::string path = std::string(PULSEVS_SOURCE_DIR) + "/tests/golden/" + name + ".png";
   const char* update = std::getenv("PULSEVS_UPDATE_GOLDEN");
   if (update != nullptr && std::string(update) == "1") {
     io::WritePng(path, img);
@@ -423,7 +533,8 @@ TEST_P(GoldenTest, MatchesGoldenImage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Targets, GoldenTest,
-                         ::testing::Values("paper-dots", "circle-grid", "checkerboard"));
+                         ::testing::Values("paper-dots", "circle-grid", "checkerboard",
+                                           "paper-dots:texture"));
 
 TEST_F(RendererTest, BadCamerasAndFilesAreInputErrors) {
   Load("paper-dots");

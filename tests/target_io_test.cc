@@ -211,6 +211,29 @@ TEST_F(BadAsset, BadValues) {
   EXPECT_NE(Error().find("texture_size"), std::string::npos) << Error();
 }
 
+TEST_F(BadAsset, PrintAndItsGrays) {
+  EXPECT_EQ(LoadTarget(dir_.string()).print, TargetPrint::kDiscs);
+  Replace("target.yaml", "print: discs", "print: vector");
+  EXPECT_NE(Error().find("print"), std::string::npos) << Error();
+  EXPECT_NE(Error().find("'vector'"), std::string::npos) << Error();
+  SetUp();
+  Replace("target.yaml", "print: discs", "print: texture");
+  EXPECT_EQ(LoadTarget(dir_.string()).print, TargetPrint::kTexture);
+  SetUp();
+  Replace("target.yaml", "print: discs", "print: discs\nink_gray: 40\npaper_gray: 30");
+  EXPECT_NE(Error().find("ink_gray 40 paper_gray 30"), std::string::npos) << Error();
+  SetUp();
+  Replace("target.yaml", "print: discs", "print: discs\nink_gray: 20\npaper_gray: 230");
+  const TargetAsset a = LoadTarget(dir_.string());
+  EXPECT_EQ(a.ink_gray, 20);
+  EXPECT_EQ(a.paper_gray, 230);
+  // A print of discs needs discs: a corner feature is refused, by its index.
+  SetUp();
+  Replace("target.yaml", "{kind: disc, p: [0.05, -0.05, 0], radius: 0.009}",
+          "{kind: corner, p: [0.05, -0.05, 0]}");
+  EXPECT_NE(Error().find("features[1] is a corner"), std::string::npos) << Error();
+}
+
 TEST_F(BadAsset, MeshRecordsAreChecked) {
   Replace("plate.obj", "vt 0 1", "vt nan 1");
   EXPECT_NE(Error().find("plate.obj:9: malformed record, expected 'vt u v'"), std::string::npos)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -34,9 +35,16 @@ class Rendered : public ::testing::Test {
     delete renderer_;
     renderer_ = nullptr;
   }
-  PlanarTarget Load(const std::string& name) {
+  // As the asset says (paper-dots and circle-grid: the analytic disc print), or `print`.
+  PlanarTarget Load(const std::string& name, std::optional<io::TargetPrint> print = std::nullopt) {
     const io::TargetAsset a = io::LoadTarget(name);
-    renderer_->LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path), a.lod_bias);
+    if (print.value_or(a.print) == io::TargetPrint::kDiscs) {
+      renderer_->LoadTarget(a.mesh_obj,
+                            renderer::DiscPrint::Of(a.target, a.ink_gray, a.paper_gray));
+    } else {
+      renderer_->LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path),
+                            a.lod_bias);
+    }
     return a.target;
   }
   static renderer::Renderer* renderer_;
@@ -54,28 +62,36 @@ std::vector<Pose> BiasPoses() {
           Pose::FromTranslationThetaU({0.01, 0.01, 0.6}, Eigen::Vector3d(10, 35, -120) * kDeg)};
 }
 
-// Noise-free 640x480 renders of paper-dots: pose bias <= 0.02 mm and <= 0.01°.
+// Noise-free 640x480 renders of paper-dots, through either print: pose bias <= 0.02 mm
+// and <= 0.01°.
 TEST_F(Rendered, PaperDotsNoiseFreeBias) {
   NEED_RENDERER();
-  const PlanarTarget t = Load("paper-dots");
-  VisionPipeline vp(t);
-  for (const Pose& X : BiasPoses()) {
-    renderer_->Render(X, cam_, &img_);
-    const VisionResult r = vp.Estimate(img_, cam_);
-    ASSERT_EQ(r.status, Status::kOk) << r.message;
-    EXPECT_FALSE(r.detection.partial);
-    EXPECT_TRUE(r.detection.spurious.empty());
-    const Vector6d e = PoseError(r.X_CT, X);
-    EXPECT_LE(e.head<3>().norm() * 1e3, 0.02) << e.transpose();
-    EXPECT_LE(e.tail<3>().norm() / kDeg, 0.01) << e.transpose();
-    // The same with a prior (tracking path).
-    const Pose prior =
-        Pose::FromTranslationThetaU(X.translation() + Eigen::Vector3d(0.002, -0.001, 0.004),
-                                    X.ThetaU() + Eigen::Vector3d(0.01, -0.01, 0.02));
-    const VisionResult rt = vp.Estimate(img_, cam_, &prior);
-    ASSERT_EQ(rt.status, Status::kOk) << rt.message;
-    EXPECT_LE(PoseError(rt.X_CT, X).head<3>().norm() * 1e3, 0.02);
-    EXPECT_LE(PoseError(rt.X_CT, X).tail<3>().norm() / kDeg, 0.01);
+  for (io::TargetPrint print : {io::TargetPrint::kDiscs, io::TargetPrint::kTexture}) {
+    const PlanarTarget t = Load("paper-dots", print);
+    VisionPipeline vp(t);
+    double worst_mm = 0.0, worst_deg = 0.0;
+    for (const Pose& X : BiasPoses()) {
+      renderer_->Render(X, cam_, &img_);
+      const VisionResult r = vp.Estimate(img_, cam_);
+      ASSERT_EQ(r.status, Status::kOk) << r.message;
+      EXPECT_FALSE(r.detection.partial);
+      EXPECT_TRUE(r.detection.spurious.empty());
+      const Vector6d e = PoseError(r.X_CT, X);
+      EXPECT_LE(e.head<3>().norm() * 1e3, 0.02) << e.transpose();
+      EXPECT_LE(e.tail<3>().norm() / kDeg, 0.01) << e.transpose();
+      worst_mm = std::max(worst_mm, e.head<3>().norm() * 1e3);
+      worst_deg = std::max(worst_deg, e.tail<3>().norm() / kDeg);
+      // The same with a prior (tracking path).
+      const Pose prior =
+          Pose::FromTranslationThetaU(X.translation() + Eigen::Vector3d(0.002, -0.001, 0.004),
+                                      X.ThetaU() + Eigen::Vector3d(0.01, -0.01, 0.02));
+      const VisionResult rt = vp.Estimate(img_, cam_, &prior);
+      ASSERT_EQ(rt.status, Status::kOk) << rt.message;
+      EXPECT_LE(PoseError(rt.X_CT, X).head<3>().norm() * 1e3, 0.02);
+      EXPECT_LE(PoseError(rt.X_CT, X).tail<3>().norm() / kDeg, 0.01);
+    }
+    std::printf("paper-dots %-7s noise-free pose bias up to %.4f mm, %.5f deg\n",
+                io::TargetPrintName(print), worst_mm, worst_deg);
   }
 }
 

@@ -25,6 +25,7 @@ struct RenderArgs {
   double near_m = 0.01, far_m = 100.0;
   int background = 0;
   std::optional<double> lod_bias;  // default: the target's own (target.yaml lod_bias)
+  std::string print;               // "" (the target's own), texture or discs
   renderer::ImageFormation formation;
   bool overlay = false;
   std::string out;
@@ -45,6 +46,8 @@ void AddCommonOptions(CLI::App* c, RenderArgs* a) {
       ->capture_default_str();
   c->add_option("--lod-bias", a->lod_bias,
                 "Texture level-of-detail bias (mip levels); default: the target's lod_bias");
+  c->add_option("--print", a->print,
+                "How to draw the print: texture or discs (analytic); default: the target's print");
   c->add_option("--noise", a->formation.noise_sigma,
                 "Additive Gaussian noise sigma, gray levels (0 = off)");
   c->add_option("--blur", a->formation.blur_sigma_px, "Defocus blur sigma, px (0 = off)");
@@ -97,6 +100,10 @@ sim::RenderRequest MakeRequest(const RenderArgs& a, bool pose_required) {
   if (pose_required || !a.pose.empty() || !a.paper_case.empty()) r.X_CT = PoseFromArgs(a);
   r.renderer = MakeOptions(a);
   r.lod_bias = a.lod_bias;
+  if (!a.print.empty()) {
+    r.print = io::ParseTargetPrint(a.print);
+    if (!r.print) throw InputError("--print: expected texture or discs, got '" + a.print + "'");
+  }
   return r;
 }
 

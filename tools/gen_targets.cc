@@ -40,7 +40,8 @@ struct Rect {  // axis-aligned ink rectangle
 
 struct Spec {
   std::string name, description;
-  double lod_bias = 1.0;  // render hint written to target.yaml
+  double lod_bias = 1.0;    // render hint written to target.yaml
+  bool disc_print = false;  // print: discs (analytic shading) in target.yaml
   double plate_w, plate_h;
   int tex_w, tex_h;
   std::vector<Disc> features;  // disc features (empty for checkerboards)
@@ -173,6 +174,7 @@ std::string Yaml(const Spec& s) {
   y += "mesh: plate.obj\ntexture: texture.png\n";
   y += "texture_size: [" + std::to_string(s.tex_w) + ", " + std::to_string(s.tex_h) + "]\n";
   y += "lod_bias: " + pulsevs::io::Num(s.lod_bias) + "\n";
+  if (s.disc_print) y += "print: discs\n";
   y += "plate_size: [" + pulsevs::io::Num(s.plate_w) + ", " + pulsevs::io::Num(s.plate_h) + "]\n";
   y += "grid: {rows: " + std::to_string(s.rows) + ", cols: " + std::to_string(s.cols) + "}\n";
   y += "features:\n";
@@ -211,7 +213,8 @@ std::vector<Spec> Specs() {
     const double h = 0.05, r = 0.009;
     s.features = {{-h, -h, r}, {h, -h, r}, {h, h, r}, {-h, h, r}};
     s.markers = {{0.0, -h, 0.004}};
-    s.lod_bias = 0.5;  // pose bias 0.009 mm on noise-free renders, against 0.023 mm at 1
+    s.lod_bias = 0.5;     // pose bias 0.009 mm on noise-free renders, against 0.023 mm at 1
+    s.disc_print = true;  // analytic shading: faster, no texture decode, sharper edges
     out.push_back(s);
   }
   {
@@ -232,6 +235,7 @@ std::vector<Spec> Specs() {
       }
     }
     s.lod_bias = 0.5;
+    s.disc_print = true;
     out.push_back(s);
   }
   {

@@ -7,6 +7,7 @@ mesh: plate.obj
 texture: texture.png
 texture_size: [4096, 3072]
 lod_bias: 0.5
+print: discs
 plate_size: [0.2, 0.15]
 grid: {rows: 5, cols: 7}
 features:

@@ -7,6 +7,7 @@ mesh: plate.obj
 texture: texture.png
 texture_size: [3072, 3072]
 lod_bias: 0.5
+print: discs
 plate_size: [0.15, 0.15]
 grid: {rows: 0, cols: 0}
 features:
