@@ -2,7 +2,14 @@
 
 #include <png.h>
 
+#include <algorithm>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <utility>
 
 #include "core/error.h"
 #include "io/file.h"
@@ -57,6 +64,69 @@ std::string EncodePng(const Image8& image) {
 
 void WritePng(const std::string& path, const Image8& image) {
   WriteFileAtomic(path, EncodePng(image));
+}
+
+struct BackgroundPngWriter::Impl {
+  int max_pending = 4;
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<std::pair<std::string, Image8>> queue;
+  bool busy = false, stop = false;
+  std::exception_ptr failure;
+  std::thread worker;
+
+  void Run() {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      changed.wait(lock, [&] { return stop || !queue.empty(); });
+      if (queue.empty()) return;  // stop, and nothing left
+      auto [path, image] = std::move(queue.front());
+      queue.pop_front();
+      busy = true;
+      changed.notify_all();  // room for a waiting Submit
+      lock.unlock();
+      std::exception_ptr e;
+      try {
+        WritePng(path, image);
+      } catch (...) {
+        e = std::current_exception();
+      }
+      lock.lock();
+      busy = false;
+      if (e && !failure) failure = e;
+      changed.notify_all();
+    }
+  }
+};
+
+BackgroundPngWriter::BackgroundPngWriter(int max_pending) : impl_(std::make_unique<Impl>()) {
+  impl_->max_pending = std::max(1, max_pending);
+}
+
+BackgroundPngWriter::~BackgroundPngWriter() {
+  if (!impl_->worker.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    impl_->stop = true;
+  }
+  impl_->changed.notify_all();
+  impl_->worker.join();
+}
+
+void BackgroundPngWriter::Submit(std::string path, Image8 image) {
+  Impl& m = *impl_;
+  std::unique_lock<std::mutex> lock(m.mutex);
+  if (!m.worker.joinable()) m.worker = std::thread([&m] { m.Run(); });
+  m.changed.wait(lock, [&] { return static_cast<int>(m.queue.size()) < m.max_pending; });
+  m.queue.emplace_back(std::move(path), std::move(image));
+  m.changed.notify_all();
+}
+
+void BackgroundPngWriter::Flush() {
+  Impl& m = *impl_;
+  std::unique_lock<std::mutex> lock(m.mutex);
+  m.changed.wait(lock, [&] { return m.queue.empty() && !m.busy; });
+  if (m.failure) std::rethrow_exception(std::exchange(m.failure, nullptr));
 }
 
 Image8 ReadPngGray(const std::string& path) { return DecodePngGray(ReadRegularFile(path), path); }

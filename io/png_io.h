@@ -1,6 +1,7 @@
 #pragma once
 // PNG files for the CLI and tools (libpng): 8-bit gray or RGB images, written atomically.
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "core/image.h"
@@ -20,6 +21,26 @@ void WritePng(const std::string& path, const Image8& image);
 Image8 ReadPngGray(const std::string& path);
 // The same from the file's bytes (read once by the caller); `name` names it in messages.
 Image8 DecodePngGray(const std::string& bytes, const std::string& name);
+
+// Encodes and writes PNGs (atomically, as WritePng) on one worker thread, in the order
+// submitted, so that compression, most of an image dump's cost, leaves the caller's path.
+// The thread starts with the first Submit (none for a writer never used). Submit blocks
+// while `max_pending` images wait, which bounds the memory. Flush() waits for every image
+// and rethrows the first failure (the InputError of WritePng, naming the file); later
+// images are still written. The destructor waits as well but cannot report: call Flush.
+class BackgroundPngWriter {
+ public:
+  explicit BackgroundPngWriter(int max_pending = 4);
+  ~BackgroundPngWriter();
+  BackgroundPngWriter(const BackgroundPngWriter&) = delete;
+  BackgroundPngWriter& operator=(const BackgroundPngWriter&) = delete;
+  void Submit(std::string path, Image8 image);
+  void Flush();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 struct PngSize {
   int width = 0, height = 0;

@@ -316,6 +316,7 @@ RunOutcome RunScenario(const RunRequest& req) {
     const control::ExperimentResult ff = RunFreeFlying(sc, out.X0, loop, *rig, &ff_channels);
     AddComparison(ff, robot_channels, ff_channels, &out.experiment);
   }
+  if (loop) loop->FlushDumps();  // the images are outputs of the run: on disk before it ends
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (const control::ModeRun& m : out.experiment.runs) {
     out.simulated_s += m.result.ticks * o.time.ts;
@@ -324,6 +325,7 @@ RunOutcome RunScenario(const RunRequest& req) {
   if (loop) {
     out.gl_renderer = loop->gl_info().gl_renderer;
     out.render_s = loop->render_seconds() - render0;
+    out.first_frame = loop->first_frame_time();
     out.vision_s = loop->vision_seconds() - vision0;
     int worst = 0;
     for (const auto& [mode, n] : out.frames_out_of_view) worst = std::max(worst, n);

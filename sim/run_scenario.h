@@ -1,9 +1,11 @@
 #pragma once
 // Runs one scenario (all its modes), ideal or through rendered images, and keeps what the
 // outputs need. Shared by `pulsevs run`, `pulsevs sweep` and `pulsevs bench loop`.
+#include <chrono>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +36,8 @@ struct RunOutcome {
   Pose X0;
   double wall_s = 0.0, simulated_s = 0.0, real_time_factor = 0.0;
   double render_s = 0.0, vision_s = 0.0;
+  // When the first frame was rendered (vision runs; nullopt otherwise).
+  std::optional<std::chrono::steady_clock::time_point> first_frame;
   std::string gl_renderer;                                 // vision runs
   std::string field_of_view_note;                          // set when true features left the image
   std::map<std::string, std::vector<FrameRecord>> frames;  // per mode (vision runs)

@@ -149,6 +149,7 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
   renderer_.Render(X_CT_true, camera_, &image_);
   if (options_.occlude_feature >= 0 && t >= options_.occlude_from_s - 1e-12) Occlude(X_CT_true);
   render_s_ += Seconds(t0);
+  if (!first_frame_) first_frame_ = std::chrono::steady_clock::now();
   vision::VisionResult vr;
   if (dropped) {
     f.status = FrameStatus::kDropped;
@@ -225,7 +226,7 @@ void VisionLoop::Dump(const FrameRecord& f, const vision::VisionResult& vr) {
   a.Text({8, 18}, label, {255, 140, 0});
   char name[128];
   std::snprintf(name, sizeof name, "/%s_%05d.png", run_name_.c_str(), f.index);
-  io::WritePng(options_.dump_dir + name, a.image());
+  dumps_.Submit(options_.dump_dir + name, a.image());
 }
 
 }  // namespace pulsevs::sim

@@ -8,8 +8,10 @@
 // Frames can be dropped at random (seeded); a frame whose features are lost or whose pose
 // fails is an invalid measurement, handled by the lost policy of the controller. Every
 // frame is logged (status, estimate) and, optionally, dumped as an annotated PNG.
+#include <chrono>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,6 +21,7 @@
 #include "core/image.h"
 #include "core/pose.h"
 #include "core/target.h"
+#include "io/png_io.h"
 #include "io/target_io.h"
 #include "renderer/renderer.h"
 #include "vision/pipeline.h"
@@ -73,10 +76,17 @@ class VisionLoop final : public control::PoseSource {
   control::Measurement Measure(double t, const Pose& X_CsC_true) override;
 
   const std::vector<FrameRecord>& frames() const { return frames_; }
+  // Waits until every dumped image is on disk (they are encoded and written on a worker
+  // thread, off the loop's path); rethrows the first failure to write one.
+  void FlushDumps() { dumps_.Flush(); }
   const renderer::GlInfo& gl_info() const { return renderer_.info(); }
   // Seconds spent rendering and in vision since construction (for the benchmark).
   double render_seconds() const { return render_s_; }
   double vision_seconds() const { return vision_s_; }
+  // When this loop's first frame was rendered (nullopt before): the end of a run's set-up.
+  std::optional<std::chrono::steady_clock::time_point> first_frame_time() const {
+    return first_frame_;
+  }
 
  private:
   // Throws InputError on invalid options (Validate) or an occluded feature out of range.
@@ -98,6 +108,8 @@ class VisionLoop final : public control::PoseSource {
   std::string run_name_;
   std::vector<FrameRecord> frames_;
   std::vector<Eigen::Vector2d> trail_;  // estimated centre p, for the dumps
+  io::BackgroundPngWriter dumps_;
+  std::optional<std::chrono::steady_clock::time_point> first_frame_;
   double render_s_ = 0.0, vision_s_ = 0.0;
 };
 

@@ -108,3 +108,32 @@ endif()
 pulsevs_add_test(fuzz_regressions_test fuzz_regressions_test.cc fuzz/fuzz_targets.cc
                  fuzz/fuzz_sim_targets.cc
                  LIBS pulsevs_sim pulsevs_io)
+
+# pulsevs's renderer next to ViSP's vpImageSimulator (module visp_robot), for
+# scripts/bench-visp.sh. Off by default: ViSP is not a dependency of pulsevs. ViSP 3.5's
+# headers do not compile as C++20, so bench_visp_render.cc is also built as C++17 with
+# PULSEVS_BENCH_VISP_SIDE (its ViSP half, behind a plain interface).
+option(PULSEVS_BUILD_VISP_BENCH "Build the ViSP side-by-side render benchmark (needs libvisp-dev)"
+       OFF)
+if(PULSEVS_BUILD_VISP_BENCH)
+  find_package(benchmark REQUIRED)
+  # VISPConfig sets CMAKE_CXX_STANDARD to 17 and appends -fopenmp to CMAKE_CXX_FLAGS for
+  # the whole directory: keep ours.
+  foreach(v CMAKE_CXX_STANDARD CMAKE_CXX_STANDARD_REQUIRED CMAKE_CXX_EXTENSIONS CMAKE_CXX_FLAGS)
+    set(pulsevs_saved_${v} "${${v}}")
+  endforeach()
+  find_package(VISP REQUIRED COMPONENTS core robot)
+  foreach(v CMAKE_CXX_STANDARD CMAKE_CXX_STANDARD_REQUIRED CMAKE_CXX_EXTENSIONS CMAKE_CXX_FLAGS)
+    set(${v} "${pulsevs_saved_${v}}")
+  endforeach()
+  add_library(bench_visp_render_visp OBJECT bench_visp_render.cc)
+  set_target_properties(bench_visp_render_visp PROPERTIES CXX_STANDARD 17)
+  target_compile_definitions(bench_visp_render_visp PRIVATE PULSEVS_BENCH_VISP_SIDE)
+  target_include_directories(bench_visp_render_visp SYSTEM PRIVATE ${VISP_INCLUDE_DIRS})
+  target_link_libraries(bench_visp_render_visp PRIVATE ${VISP_LIBRARIES} pulsevs_warnings)
+  add_executable(bench_visp_render bench_visp_render.cc)
+  target_link_libraries(bench_visp_render PRIVATE bench_visp_render_visp pulsevs_sim
+                        pulsevs_renderer pulsevs_io ${VISP_LIBRARIES} benchmark::benchmark
+                        pulsevs_warnings)
+  target_compile_definitions(bench_visp_render PRIVATE PULSEVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

@@ -8,7 +8,10 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
+#include "core/error.h"
+#include "io/png_io.h"
 #include "tests/test_util.h"
 
 namespace pulsevs::io {
@@ -117,6 +120,51 @@ TEST(Spool, KeepsTextOfAnyLengthOnDiskAndCopiesItExactly) {
     f.Commit();
     EXPECT_EQ(ReadFile(p), expected) << pass;
   }
+}
+
+// Images written on the worker thread arrive whole and in order; a failure is reported by
+// Flush (naming the file) without stopping the images after it.
+TEST(BackgroundPngWriter, WritesEveryImageAndReportsTheFirstFailure) {
+  const fs::path dir = fs::temp_directory_path() / ("pulsevs_bgpng_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "a_directory.png");  // an output path that is not a file
+  std::vector<Image8> images;
+  for (int k = 0; k < 12; ++k) {
+    Image8 img;
+    img.Resize(31 + k, 17, k % 2 ? 3 : 1);
+    for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = (i * 7 + k) % 251;
+    images.push_back(img);
+  }
+  {
+    BackgroundPngWriter w(2);  // fewer slots than images: Submit must wait, not drop
+    for (int k = 0; k < 6; ++k) w.Submit((dir / (std::to_string(k) + ".png")).string(), images[k]);
+    w.Submit((dir / "a_directory.png").string(), images[6]);
+    for (int k = 7; k < 12; ++k) w.Submit((dir / (std::to_string(k) + ".png")).string(), images[k]);
+    try {
+      w.Flush();
+      ADD_FAILURE() << "expected the failure to write a_directory.png";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("a_directory.png"), std::string::npos) << e.what();
+    }
+    EXPECT_NO_THROW(w.Flush());  // reported once
+    w.Submit((dir / "last.png").string(), images[0]);
+  }  // the destructor waits for last.png
+  for (int k = 0; k < 12; ++k) {
+    if (k == 6) continue;
+    const Image8 back = ReadPngGray((dir / (std::to_string(k) + ".png")).string());
+    ASSERT_EQ(back.width, images[k].width) << k;
+    if (images[k].channels == 1) {
+      EXPECT_EQ(back.data, images[k].data) << k;
+    }
+  }
+  EXPECT_EQ(ReadPngGray((dir / "last.png").string()).data, images[0].data);
+  fs::remove_all(dir);
+}
+
+// A writer that is never used starts no thread and its destructor returns at once.
+TEST(BackgroundPngWriter, UnusedWriterIsFree) {
+  BackgroundPngWriter w;
+  EXPECT_NO_THROW(w.Flush());
 }
 
 }  // namespace

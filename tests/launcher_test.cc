@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "tests/test_util.h"
 
@@ -86,6 +87,27 @@ TEST(Launcher, NonUtf8ArgumentsAreRefusedBeforeAnyOutput) {
   for (const auto& e : std::filesystem::directory_iterator(dir)) {
     EXPECT_EQ(e.path().string().rfind(dir.string() + "/cmd", 0), 0u) << e.path();  // ours only
   }
+}
+
+// The launcher re-executes itself once with glibc's huge-page tunable (tools/main.cc); the
+// outputs are the same bytes with it, without it (PULSEVS_NO_HUGEPAGES=1) and with tunables
+// of the user's own.
+TEST(Launcher, HugePagesChangeNoOutput) {
+  const auto dir = test::TempDir("launcher_thp");
+  std::string out;
+  std::vector<std::string> summaries;
+  for (const char* env : {"", "PULSEVS_NO_HUGEPAGES=1 ", "GLIBC_TUNABLES=glibc.malloc.check=0 "}) {
+    const std::string sub = (dir / ("run" + std::to_string(summaries.size()))).string();
+    ASSERT_EQ(
+        test::Shell(std::string(env) + PULSEVS_BINARY + " run " + PULSEVS_SOURCE_DIR +
+                        "/assets/scenarios/paper.yaml --case 10,10,30 --no-timing --out " + sub,
+                    dir, &out),
+        0)
+        << env;
+    summaries.push_back(test::ReadFile(sub + "/summary.json"));
+  }
+  EXPECT_EQ(summaries[0], summaries[1]);
+  EXPECT_EQ(summaries[0], summaries[2]);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 // The engine of the `pulsevs` command line (libpulsevs_cli.so, loaded by main.cc): every
 // command registered, argv parsed, the command run.
+#include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <exception>
 
@@ -8,6 +10,18 @@
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
+namespace {
+
+// steady_clock nanoseconds at the launcher's main(); 0 until it says (or if it never does).
+std::int64_t g_launch_ns = 0;
+const std::chrono::steady_clock::time_point g_engine_loaded = std::chrono::steady_clock::now();
+
+}  // namespace
+
+std::chrono::steady_clock::time_point LaunchTime() {
+  if (g_launch_ns == 0) return g_engine_loaded;
+  return std::chrono::steady_clock::time_point(std::chrono::nanoseconds(g_launch_ns));
+}
 
 int RunCommandLine(int argc, char** argv) {
   CLI::App app{kAppDescription};
@@ -51,6 +65,12 @@ int RunCommandLine(int argc, char** argv) {
 }
 
 }  // namespace pulsevs::tools
+
+// The launcher's start, which main.cc hands over (if it has this symbol) before the command.
+extern "C" __attribute__((visibility("default"))) void pulsevs_cli_set_launch_ns(
+    std::int64_t steady_ns) {
+  pulsevs::tools::g_launch_ns = steady_ns;
+}
 
 // The symbol main.cc looks up with dlsym.
 extern "C" __attribute__((visibility("default"))) int pulsevs_cli_main(int argc, char** argv) {

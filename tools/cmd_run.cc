@@ -34,7 +34,14 @@ struct RunArgs {
   bool no_timing = false;
 };
 
-void PrintSummary(const sim::RunOutcome& r, const std::string& out_dir) {
+// Whole-process timing, from the launcher's main() to the outputs written.
+struct ProcessTiming {
+  double process_s = 0.0;     // launch -> every output on disk
+  double first_frame_s = -1;  // launch -> first rendered frame (vision runs), else -1
+  double real_time_factor = 0.0;
+};
+
+void PrintSummary(const sim::RunOutcome& r, const ProcessTiming& pt, const std::string& out_dir) {
   const bool vis = r.experiment.has_estimates;
   std::printf("\n%-6s %5s %5s  %-23s %-23s %9s %9s %8s  %s\n", "mode", "d_v", "d_w",
               vis ? "eps_table true/est" : "eps_table",
@@ -70,8 +77,12 @@ void PrintSummary(const sim::RunOutcome& r, const std::string& out_dir) {
     }
     std::printf("\n");
   }
-  std::printf("real-time factor %.1f (%.2f s simulated in %.2f s)\n", r.real_time_factor,
-              r.simulated_s, r.wall_s);
+  std::printf(
+      "real-time factor %.1f for the whole process (%.2f s simulated in %.2f s from "
+      "launch to outputs written",
+      pt.real_time_factor, r.simulated_s, pt.process_s);
+  if (pt.first_frame_s >= 0) std::printf("; first frame at %.3f s", pt.first_frame_s);
+  std::printf("), %.1f for the loop alone (%.2f s)\n", r.real_time_factor, r.wall_s);
   std::printf("outputs: %s/summary.json, trace_<mode>.csv%s\n", out_dir.c_str(),
               vis ? ", frames_<mode>.csv, images/ (if dumped)" : "");
 }
@@ -119,14 +130,24 @@ void RunRun(const RunArgs& a) {
     j["modes"][control::ToString(m.mode)] = sim::ModeJson(m, r.experiment.has_estimates);
   }
   if (r.field_of_view_note.size()) j["field_of_view"] = r.field_of_view_note;
+  std::filesystem::create_directories(a.out_dir);
+  r.WriteFiles(a.out_dir);
+  const auto since_launch = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(t - LaunchTime()).count();
+  };
+  ProcessTiming pt;
+  pt.process_s = since_launch(std::chrono::steady_clock::now());
+  if (r.first_frame) pt.first_frame_s = since_launch(*r.first_frame);
+  pt.real_time_factor = pt.process_s > 0 ? r.simulated_s / pt.process_s : 0.0;
   if (!a.no_timing) {
     j["wall_time_s"] = r.wall_s;
     j["real_time_factor"] = r.real_time_factor;
+    j["process_time_s"] = pt.process_s;
+    j["process_real_time_factor"] = pt.real_time_factor;
+    if (pt.first_frame_s >= 0) j["first_frame_after_launch_s"] = pt.first_frame_s;
   }
-  std::filesystem::create_directories(a.out_dir);
-  r.WriteFiles(a.out_dir);
   io::WriteFileAtomic(a.out_dir + "/summary.json", j.dump(2) + "\n");
-  PrintSummary(r, a.out_dir);
+  PrintSummary(r, pt, a.out_dir);
 }
 
 }  // namespace
@@ -145,7 +166,8 @@ void RegisterRunCommand(CLI::App& app) {
                   "Write every EVERY-th frame as an annotated PNG under OUT/images (vision)");
   cmd->add_option("--out", args->out_dir, "Output directory")->required();
   cmd->add_flag("--no-timing", args->no_timing,
-                "Omit wall_time_s and real_time_factor so that summary.json is reproducible");
+                "Omit the timings (wall_time_s, real_time_factor, process_*, "
+                "first_frame_after_launch_s) so that summary.json is reproducible");
   cmd->callback([args] { RunRun(*args); });
 }
 

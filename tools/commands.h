@@ -4,6 +4,7 @@
 // engine; each Register* fills in its subcommand's options and callback (callbacks throw
 // InputError on bad input: exit 2).
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <string>
 
 namespace pulsevs::tools {
@@ -49,6 +50,9 @@ inline CLI::App* Subcommand(CLI::App& app, const char* name) { return app.get_su
 // The engine's entry point: parses argv with every command registered and runs it.
 // Exit status: 0 success, 1 runtime failure, 2 usage or input error.
 int RunCommandLine(int argc, char** argv);
+// When the process started: the launcher's main() (main.cc hands it to the engine), else
+// when the engine was loaded. For the whole-process timings of `run`.
+std::chrono::steady_clock::time_point LaunchTime();
 
 void RegisterTableCommand(CLI::App& app);
 void RegisterRunCommand(CLI::App& app);
