@@ -327,6 +327,8 @@ struct Renderer::Impl {
   void CreateContext();
   bool TryDisplay(EGLDisplay d, const std::string& what, std::vector<std::string>* failures);
   void CreatePrograms();
+  void EnsureTextureProgram();
+  void EnsureDiscPrograms();
   void UploadMesh(std::string_view mesh_obj, const std::string& mesh_name);
   void UpdateDiscQuads(const Eigen::Matrix3d& H);
   void DrawTextured(const Eigen::Matrix4f& mvp);
@@ -578,24 +580,32 @@ void Renderer::Impl::CreateContext() {
   info.gl_version = GlString(GL_VERSION);
 }
 
+// The GL state every draw shares; the programs are compiled by the first LoadTarget that
+// needs them (a run uses one print: the other's compile would be set-up time for nothing).
 void Renderer::Impl::CreatePrograms() {
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_DITHER);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+}
+
+void Renderer::Impl::EnsureTextureProgram() {
+  if (program_scene != 0) return;
   program_scene = Link(kSceneVs, kSceneFs);
   u_mvp = glGetUniformLocation(program_scene, "u_mvp");
   glUseProgram(program_scene);
   glUniform1i(glGetUniformLocation(program_scene, "u_tex"), 0);
-  glUniform1f(glGetUniformLocation(program_scene, "u_lod_bias"),
-              static_cast<float>(options.lod_bias));
+}
+
+void Renderer::Impl::EnsureDiscPrograms() {
+  if (program_disc != 0) return;
   program_flat = Link(kSceneVs, kFlatFs);
   u_flat_mvp = glGetUniformLocation(program_flat, "u_mvp");
   u_flat_gray = glGetUniformLocation(program_flat, "u_gray");
   program_disc = Link(kDiscVs, kDiscFs);
   u_disc_mvp = glGetUniformLocation(program_disc, "u_mvp");
   u_disc_hinv = glGetUniformLocation(program_disc, "u_hinv");
-  glDisable(GL_DEPTH_TEST);
-  glDisable(GL_CULL_FACE);
-  glDisable(GL_DITHER);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
 }
 
 void Renderer::Impl::MakeCurrent() {
@@ -732,6 +742,7 @@ void Renderer::LoadTarget(std::string_view mesh_obj, const DiscPrint& print,
   Impl& m = *impl_;
   m.MakeCurrent();
   m.UploadMesh(mesh_obj, mesh_name);
+  m.EnsureDiscPrograms();
   glDeleteTextures(1, &m.texture);  // no texture: the print is shaded
   m.texture = 0;
   m.analytic = true;
@@ -820,6 +831,7 @@ void Renderer::LoadTarget(std::string_view mesh_obj, const Image8& tex,
                      std::to_string(max_tex));
   }
   m.UploadMesh(mesh_obj, mesh_name);
+  m.EnsureTextureProgram();
   m.analytic = false;
   glUseProgram(m.program_scene);
   glUniform1f(glGetUniformLocation(m.program_scene, "u_lod_bias"),
