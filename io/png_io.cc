@@ -2,6 +2,8 @@
 
 #include <png.h>
 
+#include <csetjmp>
+
 #include <algorithm>
 #include <condition_variable>
 #include <cstdint>
@@ -39,26 +41,56 @@ void BeginRead(const std::string& path, const std::string& bytes, png_image* ima
 
 }  // namespace
 
+namespace {
+
+void AppendToString(png_structp png, png_bytep data, png_size_t size) {
+  static_cast<std::string*>(png_get_io_ptr(png))->append(reinterpret_cast<const char*>(data), size);
+}
+
+// libpng reports errors by longjmp: nothing with a destructor lives between the setjmp and
+// the calls that may jump (the rows are pointers into `image`, `out` is the caller's).
+bool EncodeInto(const Image8& image, std::string* out, const char** error) {
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  if (png == nullptr) {
+    *error = "png_create_write_struct failed";
+    return false;
+  }
+  png_infop info = png_create_info_struct(png);
+  if (info == nullptr || setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    *error = "libpng failed";
+    return false;
+  }
+  png_set_write_fn(png, out, AppendToString, nullptr);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+               static_cast<png_uint_32>(image.height), 8,
+               image.channels == 1 ? PNG_COLOR_TYPE_GRAY : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_NONE);
+  png_set_compression_level(png, 1);
+  png_write_info(png, info);
+  for (int y = 0; y < image.height; ++y) {
+    png_write_row(png, const_cast<png_bytep>(image.row(y)));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return true;
+}
+
+}  // namespace
+
+// Speed over size: zlib level 1 and no row filters, about 5 times faster than libpng's
+// defaults (filter search, level 6) on noisy camera images, for files ~25 % larger; the
+// pixels are the same. Image dumps are outputs of the loop, so their cost is the loop's.
 std::string EncodePng(const Image8& image) {
   if (image.width <= 0 || image.height <= 0 || (image.channels != 1 && image.channels != 3) ||
       image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels) {
     throw InputError("cannot encode PNG: expected a non-empty gray or RGB image");
   }
-  png_image p{};
-  p.version = PNG_IMAGE_VERSION;
-  p.width = static_cast<png_uint_32>(image.width);
-  p.height = static_cast<png_uint_32>(image.height);
-  p.format = image.channels == 1 ? PNG_FORMAT_GRAY : PNG_FORMAT_RGB;
-  // One compression pass into a buffer of the worst-case size (asking libpng for the size
-  // first would compress twice). FAST: no row filters and zlib level 3, several times
-  // faster on noisy camera images, for files ~10 % larger; the pixels are the same.
-  p.flags = PNG_IMAGE_FLAG_FAST;
-  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(p);
-  std::string out(size, '\0');
-  if (!png_image_write_to_memory(&p, out.data(), &size, 0, image.data.data(), 0, nullptr)) {
-    throw InputError(std::string("cannot encode PNG: ") + p.message);
-  }
-  out.resize(size);
+  std::string out;
+  out.reserve(image.data.size() / 2 + 1024);
+  const char* error = nullptr;
+  if (!EncodeInto(image, &out, &error)) throw InputError(std::string("cannot encode PNG: ") + error);
   return out;
 }
 

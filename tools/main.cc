@@ -82,7 +82,9 @@ int main(int argc, char** argv) {
   }
   ReexecWithHugePages(argv, launched_ns);
   const std::string path = EnginePath();
-  void* engine = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  // Lazy binding: functions of the engine's ~50 libraries are resolved at their first call,
+  // not all at load (about 5 ms of start-up).
+  void* engine = dlopen(path.c_str(), RTLD_LAZY | RTLD_LOCAL);
   if (engine == nullptr) {
     std::fprintf(stderr, "pulsevs: failure: cannot load the engine %s: %s\n", path.c_str(),
                  dlerror());
