@@ -2,10 +2,9 @@
 
 #include <png.h>
 
-#include <csetjmp>
-
 #include <algorithm>
 #include <condition_variable>
+#include <csetjmp>
 #include <cstdint>
 #include <deque>
 #include <exception>
@@ -90,7 +89,8 @@ std::string EncodePng(const Image8& image) {
   std::string out;
   out.reserve(image.data.size() / 2 + 1024);
   const char* error = nullptr;
-  if (!EncodeInto(image, &out, &error)) throw InputError(std::string("cannot encode PNG: ") + error);
+  if (!EncodeInto(image, &out, &error))
+    throw InputError(std::string("cannot encode PNG: ") + error);
   return out;
 }
 
