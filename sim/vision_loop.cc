@@ -90,7 +90,7 @@ VisionLoop::VisionLoop(const io::TargetAsset& asset, const PinholeCamera& camera
         return r;
       }()),
       pipeline_(asset.target) {
-  CheckOptions(options);  // before the (slow) texture load
+  CheckOptions(options);  // before the target is loaded
   LoadAsset(asset, &renderer_);
   Configure(options, X_CsT);
 }

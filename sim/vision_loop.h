@@ -61,13 +61,13 @@ struct FrameRecord {
 // controller's pose source. Reset() starts a new run with its own seed.
 class VisionLoop final : public control::PoseSource {
  public:
-  // Loads the target asset (mesh, texture, its LOD bias) into a new EGL renderer.
+  // Loads the target asset (mesh and print: analytic discs or texture) into a new EGL renderer.
   VisionLoop(const io::TargetAsset& asset, const PinholeCamera& camera, const Pose& X_CsT,
              const VisionLoopOptions& options, const renderer::RendererOptions& ropt = {});
   ~VisionLoop() override;
 
   // New image-formation, drop, dump and occlusion settings and desired pose for the same
-  // target and camera, keeping the EGL context and the loaded texture (a sweep's worker
+  // target and camera, keeping the EGL context and the loaded print (a sweep's worker
   // reuses one loop for all its runs). Throws InputError on invalid options.
   void Configure(const VisionLoopOptions& options, const Pose& X_CsT);
   // Starts a run: reseeds noise and drops, forgets the prior and the frame log, and names
