@@ -67,7 +67,6 @@ class JointLawFactor {
   JointLawFactor(const Pose& X_EC, const Eigen::Matrix<double, 6, Eigen::Dynamic>& J_E,
                  const JointLawOptions& options);
   JointLawResult Apply(const Vector6d& xi_C) const;
-  double sigma_min() const { return sigma_min_; }
 
  private:
   Eigen::Matrix<double, 6, Eigen::Dynamic> A_;

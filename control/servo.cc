@@ -314,9 +314,16 @@ class ServoLoop {
   // The camera's twist above ServoOptions::camera_band_hz, and the pose at the tick's start.
   std::optional<HighPassRms> band_v_, band_w_;
   Pose X_tick_start_;
-  // Polynomial holds: the last valid measurements (capture time, pose), newest first, and
-  // the instant UpdateCommand refreshes for.
-  std::deque<std::pair<double, Pose>> history_;
+  // Polynomial holds: the last valid measurements, newest first, each with its capture
+  // time and its offset from the newest in the Lie algebra, ξ = Log(X_newest⁻¹ X) (set once
+  // per measurement, not per tick); and the instant UpdateCommand refreshes for.
+  struct Held {
+    double t = 0.0;
+    Pose X;
+    Vector6d xi = Vector6d::Zero();
+  };
+  void Remember(double t, const Pose& X);
+  std::deque<Held> history_;
   double now_ = 0.0;
 };
 
@@ -340,8 +347,7 @@ bool ServoLoop::Receive(double t) {
     if (current_.valid) {
       last_valid_ = pending_.front();
       have_valid_ = true;
-      history_.push_front({last_valid_.captured, last_valid_.m.X_CsC});
-      if (history_.size() > 3) history_.pop_back();
+      if (Polynomial()) Remember(last_valid_.captured, last_valid_.m.X_CsC);
     }
     pending_.pop_front();
     if (!current_.valid && o_.lost == LostPolicy::kStop) return false;
@@ -349,21 +355,30 @@ bool ServoLoop::Receive(double t) {
   return true;
 }
 
+void ServoLoop::Remember(double t, const Pose& X) {
+  history_.push_front({t, X, Vector6d::Zero()});
+  if (history_.size() > 3) history_.pop_back();
+  const Pose X0_inv = X.inverse();
+  for (std::size_t i = 1; i < history_.size(); ++i) {
+    history_[i].xi = (X0_inv * history_[i].X).Log();
+  }
+}
+
 // The polynomial hold's pose at t (servo.h): Lagrange in the Lie algebra about the latest.
 Pose ServoLoop::Extrapolated(double t) const {
   const int order = std::min<int>(o_.refresh == PoseRefresh::kPoly2 ? 2 : 1,
                                   static_cast<int>(history_.size()) - 1);
-  const auto& [t0, X0] = history_[0];
-  if (order < 1) return X0;
+  const double t0 = history_[0].t;
+  if (order < 1) return history_[0].X;
   Vector6d phi = Vector6d::Zero();
   for (int i = 1; i <= order; ++i) {
-    double L = (t - t0) / (history_[i].first - t0);
+    double L = (t - t0) / (history_[i].t - t0);
     for (int j = 1; j <= order; ++j) {
-      if (j != i) L *= (t - history_[j].first) / (history_[i].first - history_[j].first);
+      if (j != i) L *= (t - history_[j].t) / (history_[i].t - history_[j].t);
     }
-    phi += L * (X0.inverse() * history_[i].second).Log();
+    phi += L * history_[i].xi;
   }
-  return X0 * Pose::Exp(phi.head<3>(), phi.tail<3>(), 1.0);
+  return history_[0].X * Pose::Exp(phi.head<3>(), phi.tail<3>(), 1.0);
 }
 
 void ServoLoop::UpdateCommand(bool tick_instant) {

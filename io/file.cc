@@ -133,6 +133,19 @@ void AtomicFile::Commit() {
   }
 }
 
+bool CheckOutputDir(const std::string& command, const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return false;  // to be created
+    throw InputError(command + ": --out " + path + ": " + std::strerror(errno));
+  }
+  if (!S_ISDIR(st.st_mode)) {
+    throw InputError(command + ": --out " + path + ": exists and is not a directory (" +
+                     FileKind(path) + ")");
+  }
+  return true;
+}
+
 void WriteFileAtomic(const std::string& path, const std::string& contents) {
   AtomicFile f(path);
   f.Write(contents);

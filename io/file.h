@@ -21,6 +21,11 @@ std::string ReadRegularFile(const std::string& path, std::size_t max_bytes = kMa
 // nothing is there (symbolic links are followed).
 std::string FileKind(const std::string& path);
 
+// An output directory given as `--out PATH` to `command`: true if it exists (a directory),
+// false if it is still to be created. Throws InputError "COMMAND: --out PATH: ..." if
+// something else is there (naming what) or it cannot be looked at.
+bool CheckOutputDir(const std::string& command, const std::string& path);
+
 // Writes `contents` to `path` atomically (temporary file in the same folder, then rename).
 // Refuses an empty path and a path that exists but is not a regular file (a device given
 // as an output is never replaced). Throws InputError naming the path and the reason.

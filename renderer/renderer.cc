@@ -379,6 +379,27 @@ std::string GlString(GLenum name) {
   return s ? reinterpret_cast<const char*>(s) : "";
 }
 
+// Vertices of 5 interleaved floats: attribute 0 the first `first` of them, attribute 1 the
+// rest. Creates the vertex array and buffer on first use.
+void FillVertexArray(GLuint* vao, GLuint* vbo, const std::vector<float>& vertices, GLenum usage,
+                     int first) {
+  if (*vao == 0) {
+    glGenVertexArrays(1, vao);
+    glGenBuffers(1, vbo);
+  }
+  glBindVertexArray(*vao);
+  glBindBuffer(GL_ARRAY_BUFFER, *vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)),
+               vertices.data(), usage);
+  constexpr GLsizei kStride = 5 * sizeof(float);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, first, GL_FLOAT, GL_FALSE, kStride, nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 5 - first, GL_FLOAT, GL_FALSE, kStride,
+                        reinterpret_cast<const void*>(first * sizeof(float)));
+  glBindVertexArray(0);
+}
+
 void CheckFramebuffer(const char* what) {
   const GLenum st = glCheckFramebufferStatus(GL_FRAMEBUFFER);
   if (st != GL_FRAMEBUFFER_COMPLETE) {
@@ -718,20 +739,7 @@ Renderer::~Renderer() {
 
 void Renderer::Impl::UploadMesh(std::string_view mesh_obj, const std::string& mesh_name) {
   const internal::MeshData mesh = internal::LoadMesh(mesh_obj, mesh_name);
-  if (vao == 0) {
-    glGenVertexArrays(1, &vao);
-    glGenBuffers(1, &vbo);
-  }
-  glBindVertexArray(vao);
-  glBindBuffer(GL_ARRAY_BUFFER, vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(float)),
-               mesh.vertices.data(), GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float),
-                        reinterpret_cast<const void*>(3 * sizeof(float)));
-  glBindVertexArray(0);
+  FillVertexArray(&vao, &vbo, mesh.vertices, GL_STATIC_DRAW, 3);
   vertex_count = mesh.vertex_count;
 }
 
@@ -747,21 +755,8 @@ void Renderer::LoadTarget(std::string_view mesh_obj, const DiscPrint& print,
   m.texture = 0;
   m.analytic = true;
   m.print = print;
-  if (m.disc_vao == 0) {
-    glGenVertexArrays(1, &m.disc_vao);
-    glGenBuffers(1, &m.disc_vbo);
-  }
-  m.disc_vertices.assign(print.discs.size() * 6 * 5, 0.0f);
-  glBindVertexArray(m.disc_vao);
-  glBindBuffer(GL_ARRAY_BUFFER, m.disc_vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.disc_vertices.size() * sizeof(float)),
-               nullptr, GL_DYNAMIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float),
-                        reinterpret_cast<const void*>(2 * sizeof(float)));
-  glBindVertexArray(0);
+  m.disc_vertices.assign(print.discs.size() * 6 * 5, 0.0f);  // filled per frame
+  FillVertexArray(&m.disc_vao, &m.disc_vbo, m.disc_vertices, GL_DYNAMIC_DRAW, 2);
   glUseProgram(m.program_flat);
   glUniform1f(m.u_flat_gray, static_cast<float>(print.paper_gray) / 255.0f);
   glUseProgram(m.program_disc);

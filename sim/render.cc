@@ -123,6 +123,8 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   LoadAsset(asset, &r, a.lod_bias, a.print);
   const auto t2 = Clock::now();
   Image8 img;
+  r.Render(X_CT, cam, &img);  // the first frame: llvmpipe compiles the draw's shaders here
+  const auto t3 = Clock::now();
   for (int i = 0; i < warmup; ++i) r.Render(X_CT, cam, &img);
   std::vector<double> times;
   times.reserve(frames);
@@ -157,6 +159,7 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   j["post_process"] = a.renderer.formation.PostProcess();
   j["context_ms"] = ms(t1 - t0);
   j["load_ms"] = ms(t2 - t1);
+  j["first_frame_ms"] = ms(t3 - t2);
   j["platform"] = r.info().platform;
   j["gl_vendor"] = r.info().gl_vendor;
   j["gl_renderer"] = r.info().gl_renderer;

@@ -40,7 +40,9 @@ Pose PaperCaseX_CT(double phi_xf_deg, double phi_yf_deg, double phi_z_deg, doubl
 // target, size, platform, gl_renderer). Throws InputError on bad input.
 std::string RenderToPng(const RenderRequest& request, bool overlay, const std::string& out_png);
 
-// Times `frames` renders after `warmup` untimed ones; returns JSON (median_ms, p90_ms, ...).
+// Times `frames` renders after the first frame (timed alone: first_frame_ms, where llvmpipe
+// compiles the draw) and `warmup` untimed ones; returns JSON (median_ms, p90_ms, ...,
+// context_ms, load_ms, first_frame_ms).
 std::string BenchRender(const RenderRequest& request, int frames, int warmup);
 
 // The analytic overlay: plate outline (cyan), disc ellipses (green; markers yellow) with

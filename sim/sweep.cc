@@ -540,14 +540,10 @@ std::string ChangedInput(const Study& s, const nlohmann::json& old) {
 // --out: a name, and if it exists a directory of ours that we may write in, whose parts/
 // (if any) is a directory itself, not a link out of it.
 void CheckOutDir(const std::string& out) {
+  if (!io::CheckOutputDir("sweep", out)) return;  // to be created
   struct stat st {};
   if (::stat(out.c_str(), &st) != 0) {
-    if (errno == ENOENT) return;  // to be created
     throw InputError("sweep: --out " + out + ": " + std::strerror(errno));
-  }
-  if (!S_ISDIR(st.st_mode)) {
-    throw InputError("sweep: --out " + out + ": exists and is not a directory (" +
-                     io::FileKind(out) + ")");
   }
   if (st.st_uid != ::geteuid() || ::access(out.c_str(), W_OK | X_OK) != 0) {
     throw InputError("sweep: --out " + out +

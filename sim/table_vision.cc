@@ -76,14 +76,6 @@ double LeavesViewAt(const ScenarioFile& sc, const PinholeCamera& cam,
   return check.left_at;
 }
 
-// Splits a CSV line of plain fields (the sweep's results: no quoted commas).
-std::vector<std::string> Fields(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ss(line + ",");
-  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-  return f;
-}
-
 struct Stat {
   std::vector<double> v;
   void Add(const std::string& x) {
@@ -119,7 +111,7 @@ std::map<std::string, Cell> ReadRuns(const std::string& path) {
   std::stringstream in(io::ReadRegularFile(path));
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> head = Fields(line);
+  const std::vector<std::string> head = io::SplitList(line);
   auto col = [&head](const std::string& name) {
     const auto it = std::find(head.begin(), head.end(), name);
     PULSEVS_CHECK(it != head.end());
@@ -127,7 +119,7 @@ std::map<std::string, Cell> ReadRuns(const std::string& path) {
   };
   std::map<std::string, Cell> cells;
   while (std::getline(in, line)) {
-    const std::vector<std::string> f = Fields(line);
+    const std::vector<std::string> f = io::SplitList(line);
     if (f.size() != head.size()) continue;
     const std::string key = f[col("phi_xf_deg")] + "," + f[col("phi_yf_deg")] + "," +
                             f[col("phi_z_deg")] + "," + f[col("mode")];
@@ -149,7 +141,7 @@ std::map<std::string, std::pair<std::string, std::string>> IdealValues(const Sce
   std::getline(in, line);  // phi_xf_deg,phi_yf_deg,phi_z_deg,ratio,mode,epsilon,delta,n_ticks
   std::map<std::string, std::pair<std::string, std::string>> out;
   while (std::getline(in, line)) {
-    const std::vector<std::string> f = Fields(line);
+    const std::vector<std::string> f = io::SplitList(line);
     if (f.size() >= 7) out[f[0] + "," + f[1] + "," + f[2] + "," + f[4]] = {f[5], f[6]};
   }
   return out;
@@ -255,11 +247,7 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
       seen.push_back(c);
     }
   }
-  std::error_code ec;
-  if (fs::exists(o.out_dir, ec) && !fs::is_directory(o.out_dir, ec)) {
-    throw InputError("table --vision: --out " + o.out_dir + ": exists and is not a directory (" +
-                     io::FileKind(o.out_dir) + ")");
-  }
+  io::CheckOutputDir("table --vision", o.out_dir);
   fs::create_directories(o.out_dir);
   const std::string study = o.out_dir + "/study.yaml";
   io::WriteFileAtomic(study,

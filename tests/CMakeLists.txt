@@ -41,7 +41,7 @@ pulsevs_add_test(vision_pose_test vision_pose_test.cc LIBS pulsevs_vision)
 
 # Renderer (EGL headless; llvmpipe in CI). OpenCV only as an independent corner detector.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)
-pulsevs_add_test(renderer_test renderer_test.cc LIBS pulsevs_renderer pulsevs_io
+pulsevs_add_test(renderer_test renderer_test.cc LIBS pulsevs_sim pulsevs_renderer pulsevs_io
                  opencv_core opencv_imgproc)
 pulsevs_add_test(target_io_test target_io_test.cc LIBS pulsevs_io)
 target_compile_definitions(target_io_test PRIVATE
@@ -56,8 +56,8 @@ if(PULSEVS_BUILD_BENCHMARKS)
                         pulsevs_warnings)
   target_compile_definitions(bench_render PRIVATE PULSEVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
-pulsevs_add_test(vision_detect_test vision_detect_test.cc LIBS pulsevs_vision pulsevs_renderer
-                 pulsevs_io opencv_core opencv_imgproc)
+pulsevs_add_test(vision_detect_test vision_detect_test.cc LIBS pulsevs_sim pulsevs_vision
+                 pulsevs_renderer pulsevs_io opencv_core opencv_imgproc)
 
 # Sweeps: --jobs determinism, resume, shards through GNU parallel + merge, bad studies.
 pulsevs_add_test(sweep_test sweep_test.cc LIBS pulsevs_core)

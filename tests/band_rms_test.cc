@@ -40,8 +40,7 @@ TEST(HighPassRms, SinesFollowTheButterworthResponse) {
     const double expected = Gain(f, fc, fs) / std::sqrt(2.0);
     EXPECT_NEAR(SineRms(f, fc, fs), expected, 2e-3 * expected + 1e-9);
   }
-  // At the cutoff exactly 1/√2 of the input's RMS; a decade below, (1/10)^4.
-  EXPECT_NEAR(SineRms(12.5, fc, fs) * std::sqrt(2.0), 1.0 / std::sqrt(2.0), 2e-3);
+  // (The loop's f = f_c: 1/√2 of the input's RMS.) A decade below, (1/10)^4.
   EXPECT_LT(SineRms(1.25, fc, fs) * std::sqrt(2.0), 1.2e-4);
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -88,25 +89,30 @@ TEST(JointLaw, IsEquation22WithTheInteractionMatrix) {
 }
 
 // One decomposition per Jacobian serves every twist of a tick: applied in any order, the
-// factor gives what a fresh law gives for each twist, near a singularity (damped) too, and
-// the command is linear in the twist where no joint saturates.
+// factor gives the damped least-squares solve Aᵀ(AAᵀ + λ²I)⁻¹ξ (A = V_CE ᵉJ_e, solved
+// directly here) for each twist, near a singularity (damped) too, and the command is
+// linear in the twist where no joint saturates.
 TEST(JointLaw, AFactorServesManyTwistsAsFreshLaws) {
   const auto arm = LoadArm("ur5e");
-  Eigen::VectorXd q = arm->home();
+  const Eigen::VectorXd home = arm->home();
   std::mt19937_64 rng(5);
-  for (double q5 : {q[4], 1e-4}) {
+  for (double q5 : {home[4], 1e-4}) {
+    Eigen::VectorXd q = home;
     q[4] = q5;
     const Matrix6Xd J = arm->JacobianE(q);
     const JointLawOptions o;
     const JointLawFactor f(Mount(), J, o);
+    const Matrix6Xd A = TwistTransformCE(Mount()) * J;
     std::vector<Vector6d> xis;
     for (int k = 0; k < 6; ++k) xis.push_back(RandomTwist(rng));
     for (int pass = 0; pass < 2; ++pass) {
       for (const Vector6d& xi : xis) {
-        const JointLawResult a = f.Apply(xi), b = JointVelocities(xi, Mount(), J, o);
-        EXPECT_EQ(a.qd, b.qd);
-        EXPECT_EQ(a.damped, b.damped);
-        EXPECT_EQ(a.sigma_min, b.sigma_min);
+        const JointLawResult a = f.Apply(xi);
+        EXPECT_EQ(a.damped, q5 == 1e-4);
+        const Eigen::Matrix<double, 6, 6> G =
+            A * A.transpose() + a.lambda * a.lambda * Eigen::Matrix<double, 6, 6>::Identity();
+        const Eigen::VectorXd ref = A.transpose() * G.partialPivLu().solve(xi);
+        EXPECT_LT((a.qd - ref).norm(), 1e-9 * ref.norm()) << "q5 " << q5;
       }
     }
     const Eigen::VectorXd sum = f.Apply(xis[0] + xis[1]).qd;

@@ -17,6 +17,7 @@
 #include "io/png_io.h"
 #include "io/target_io.h"
 #include "renderer/projection.h"
+#include "sim/render.h"
 
 namespace pulsevs::renderer {
 namespace {
@@ -34,11 +35,7 @@ Eigen::Matrix3d Rot(double rx, double ry, double rz) {
 // Loads the asset as its target.yaml says (print: texture or discs), or as `print` forces.
 void LoadInto(Renderer& r, const io::TargetAsset& a,
               std::optional<io::TargetPrint> print = std::nullopt) {
-  if (print.value_or(a.print) == io::TargetPrint::kDiscs) {
-    r.LoadTarget(a.mesh_obj, DiscPrint::Of(a.target, a.ink_gray, a.paper_gray));
-  } else {
-    r.LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path), a.lod_bias);
-  }
+  sim::LoadAsset(a, &r, std::nullopt, print);
 }
 
 struct NamedPose {

@@ -151,24 +151,36 @@ TEST(RobotPlant, GantryWithTheCameraAtTheWristCentreKeepsThePulsesPerChannel) {
   EXPECT_LT(check.max_leak, 1e-12);
 }
 
+// The gantry's camera frame at its flange (X_EC = I), the base placed so that the goal C*
+// is reached with joint `joint` at `q` and the others at home.
+RobotPlantOptions PlacedAtGoal(const robot::ArmModel& model, int joint, double q) {
+  Eigen::VectorXd q_goal = model.home();
+  q_goal[joint] = q;
+  RobotPlantOptions po;
+  po.X_EC = Pose::Identity();
+  po.X_CsB = DefaultBasePlacement(model.X_BE(q_goal), po.X_EC, Pose::Identity());
+  return po;
+}
+
+// One gain-tuned run of `plant` from X0.
+control::RunResult RunGain(control::Plant* plant, const Pose& X0, double max_time_s) {
+  control::ExperimentOptions o;
+  o.modes = {control::Modulation::kGain};
+  o.max_time_s = max_time_s;
+  control::ExperimentHooks hooks;
+  hooks.plant = [plant](control::Modulation) { return plant; };
+  return control::RunExperiment(o, X0, hooks).runs[0].result;
+}
+
 TEST(RobotPlant, ARunIntoAJointLimitEndsJointLimit) {
   // The goal is placed with the gantry's x carriage 2 cm beyond its upper limit (1.2 m), the
   // start 10 cm before the goal along x: the run must stop at the limit.
   const auto model = Model("gantry-wrist");
-  Eigen::VectorXd q_goal = model->home();
-  q_goal[0] = 1.22;
-  RobotPlantOptions po;
-  po.X_EC = Pose::Identity();
-  po.X_CsB = DefaultBasePlacement(model->X_BE(q_goal), po.X_EC, Pose::Identity());
+  const RobotPlantOptions po = PlacedAtGoal(*model, 0, 1.22);
   RobotPlant plant(model, po);
   const Eigen::Vector3d x_B = po.X_CsB->rotation().col(0);  // B's x in C*
   const Pose X0(Eigen::Matrix3d::Identity(), -0.1 * x_B);
-  control::ExperimentOptions o;
-  o.modes = {control::Modulation::kGain};
-  o.max_time_s = 5.0;
-  control::ExperimentHooks hooks;
-  hooks.plant = [&](control::Modulation) { return &plant; };
-  const control::RunResult r = control::RunExperiment(o, X0, hooks).runs[0].result;
+  const control::RunResult r = RunGain(&plant, X0, 5.0);
   EXPECT_EQ(r.status, control::RunStatus::kJointLimit) << r.message;
   EXPECT_NE(r.message.find("joint 1 (x)"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("upper limit 1.2"), std::string::npos) << r.message;
@@ -182,21 +194,12 @@ TEST(RobotPlant, ARunIntoAJointLimitEndsJointLimit) {
 // goes on (the damped least squares keeps the command finite) and records how close it came.
 TEST(RobotPlant, ARunIntoTheWristSingularityEndsSingular) {
   const auto model = Model("gantry-wrist");
-  Eigen::VectorXd q_goal = model->home();
-  q_goal[4] = 0.0;
-  RobotPlantOptions po;
-  po.X_EC = Pose::Identity();
-  po.X_CsB = DefaultBasePlacement(model->X_BE(q_goal), po.X_EC, Pose::Identity());
+  RobotPlantOptions po = PlacedAtGoal(*model, 4, 0.0);
   const Pose X0 = Pose::FromTranslationThetaU({0.02, -0.01, 0.03}, {0.2, 0.1, 0.0});
-  control::ExperimentOptions o;
-  o.modes = {control::Modulation::kGain};
-  o.max_time_s = 8.0;
   auto run = [&](double singular_sigma, double* sigma_min) {
     po.singular_sigma = singular_sigma;
     RobotPlant plant(model, po);
-    control::ExperimentHooks hooks;
-    hooks.plant = [&](control::Modulation) { return &plant; };
-    const control::RunResult r = control::RunExperiment(o, X0, hooks).runs[0].result;
+    const control::RunResult r = RunGain(&plant, X0, 8.0);
     for (const auto& [k, v] : r.plant_summary) {
       EXPECT_TRUE(std::isfinite(v)) << k;
       if (k == "robot_sigma_min") *sigma_min = v;

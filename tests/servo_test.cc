@@ -213,7 +213,7 @@ TEST(Servo, RandomPulsePhaseShiftsWholePulsesPerPeriod) {
     o.pulse_phase_seed = seed;
     return RunServo(Start(), sv, sw, kPointsCs, o, &ideal, rec);
   };
-  Recorder locked, shifted, again, zero;
+  Recorder locked, shifted, again;
   run(0, &locked);
   const RunResult a = run(7, &shifted), b = run(7, &again);
   EXPECT_EQ(a.X_CsC_final.translation(), b.X_CsC_final.translation());
@@ -233,8 +233,14 @@ TEST(Servo, RandomPulsePhaseShiftsWholePulsesPerPeriod) {
     moved += same ? 0 : 1;
   }
   EXPECT_GE(moved, 15);  // 19 of 20 shifts move a pulse of 7 (or 13) ticks
-  run(0, &zero);
-  EXPECT_EQ(zero.records.back().X_CsC.translation(), locked.records.back().X_CsC.translation());
+  // Seed 0 is the phase-locked schedule: each tick's gain is the schedule's own there
+  // (the 400 ticks; the last record is the final state).
+  for (int k = 0; k < 400; ++k) {
+    const TickRecord& l = locked.records[k];
+    const double in_period = std::fmod(l.t + 0.001, sv.period());
+    EXPECT_NEAR(l.gain_v, sv.GainAt(in_period), 1e-12) << l.t;
+    EXPECT_NEAR(l.gain_w, sw.GainAt(in_period), 1e-12) << l.t;
+  }
 }
 
 // Measures the true pose turned by a fixed small rotation about the initial error's axis.

@@ -10,19 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "io/text.h"
 #include "tests/test_util.h"
 
 namespace pulsevs {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> f;
-  std::stringstream ss(line + ",");
-  for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-  return f;
-}
 
 TEST(TableVision, NoiseFreeImagesReproduceTheIdealTableAndFlagWhatCannotBeSeen) {
   const fs::path dir = test::TempDir("table_vision_test");
@@ -46,14 +40,14 @@ TEST(TableVision, NoiseFreeImagesReproduceTheIdealTableAndFlagWhatCannotBeSeen) 
                        0),
             0u)
       << line;
-  const std::vector<std::string> head = Split(line);
+  const std::vector<std::string> head = io::SplitList(line);
   auto col = [&head](const std::string& k) {
     return static_cast<std::size_t>(std::find(head.begin(), head.end(), k) - head.begin());
   };
   int rows = 0, flagged = 0, compared = 0;
   while (std::getline(in, line)) {
     ++rows;
-    const std::vector<std::string> f = Split(line);
+    const std::vector<std::string> f = io::SplitList(line);
     SCOPED_TRACE(line);
     const bool unobservable = line.find("not observable") != std::string::npos;
     if (f[0] == "60" && f[1] == "60") {  // the plate starts 85° off the optical axis

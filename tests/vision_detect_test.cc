@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "core/target.h"
-#include "io/png_io.h"
 #include "io/target_io.h"
 #include "renderer/renderer.h"
+#include "sim/render.h"
 #include "vision/detector.h"
 #include "vision/pipeline.h"
 #include "vision/pose_study.h"
@@ -38,13 +38,7 @@ class Rendered : public ::testing::Test {
   // As the asset says (paper-dots and circle-grid: the analytic disc print), or `print`.
   PlanarTarget Load(const std::string& name, std::optional<io::TargetPrint> print = std::nullopt) {
     const io::TargetAsset a = io::LoadTarget(name);
-    if (print.value_or(a.print) == io::TargetPrint::kDiscs) {
-      renderer_->LoadTarget(a.mesh_obj,
-                            renderer::DiscPrint::Of(a.target, a.ink_gray, a.paper_gray));
-    } else {
-      renderer_->LoadTarget(a.mesh_obj, io::DecodePngGray(a.texture_png, a.texture_path),
-                            a.lod_bias);
-    }
+    sim::LoadAsset(a, renderer_, std::nullopt, print);
     return a.target;
   }
   static renderer::Renderer* renderer_;

@@ -141,7 +141,9 @@ void RegisterBenchRenderCommand(CLI::App& app) {
   AddCommonOptions(c, a.get());
   AddPoseOptions(c, a.get());
   c->add_option("--frames", a->frames, "Timed frames")->capture_default_str();
-  c->add_option("--warmup", a->warmup, "Untimed frames first")->capture_default_str();
+  c->add_option("--warmup", a->warmup,
+                "Untimed frames after the first (timed alone as first_frame_ms)")
+      ->capture_default_str();
   c->callback([a] {
     std::printf("%s\n", sim::BenchRender(MakeRequest(*a, false), a->frames, a->warmup).c_str());
   });

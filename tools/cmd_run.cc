@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "control/experiment.h"
@@ -36,8 +37,8 @@ struct RunArgs {
 
 // Whole-process timing, from the launcher's main() to the outputs written.
 struct ProcessTiming {
-  double process_s = 0.0;     // launch -> every output on disk
-  double first_frame_s = -1;  // launch -> first rendered frame (vision runs), else -1
+  double process_s = 0.0;               // launch -> every output on disk
+  std::optional<double> first_frame_s;  // launch -> first rendered frame (vision runs)
   double real_time_factor = 0.0;
 };
 
@@ -81,7 +82,7 @@ void PrintSummary(const sim::RunOutcome& r, const ProcessTiming& pt, const std::
       "real-time factor %.1f for the whole process (%.2f s simulated in %.2f s from "
       "launch to outputs written",
       pt.real_time_factor, r.simulated_s, pt.process_s);
-  if (pt.first_frame_s >= 0) std::printf("; first frame at %.3f s", pt.first_frame_s);
+  if (pt.first_frame_s) std::printf("; first frame at %.3f s", *pt.first_frame_s);
   std::printf("), %.1f for the loop alone (%.2f s)\n", r.real_time_factor, r.wall_s);
   std::printf("outputs: %s/summary.json, trace_<mode>.csv%s\n", out_dir.c_str(),
               vis ? ", frames_<mode>.csv, images/ (if dumped)" : "");
@@ -144,7 +145,7 @@ void RunRun(const RunArgs& a) {
     j["real_time_factor"] = r.real_time_factor;
     j["process_time_s"] = pt.process_s;
     j["process_real_time_factor"] = pt.real_time_factor;
-    if (pt.first_frame_s >= 0) j["first_frame_after_launch_s"] = pt.first_frame_s;
+    if (pt.first_frame_s) j["first_frame_after_launch_s"] = *pt.first_frame_s;
   }
   io::WriteFileAtomic(a.out_dir + "/summary.json", j.dump(2) + "\n");
   PrintSummary(r, pt, a.out_dir);

@@ -1,5 +1,4 @@
 // pulsevs vary: a scenario over variants of its keys (sim/vary.h).
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -28,11 +27,7 @@ void Progress(const sim::Variant& v, int total) {
 void RunVaryCommand(const VaryArgs& a) {
   if (a.out_dir.empty()) throw InputError("vary: --out: expected a directory name, got ''");
   const sim::VaryStudy s = sim::LoadVaryStudy(a.study);  // every variant validated first
-  struct stat st {};
-  if (::stat(a.out_dir.c_str(), &st) == 0 && !S_ISDIR(st.st_mode)) {
-    throw InputError("vary: --out " + a.out_dir + ": exists and is not a directory (" +
-                     io::FileKind(a.out_dir) + ")");
-  }
+  io::CheckOutputDir("vary", a.out_dir);
   const sim::VaryResults r = sim::RunVary(s, ::isatty(2) ? &Progress : nullptr);
   std::filesystem::create_directories(a.out_dir);  // only now: a failed run leaves nothing
   io::WriteFileAtomic(a.out_dir + "/results.csv", r.csv);

@@ -184,6 +184,8 @@ struct TargetDetector::Impl {
   std::vector<std::uint16_t> smooth_rows;  // Denoise scratch (horizontal pass)
   std::vector<std::uint8_t> smooth;        // the smoothed frame
   std::vector<int> smooth_acc;             // one row of the vertical pass
+  std::vector<int> smooth_kernel;          // MakeSmoothKernel, at construction
+  double smooth_noise_scale = 1.0;
   // The frame's own pixel noise over that of the image measured (1: not smoothed). Each
   // centre's σ uses the frame's noise: the weighted centroid is linear in the gray levels,
   // so smoothing does not reduce its error, only the noise seen in the smoothed pixels.
@@ -204,6 +206,7 @@ struct TargetDetector::Impl {
 
   const std::uint8_t* Gray(const Image8& im);
   const std::uint8_t* Denoise(const std::uint8_t* g, int w, int h);
+  void MakeSmoothKernel();
   void Scan(const std::uint8_t* g, int w, int h, const Rect& r, std::vector<Blob>* out);
   bool Refine(const std::uint8_t* g, int w, int h, int thr, Rect box, Blob* b) const;
   bool FillDarkBlob(const std::uint8_t* g, int w, int h, int thr, const Rect& box,
@@ -248,6 +251,7 @@ TargetDetector::TargetDetector(const PlanarTarget& target, const DetectorOptions
   m.target = target;
   m.options = options;
   m.options_problem = options.Validate();
+  if (m.options_problem.empty() && options.smooth_above_sigma > 0.0) m.MakeSmoothKernel();
   m.corners = !target.features.empty() && target.features[0].kind == FeatureKind::kCorner;
   if (!target.features.empty()) {
     const auto pick = [&](auto score) {
@@ -314,16 +318,13 @@ double NoiseSigma(const std::uint8_t* g, int w, int h) {
 
 }  // namespace
 
-// A separable Gaussian of options.smooth_sigma_px (integer weights summing to 2^12, edges
-// clamped) when the frame is noisier than options.smooth_above_sigma; else g itself.
-const std::uint8_t* TargetDetector::Impl::Denoise(const std::uint8_t* g, int w, int h) {
-  noise_scale = 1.0;
-  if (options.smooth_above_sigma <= 0.0 || NoiseSigma(g, w, h) <= options.smooth_above_sigma) {
-    return g;
-  }
+// The integer weights of a Gaussian of options.smooth_sigma_px summing to 2^12, and what
+// white noise keeps of its σ² through them separably (Σk² / 2^24 per axis), once.
+void TargetDetector::Impl::MakeSmoothKernel() {
   const double s = options.smooth_sigma_px;
   const int r = static_cast<int>(std::ceil(3.0 * s));
-  std::vector<int> k(2 * r + 1);
+  std::vector<int>& k = smooth_kernel;
+  k.assign(2 * r + 1, 0);
   double total = 0.0;
   for (int i = -r; i <= r; ++i) total += std::exp(-0.5 * i * i / (s * s));
   int sum = 0;
@@ -332,10 +333,21 @@ const std::uint8_t* TargetDetector::Impl::Denoise(const std::uint8_t* g, int w, 
     sum += k[i + r];
   }
   k[r] += 4096 - sum;  // exactly 2^12
-  // White noise through the separable kernel keeps Σk² / 2^24 of its σ (per axis, squared).
   double k2 = 0.0;
   for (int ki : k) k2 += static_cast<double>(ki) * ki;
-  noise_scale = 4096.0 * 4096.0 / k2;
+  smooth_noise_scale = 4096.0 * 4096.0 / k2;
+}
+
+// A separable Gaussian of options.smooth_sigma_px (integer weights summing to 2^12, edges
+// clamped) when the frame is noisier than options.smooth_above_sigma; else g itself.
+const std::uint8_t* TargetDetector::Impl::Denoise(const std::uint8_t* g, int w, int h) {
+  noise_scale = 1.0;
+  if (options.smooth_above_sigma <= 0.0 || NoiseSigma(g, w, h) <= options.smooth_above_sigma) {
+    return g;
+  }
+  const std::vector<int>& k = smooth_kernel;
+  const int r = static_cast<int>(k.size() / 2);
+  noise_scale = smooth_noise_scale;
   const std::size_t n = static_cast<std::size_t>(w) * h;
   smooth_rows.resize(n);
   smooth.resize(n);
