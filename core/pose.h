@@ -36,6 +36,11 @@ class Pose {
   Pose() : R_(Eigen::Matrix3d::Identity()), p_(Eigen::Vector3d::Zero()) {}
   // R must be a rotation matrix (orthonormal, det +1, to 1e-9); throws InputError otherwise.
   Pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& p);
+  // For R that is a rotation by construction (a product of elementary rotations from
+  // cos/sin pairs): not checked, for hot loops such as a kinematic chain.
+  static Pose FromTrustedRotation(const Eigen::Matrix3d& R, const Eigen::Vector3d& p) {
+    return Pose(R, p, 0);
+  }
   // From a translation (m) and a rotation vector θu (rad).
   static Pose FromTranslationThetaU(const Eigen::Vector3d& p, const Eigen::Vector3d& theta_u);
   static Pose Identity() { return Pose(); }

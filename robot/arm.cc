@@ -68,9 +68,8 @@ std::string ArmOptions::Validate() const {
   if (!(friction_scale >= 0.0) || !std::isfinite(friction_scale)) {
     return "arm: friction_scale must be finite and >= 0";
   }
-  if (friction_solver.max_sweeps < 1) return "arm: friction_solver.max_sweeps must be >= 1";
-  if (!(friction_solver.tolerance > 0.0)) return "arm: friction_solver.tolerance must be > 0";
-  return "";
+  const std::string p = friction_solver.Validate();
+  return p.empty() ? p : "arm: " + p;
 }
 
 struct Arm::Impl {
@@ -185,6 +184,8 @@ const ArmStepReport& Arm::Step(const Eigen::VectorXd& qd_cmd, double dt) {
   report_.tau_friction_mean.setZero();
   report_.saturated.setConstant(false);
   report_.friction_sweeps_max = 0;
+  report_.friction_pivots_max = 0;
+  report_.friction_exact = true;
   if (report_.fault == ArmFault::kNone) {
     if (!qd_cmd.allFinite()) {
       Latch(ArmFault::kNonFinite, -1);
@@ -240,9 +241,39 @@ void Arm::StepIdeal(const Eigen::VectorXd& qd_cmd, double dt) {
 
 namespace {
 
-int BadStateWarnings(const mjData* d) {
-  return d->warning[mjWARN_BADQPOS].number + d->warning[mjWARN_BADQVEL].number +
-         d->warning[mjWARN_BADQACC].number;
+// MuJoCo's test for a diverged state (mj_checkPos/Vel/Acc): not finite, or beyond mjMAXVAL.
+bool BadState(const mjData* d, int n) {
+  for (int i = 0; i < n; ++i) {
+    for (double x : {d->qpos[i], d->qvel[i], d->qacc[i]}) {
+      if (!(std::abs(x) <= mjMAXVAL)) return true;
+    }
+  }
+  return false;
+}
+
+// The stages of mj_step1 this model needs: kinematics (joint axes and anchors), centres of
+// mass, the mass matrix M(q) with armature and its factorisation, velocities and the bias
+// c(q, q̇) by recursive Newton–Euler. Collisions, constraints, tendons, actuators, springs and
+// sensors are disabled or absent (ArmModel::Load checks).
+void PositionAndVelocityStages(const mjModel* m, mjData* d) {
+  mj_kinematics(m, d);
+  mj_comPos(m, d);
+  mj_crb(m, d);
+  mj_factorM(m, d);
+  mj_comVel(m, d);
+  mj_rne(m, d, 0, d->qfrc_bias);
+}
+
+// What mj_step2 does for it: q̈ = M⁻¹ (τ_applied − c), then MuJoCo's semi-implicit Euler
+// (mj_advance: q̇ += h q̈, q += h q̇ for hinge and slide joints), in its operation order, so
+// the state is the same to the bit.
+void AccelerateAndIntegrate(const mjModel* m, mjData* d, int n, double* scratch) {
+  for (int i = 0; i < n; ++i) scratch[i] = d->qfrc_applied[i] - d->qfrc_bias[i];
+  mj_solveM(m, d, d->qacc, scratch, 1);
+  const double h = m->opt.timestep;
+  for (int i = 0; i < n; ++i) d->qvel[i] += d->qacc[i] * h;
+  for (int i = 0; i < n; ++i) d->qpos[i] += h * d->qvel[i];
+  d->time += h;
 }
 
 }  // namespace
@@ -315,6 +346,8 @@ void Arm::FrictionForces(double h) {
       SolveFrictionStep(s.M, h, s.qd0, s.b, s.friction.data(), options_.friction_scale,
                         options_.friction_solver, &s.v, &s.tau_f, &s.stuck);
   report_.friction_sweeps_max = std::max(report_.friction_sweeps_max, sol.sweeps);
+  report_.friction_pivots_max = std::max(report_.friction_pivots_max, sol.pivots);
+  report_.friction_exact = report_.friction_exact && sol.exact;
 }
 
 // One physics step (arm.h, steps 1–4). Returns false when it latched a fault.
@@ -323,12 +356,11 @@ bool Arm::PhysicsStep(const Eigen::VectorXd& qd_cmd) {
   mjData* d = s.d;
   const int n = s.n;
   const double h = s.m->opt.timestep;
-  const int bad_before = BadStateWarnings(d);
   for (int i = 0; i < n; ++i) {
     s.q_save[i] = d->qpos[i];
     s.qd_save[i] = d->qvel[i];
   }
-  mj_step1(s.m, d);
+  PositionAndVelocityStages(s.m, d);
   Compensation();
   DriveTorques(qd_cmd, h);
   s.ext.setZero();
@@ -340,12 +372,12 @@ bool Arm::PhysicsStep(const Eigen::VectorXd& qd_cmd) {
     d->qfrc_applied[i] = s.rhs[i] + s.tau_f[i];
     finite = finite && std::isfinite(d->qfrc_applied[i]);
   }
-  if (finite) mj_step2(s.m, d);
+  if (finite) AccelerateAndIntegrate(s.m, d, n, s.x.data());
   for (int i = 0; i < n; ++i) {
     if (s.stuck[i]) d->qvel[i] = 0.0;
     finite = finite && std::isfinite(d->qpos[i]) && std::isfinite(d->qvel[i]);
   }
-  if (!finite || BadStateWarnings(d) != bad_before) {
+  if (!finite || BadState(d, n)) {
     for (int i = 0; i < n; ++i) d->qpos[i] = s.q_save[i];
     q_ = s.q_save;
     Latch(ArmFault::kNonFinite, -1);

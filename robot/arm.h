@@ -2,7 +2,8 @@
 // One run of an arm: joint state, the MuJoCo mjData, the joint drives and friction.
 //
 // Step(q̇_cmd, dt) advances dt = k·h (h the model's physics step). At every physics step:
-//  1. mj_step1: kinematics, mass matrix M(q) (armature in), bias c(q, q̇) for the state;
+//  1. MuJoCo's position and velocity stages (those of mj_step1 an unconstrained chain
+//     needs): kinematics, mass matrix M(q) (armature in) and its factorisation, bias c(q, q̇);
 //  2. drive torque per joint (DriveMode::kPi): a discrete PI on the velocity error
 //         e = q̇_cmd − q̇,  u = K_p e + I + g_i,  I ← I + K_i h e,  τ = clamp(u, ±τ_max)
 //     (the integral is frozen while saturated and the error pushes further into the limit);
@@ -10,7 +11,8 @@
 //     the whole bias c(q, q̇));
 //  3. friction (friction.h): the implicit stick/slip/Stribeck/viscous solve with the full
 //     M, added to the applied joint force;
-//  4. mj_step2: semi-implicit Euler, q̇⁺ = q̇ + h M⁻¹(τ + τ_f + τ_ext − c), q⁺ = q + h q̇⁺;
+//  4. MuJoCo's semi-implicit Euler as mj_step2 would run it, bit for bit:
+//     q̇⁺ = q̇ + h M⁻¹(τ + τ_f + τ_ext − c), q⁺ = q + h q̇⁺;
 //     a stuck joint's velocity is set to exactly 0.
 // DriveMode::kIdeal: no dynamics, q̇ = q̇_cmd exactly and q ← q + q̇_cmd dt (any dt);
 // DriveMode::kOff: no drive torque (only gravity compensation, external force, friction).
@@ -64,7 +66,9 @@ struct ArmStepReport {
   Eigen::VectorXd tau_friction_mean;  // friction torque averaged over the call
   Eigen::Array<bool, Eigen::Dynamic, 1> stuck;      // sticking at the end
   Eigen::Array<bool, Eigen::Dynamic, 1> saturated;  // torque-limited at some physics step
-  int friction_sweeps_max = 0;                      // the largest coordinate-descent sweep count
+  bool friction_exact = true;   // every friction solve of the call found its exact pattern
+  int friction_pivots_max = 0;  // the most active-set pattern changes of one solve
+  int friction_sweeps_max = 0;  // the most coordinate-descent sweeps (after the active set)
 };
 
 // An extra joint force evaluated at every physics step from the time and state (a load, a

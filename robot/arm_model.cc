@@ -100,6 +100,17 @@ void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
          "expected " + std::to_string(n) + " joints as in `joints`, the MJCF has " +
              std::to_string(m->njnt));
   }
+  // The arm's physics step runs only the stages a bare chain needs (arm.h): MuJoCo actuators,
+  // tendons and springs would be ignored there, so they are refused here.
+  if (m->nu != 0 || m->ntendon != 0) {
+    Fail(desc, "mjcf", mjcf,
+         "expected no actuators or tendons: pulsevs drives the joints itself (joints[].drive)");
+  }
+  for (int j = 0; j < m->njnt; ++j) {
+    if (m->jnt_stiffness[j] != 0.0) {
+      Fail(desc, "mjcf", mjcf, "expected no joint stiffness (springs are not modelled)");
+    }
+  }
   mj->flange_site = mj_name2id(m, mjOBJ_SITE, desc.flange_site.c_str());
   if (mj->flange_site < 0) {
     Fail(desc, "flange_site", Quoted(desc.flange_site), "expected the name of a site of the MJCF");

@@ -23,6 +23,185 @@ double FrictionParams::StribeckMagnitude(double v) const {
   return coulomb + (breakaway - coulomb) * std::exp(-r * r);
 }
 
+std::string FrictionSolveOptions::Validate() const {
+  if (max_pivots < 0) return "friction_solver.max_pivots must be >= 0";
+  if (max_sweeps < 1) return "friction_solver.max_sweeps must be >= 1";
+  if (!(tolerance > 0.0)) return "friction_solver.tolerance must be > 0";
+  return "";
+}
+
+namespace {
+
+constexpr int kMaxJoints = 32;
+
+// The friction problem of one step (friction.h): ½ vᵀA v − gᵀv + Σ μ_i |v_i|, with
+// A = M/h + diag(F_v) and g = (M/h) b.
+struct Problem {
+  int n = 0;
+  const Eigen::MatrixXd* M = nullptr;
+  double inv_h = 0.0;
+  const double* b = nullptr;
+  double mu[kMaxJoints], viscous[kMaxJoints], g[kMaxJoints];
+  double A(int i, int j) const { return (*M)(i, j) * inv_h + (i == j ? viscous[i] : 0.0); }
+};
+
+// The minimiser for a pattern (sign[i] = 0: stuck, ±1: free with that sign) into v: the
+// Cholesky solve of A_FF v_F = g_F − μ_F sign_F. False if A_FF is not positive definite
+// (it always is for a valid mass matrix).
+bool SolvePattern(const Problem& p, const int* sign, double* v) {
+  int free[kMaxJoints], k = 0;
+  for (int i = 0; i < p.n; ++i) {
+    v[i] = 0.0;
+    if (sign[i] != 0) free[k++] = i;
+  }
+  double L[kMaxJoints * kMaxJoints], y[kMaxJoints];
+  for (int r = 0; r < k; ++r) {
+    for (int c = 0; c <= r; ++c) {
+      double sum = p.A(free[r], free[c]);
+      for (int j = 0; j < c; ++j) sum -= L[r * k + j] * L[c * k + j];
+      if (r == c) {
+        if (!(sum > 0.0)) return false;
+        L[r * k + r] = std::sqrt(sum);
+      } else {
+        L[r * k + c] = sum / L[c * k + c];
+      }
+    }
+  }
+  for (int r = 0; r < k; ++r) {  // L y = rhs
+    double sum = p.g[free[r]] - p.mu[free[r]] * sign[free[r]];
+    for (int j = 0; j < r; ++j) sum -= L[r * k + j] * y[j];
+    y[r] = sum / L[r * k + r];
+  }
+  for (int r = k - 1; r >= 0; --r) {  // Lᵀ x = y
+    double sum = y[r];
+    for (int j = r + 1; j < k; ++j) sum -= L[j * k + r] * v[free[j]];
+    v[free[r]] = sum / L[r * k + r];
+  }
+  return true;
+}
+
+// The objective at x.
+double Objective(const Problem& p, const double* x) {
+  double f = 0.0;
+  for (int i = 0; i < p.n; ++i) {
+    double Ax = 0.0;
+    for (int j = 0; j < p.n; ++j) Ax += p.A(i, j) * x[j];
+    f += x[i] * (0.5 * Ax - p.g[i]) + p.mu[i] * std::abs(x[i]);
+  }
+  return f;
+}
+
+// The stuck joint whose load most exceeds what sticking holds, |(A x − g)_i| − μ_i > 0,
+// with the sign it slips in; −1 when every stuck joint is consistent.
+int WorstStuckViolation(const Problem& p, const double* x, const int* sign, int* slip_sign) {
+  int worst = -1;
+  double most = 0.0;
+  for (int i = 0; i < p.n; ++i) {
+    if (sign[i] != 0) continue;
+    double grad = -p.g[i];
+    for (int j = 0; j < p.n; ++j) grad += p.A(i, j) * x[j];
+    const double excess = std::abs(grad) - p.mu[i];
+    if (excess > most) {
+      most = excess;
+      worst = i;
+      *slip_sign = grad > 0.0 ? -1 : 1;
+    }
+  }
+  return worst;
+}
+
+// From x (consistent with sign) towards the pattern's minimiser y: the point of lowest
+// objective among y and the points where a free joint crosses zero (that joint then
+// sticks). Updates x and sign.
+void LineSearch(const Problem& p, const double* y, double* x, int* sign) {
+  double best[kMaxJoints], trial[kMaxJoints];
+  for (int i = 0; i < p.n; ++i) best[i] = y[i];
+  double best_f = Objective(p, y);
+  for (int k = 0; k < p.n; ++k) {
+    if (sign[k] == 0 || y[k] * sign[k] > 0.0) continue;
+    const double t = x[k] / (x[k] - y[k]);  // in [0, 1): x_k is of sign s_k, y_k is not
+    for (int i = 0; i < p.n; ++i) trial[i] = x[i] + t * (y[i] - x[i]);
+    trial[k] = 0.0;
+    const double f = Objective(p, trial);
+    if (f < best_f) {
+      best_f = f;
+      for (int i = 0; i < p.n; ++i) best[i] = trial[i];
+    }
+  }
+  for (int i = 0; i < p.n; ++i) {
+    x[i] = best[i];
+    sign[i] = x[i] > 0.0 ? 1 : (x[i] < 0.0 ? -1 : 0);
+  }
+}
+
+// Feature-sign search (Lee, Battle, Raina and Ng, "Efficient sparse coding algorithms",
+// NIPS 2006) from the warm start: solve the pattern; when the solution keeps the signs,
+// free the stuck joint that most violates its condition, or stop; otherwise line-search to
+// the best sign change. The objective decreases strictly, so no pattern repeats. True when
+// it found the minimiser, written into v.
+bool SolveActiveSet(const Problem& p, const Eigen::VectorXd& start, int max_pivots,
+                    Eigen::VectorXd* v, FrictionSolution* sol) {
+  int sign[kMaxJoints];
+  double x[kMaxJoints], y[kMaxJoints];
+  for (int i = 0; i < p.n; ++i) {
+    x[i] = start[i];
+    sign[i] = x[i] > 0.0 ? 1 : (x[i] < 0.0 ? -1 : 0);
+  }
+  for (sol->pivots = 0; sol->pivots <= max_pivots; ++sol->pivots) {
+    if (!SolvePattern(p, sign, y)) return false;
+    bool consistent = true;
+    for (int i = 0; i < p.n; ++i) {
+      if (!std::isfinite(y[i])) return false;
+      consistent = consistent && (sign[i] == 0 || y[i] * sign[i] > 0.0);
+    }
+    if (!consistent) {
+      LineSearch(p, y, x, sign);
+      continue;
+    }
+    for (int i = 0; i < p.n; ++i) x[i] = y[i];
+    int slip = 0;
+    const int i = WorstStuckViolation(p, x, sign, &slip);
+    if (i < 0) {
+      for (int j = 0; j < p.n; ++j) (*v)[j] = x[j];
+      return true;
+    }
+    sign[i] = slip;
+  }
+  sol->pivots = max_pivots;
+  return false;
+}
+
+// Cyclic coordinate descent from *v.
+void SolveCoordinateDescent(const Problem& p, const FrictionSolveOptions& options,
+                            Eigen::VectorXd* v, FrictionSolution* sol) {
+  const Eigen::MatrixXd& M = *p.M;
+  const int n = p.n;
+  double curvature[kMaxJoints];
+  for (int i = 0; i < n; ++i) curvature[i] = p.A(i, i);
+  for (sol->sweeps = 1; sol->sweeps <= options.max_sweeps; ++sol->sweeps) {
+    double change = 0.0;
+    for (int i = 0; i < n; ++i) {
+      // Gradient of the quadratic part at v_i = 0: r_i = Σ_{j≠i} H_ij (v_j − b_j) − H_ii b_i.
+      double r = -M(i, i) * p.b[i];
+      for (int j = 0; j < n; ++j) {
+        if (j != i) r += M(i, j) * ((*v)[j] - p.b[j]);
+      }
+      r *= p.inv_h;
+      const double excess = std::abs(r) - p.mu[i];
+      const double vi = excess > 0.0 ? -std::copysign(excess, r) / curvature[i] : 0.0;
+      change = std::max(change, std::abs(vi - (*v)[i]) / (1.0 + std::abs(vi)));
+      (*v)[i] = vi;
+    }
+    if (change <= options.tolerance) {
+      sol->converged = true;
+      break;
+    }
+  }
+  if (sol->sweeps > options.max_sweeps) sol->sweeps = options.max_sweeps;
+}
+
+}  // namespace
+
 FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eigen::VectorXd& qd,
                                    const Eigen::VectorXd& b, const FrictionParams* params,
                                    double scale, const FrictionSolveOptions& options,
@@ -30,38 +209,29 @@ FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eig
                                    Eigen::Array<bool, Eigen::Dynamic, 1>* stuck) {
   const int n = static_cast<int>(b.size());
   PULSEVS_CHECK(M.rows() == n && M.cols() == n && qd.size() == n && h > 0.0);
+  PULSEVS_CHECK(n <= kMaxJoints);
   if (v->size() != n || !v->allFinite()) *v = b;
   stuck->setConstant(n, false);
-  FrictionSolution sol;
-  // Per-joint threshold μ_i and curvature M_ii/h + F_v,i.
-  double mu[32], curvature[32];
-  PULSEVS_CHECK(n <= 32);
-  const double inv_h = 1.0 / h;
+  Problem p;
+  p.n = n;
+  p.M = &M;
+  p.inv_h = 1.0 / h;
+  p.b = b.data();
   for (int i = 0; i < n; ++i) {
-    mu[i] = scale * params[i].StribeckMagnitude(qd[i]);
-    curvature[i] = M(i, i) * inv_h + scale * params[i].viscous;
+    p.mu[i] = scale * params[i].StribeckMagnitude(qd[i]);
+    p.viscous[i] = scale * params[i].viscous;
+    double gi = 0.0;
+    for (int j = 0; j < n; ++j) gi += M(i, j) * b[j];
+    p.g[i] = gi * p.inv_h;
   }
-  for (sol.sweeps = 1; sol.sweeps <= options.max_sweeps; ++sol.sweeps) {
-    double change = 0.0;
-    for (int i = 0; i < n; ++i) {
-      // Gradient of the quadratic part at v_i = 0: r_i = Σ_{j≠i} H_ij (v_j − b_j) − H_ii b_i.
-      double r = -M(i, i) * b[i];
-      for (int j = 0; j < n; ++j) {
-        if (j != i) r += M(i, j) * ((*v)[j] - b[j]);
-      }
-      r *= inv_h;
-      const double excess = std::abs(r) - mu[i];
-      const double vi = excess > 0.0 ? -std::copysign(excess, r) / curvature[i] : 0.0;
-      change = std::max(change, std::abs(vi - (*v)[i]) / (1.0 + std::abs(vi)));
-      (*v)[i] = vi;
-    }
-    if (change <= options.tolerance) {
-      sol.converged = true;
-      break;
-    }
+  FrictionSolution sol;
+  sol.exact = options.active_set && SolveActiveSet(p, *v, options.max_pivots, v, &sol);
+  if (sol.exact) {
+    sol.converged = true;
+  } else {
+    SolveCoordinateDescent(p, options, v, &sol);
   }
-  if (sol.sweeps > options.max_sweeps) sol.sweeps = options.max_sweeps;
-  *tau_f = M * (*v - b) * inv_h;
+  *tau_f = M * (*v - b) * p.inv_h;
   for (int i = 0; i < n; ++i) (*stuck)[i] = (*v)[i] == 0.0;
   return sol;
 }

@@ -14,9 +14,18 @@
 // q̇⁺. Then q̇⁺ is the unique minimiser of the strictly convex
 //     ½ (v − b)ᵀ (M/h) (v − b) + Σ_i (μ_i |v_i| + ½ F_v,i v_i²),
 // whose optimality condition is exactly τ_f = (M/h)(q̇⁺ − b) ∈ −∂(μ|v| + ½F_v v²)(q̇⁺): the
-// implicit law above, coupled through the full mass matrix. It is solved by cyclic
-// coordinate descent (closed-form soft threshold per joint, a fixed sweep order, so the
-// result is deterministic); a joint whose minimiser is v_i = 0 sticks exactly.
+// implicit law above, coupled through the full mass matrix.
+//
+// The solve. With A = M/h + diag(F_v) and g = (M/h) b the objective is
+// ½ vᵀA v − gᵀv + Σ μ_i |v_i|. Given which joints stick (S) and the signs s of the others (F),
+// its minimiser is the linear solve A_FF v_F = g_F − μ_F ∘ s_F, v_S = 0, and it is the
+// minimiser when the pattern is consistent: sgn v_i = s_i on F and |(A v − g)_i| ≤ μ_i on S
+// (KKT). The active-set solve (feature-sign search) starts from the previous step's pattern,
+// which rarely changes between steps: then it is one Cholesky of at most n × n and one check.
+// Otherwise it frees the stuck joint that most violates its condition, or line-searches to
+// the best sign change, lowering the objective at every change; after max_pivots changes it
+// falls back to cyclic coordinate descent (closed-form soft threshold per joint, a fixed
+// sweep order). Both are deterministic; a joint whose minimiser is v_i = 0 sticks exactly.
 #include <Eigen/Core>
 #include <string>
 
@@ -33,12 +42,17 @@ struct FrictionParams {
 };
 
 struct FrictionSolveOptions {
-  int max_sweeps = 100;
+  bool active_set = true;    // false: coordinate descent only
+  int max_pivots = 24;       // active-set pattern changes before coordinate descent takes over
+  int max_sweeps = 100;      // coordinate descent
   double tolerance = 1e-13;  // on the largest velocity change of a sweep, relative to 1 + |v|
+  std::string Validate() const;
 };
 
 struct FrictionSolution {
-  int sweeps = 0;
+  bool exact = false;  // the active-set solve found the consistent pattern
+  int pivots = 0;      // its pattern changes (0: the warm start's pattern held)
+  int sweeps = 0;      // coordinate-descent sweeps (0 when the active set was exact)
   bool converged = false;
 };
 
@@ -46,9 +60,10 @@ struct FrictionSolution {
 // start-of-step velocity; b: the end-of-step velocity without friction; scale multiplies
 // every friction level (0 turns friction off). Writes q̇⁺ into v, the friction torque
 // (M/h)(q̇⁺ − b) into tau_f and whether each joint sticks (q̇⁺_i = 0) into stuck. *v on
-// entry, when it has n entries, is the sweeps' starting point (the previous step's q̇⁺: the
-// problem is strictly convex, so the solution does not depend on it, only the sweep count;
-// from one step to the next it changes little); otherwise they start from b.
+// entry, when it has n entries, is the warm start (the previous step's q̇⁺: its pattern of
+// stuck joints and signs starts the active set, its values the sweeps; the problem is
+// strictly convex, so the solution does not depend on it, only the work); otherwise both
+// start from b.
 FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eigen::VectorXd& qd,
                                    const Eigen::VectorXd& b, const FrictionParams* params,
                                    double scale, const FrictionSolveOptions& options,

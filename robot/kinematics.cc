@@ -11,17 +11,22 @@ namespace pulsevs::robot {
 const char* ToString(JointType t) { return t == JointType::kRevolute ? "revolute" : "prismatic"; }
 
 DhChain::DhChain(std::vector<DhJoint> joints, const Pose& X_B0)
-    : joints_(std::move(joints)), X_B0_(X_B0) {}
+    : joints_(std::move(joints)), X_B0_(X_B0) {
+  for (const DhJoint& j : joints_) {
+    cos_alpha_.push_back(std::cos(j.alpha));
+    sin_alpha_.push_back(std::sin(j.alpha));
+  }
+}
 
 Pose DhChain::LinkTransform(int index, double q) const {
   const DhJoint& j = joints_[index];
   const double theta = j.type == JointType::kRevolute ? j.theta + q : j.theta;
   const double d = j.type == JointType::kPrismatic ? j.d + q : j.d;
   const double ct = std::cos(theta), st = std::sin(theta);
-  const double ca = std::cos(j.alpha), sa = std::sin(j.alpha);
+  const double ca = cos_alpha_[index], sa = sin_alpha_[index];
   Eigen::Matrix3d R;
-  R << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
-  return Pose(R, Eigen::Vector3d(j.a * ct, j.a * st, d));
+  R << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;  // Rot_z(θ) Rot_x(α)
+  return Pose::FromTrustedRotation(R, Eigen::Vector3d(j.a * ct, j.a * st, d));
 }
 
 void DhChain::FkFrames(const Eigen::VectorXd& q, std::vector<Pose>* X_Bi) const {

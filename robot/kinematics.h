@@ -58,6 +58,7 @@ class DhChain {
 
  private:
   std::vector<DhJoint> joints_;
+  std::vector<double> cos_alpha_, sin_alpha_;  // per joint, fixed
   Pose X_B0_;
 };
 

@@ -184,7 +184,9 @@ TEST(RobotDrive, IdealDriveIntegratesTheCommandExactly) {
 
 TEST(RobotDrive, PiTracksAConstantVelocityAgainstFrictionAndGravity) {
   const auto model = LoadArm("ur5e");
-  Arm arm(model, ArmOptions{}, model->home());
+  ArmOptions cd;  // the same run with the coordinate-descent friction solve alone
+  cd.friction_solver.active_set = false;
+  Arm arm(model, ArmOptions{}, model->home()), arm_cd(model, cd, model->home());
   Eigen::VectorXd cmd(6);
   cmd << 0.2, -0.15, 0.1, 0.25, -0.2, 0.3;
   Eigen::VectorXd mean = Eigen::VectorXd::Zero(6);
@@ -192,9 +194,13 @@ TEST(RobotDrive, PiTracksAConstantVelocityAgainstFrictionAndGravity) {
   for (int k = 0; k < 250; ++k) {  // 0.5 s; average the last 0.1 s
     const ArmStepReport& r = arm.Step(cmd, 0.002);
     ASSERT_EQ(r.fault, ArmFault::kNone);
-    // The coupled friction solve converges well inside its sweep budget.
-    ASSERT_LT(r.friction_sweeps_max, ArmOptions{}.friction_solver.max_sweeps);
-    sweeps = std::max(sweeps, r.friction_sweeps_max);
+    // The coupled friction solve is exact at every step, within its pivot budget.
+    ASSERT_TRUE(r.friction_exact) << k;
+    ASSERT_EQ(r.friction_sweeps_max, 0);
+    const ArmStepReport& r_cd = arm_cd.Step(cmd, 0.002);
+    ASSERT_LT(r_cd.friction_sweeps_max, cd.friction_solver.max_sweeps);
+    sweeps = std::max(sweeps, r_cd.friction_sweeps_max);
+    ASSERT_LT((r.qd - r_cd.qd).cwiseAbs().maxCoeff(), 1e-9) << k;
     if (k >= 200) mean += r.qd / 50.0;
   }
   EXPECT_LT((mean - cmd).cwiseAbs().maxCoeff(), 2e-3) << mean.transpose();

@@ -15,16 +15,32 @@ namespace fs = std::filesystem;
 
 const std::string kAssets = std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/";
 
-// Writes robot.yaml (the ur5e's with `from` replaced by `to`) next to a copy of ur5e.xml.
-std::string Variant(const std::string& name, const std::string& from, const std::string& to) {
+// Copies the ur5e's robot.yaml and ur5e.xml into a folder of their own, with `from` replaced
+// by `to` in `edited` (one of the two); returns the robot.yaml.
+std::string Edited(const std::string& name, const std::string& edited, const std::string& from,
+                   const std::string& to) {
   const fs::path dir = test::TempDir("robot_model_test") / name;
   fs::create_directories(dir);
-  fs::copy_file(kAssets + "ur5e.xml", dir / "ur5e.xml", fs::copy_options::overwrite_existing);
-  std::string text = test::ReadFile(kAssets + "robot.yaml");
-  const std::size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return test::WriteFile(dir, "robot.yaml", text);
+  for (const char* file : {"robot.yaml", "ur5e.xml"}) {
+    std::string text = test::ReadFile(kAssets + file);
+    if (edited == file) {
+      const std::size_t at = text.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      if (at != std::string::npos) text.replace(at, from.size(), to);
+    }
+    test::WriteFile(dir, file, text);
+  }
+  return (dir / "robot.yaml").string();
+}
+
+// robot.yaml edited.
+std::string Variant(const std::string& name, const std::string& from, const std::string& to) {
+  return Edited(name, "robot.yaml", from, to);
+}
+
+// ur5e.xml edited.
+std::string MjcfVariant(const std::string& name, const std::string& from, const std::string& to) {
+  return Edited(name, "ur5e.xml", from, to);
 }
 
 std::string LoadError(const std::string& path) {
@@ -104,6 +120,22 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dh_differs_from_mjcf", "dh: {d: 0.0997,", "dh: {d: 0.0998,", "mjcf", "DH table"},
         BadCase{"no_site", "flange_site: flange", "flange_site: tool0", "flange_site", "'tool0'"}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
+
+// The physics step runs only a bare chain's stages (robot/arm.h): what it would silently
+// ignore is refused.
+TEST(RobotModel, MjcfActuatorsTendonsAndSpringsAreRefused) {
+  const std::string actuator =
+      MjcfVariant("mjcf_actuator", "</worldbody>",
+                  "</worldbody>\n  <actuator><position joint=\"elbow\" kp=\"100\"/></actuator>");
+  std::string e = LoadError(actuator);
+  EXPECT_NE(e.find(actuator + ": "), std::string::npos) << e;
+  EXPECT_NE(e.find("mjcf"), std::string::npos) << e;
+  EXPECT_NE(e.find("actuators"), std::string::npos) << e;
+  const std::string spring = MjcfVariant("mjcf_spring", "<joint name=\"elbow\" type=\"hinge\"",
+                                         "<joint name=\"elbow\" type=\"hinge\" stiffness=\"5\"");
+  e = LoadError(spring);
+  EXPECT_NE(e.find("stiffness"), std::string::npos) << e;
+}
 
 TEST(RobotModel, MissingFileIsAnInputError) {
   const std::string e = LoadError("/nonexistent/robot.yaml");
