@@ -41,8 +41,9 @@ struct Problem {
   const Eigen::MatrixXd* M = nullptr;
   double inv_h = 0.0;
   const double* b = nullptr;
-  double mu[kMaxJoints], viscous[kMaxJoints], g[kMaxJoints];
-  double A(int i, int j) const { return (*M)(i, j) * inv_h + (i == j ? viscous[i] : 0.0); }
+  double mu[kMaxJoints], g[kMaxJoints];
+  double a[kMaxJoints * kMaxJoints];  // A, row-major n × n
+  double A(int i, int j) const { return a[i * n + j]; }
 };
 
 // The minimiser for a pattern (sign[i] = 0: stuck, ±1: free with that sign) into v: the
@@ -219,9 +220,12 @@ FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eig
   p.b = b.data();
   for (int i = 0; i < n; ++i) {
     p.mu[i] = scale * params[i].StribeckMagnitude(qd[i]);
-    p.viscous[i] = scale * params[i].viscous;
     double gi = 0.0;
-    for (int j = 0; j < n; ++j) gi += M(i, j) * b[j];
+    for (int j = 0; j < n; ++j) {
+      gi += M(i, j) * b[j];
+      p.a[i * n + j] = M(i, j) * p.inv_h;
+    }
+    p.a[i * n + i] += scale * params[i].viscous;
     p.g[i] = gi * p.inv_h;
   }
   FrictionSolution sol;
@@ -231,8 +235,13 @@ FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eig
   } else {
     SolveCoordinateDescent(p, options, v, &sol);
   }
-  *tau_f = M * (*v - b) * p.inv_h;
-  for (int i = 0; i < n; ++i) (*stuck)[i] = (*v)[i] == 0.0;
+  tau_f->resize(n);
+  for (int i = 0; i < n; ++i) {  // (M/h)(v − b), without a temporary
+    double t = 0.0;
+    for (int j = 0; j < n; ++j) t += M(i, j) * ((*v)[j] - b[j]);
+    (*tau_f)[i] = t * p.inv_h;
+    (*stuck)[i] = (*v)[i] == 0.0;
+  }
   return sol;
 }
 

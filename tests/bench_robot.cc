@@ -63,6 +63,25 @@ void BM_Ur5ePlantTick(benchmark::State& state) {
 }
 BENCHMARK(BM_Ur5ePlantTick)->Repetitions(5)->ReportAggregatesOnly(true);
 
+// The floor of a tick: the same 4 physics steps with MuJoCo's stages alone (no drive, no
+// compensation, no friction, no Jacobian or eq. 22), the arm swinging under gravity.
+void BM_Ur5eMujocoStagesTick(benchmark::State& state) {
+  const auto model =
+      sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");
+  robot::ArmOptions o;
+  o.drive = robot::DriveMode::kOff;
+  o.gravity_compensation = robot::GravityCompensation::kNone;
+  o.friction_scale = 0.0;
+  robot::Arm arm(model, o, model->home());
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(6);
+  int k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(arm.Step(zero, 0.002).q.data());
+    if (++k % 100 == 0) arm.Reset(model->home());  // before it swings into a limit
+  }
+}
+BENCHMARK(BM_Ur5eMujocoStagesTick)->Repetitions(5)->ReportAggregatesOnly(true);
+
 void BM_Ur5eJacobian(benchmark::State& state) {
   const auto model =
       sim::LoadArmModel(std::string(PULSEVS_SOURCE_DIR) + "/assets/robots/ur5e/robot.yaml");

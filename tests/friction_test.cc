@@ -52,8 +52,7 @@ struct Solved {
 Solved Solve(const Case& c, const FrictionSolveOptions& o, Eigen::VectorXd start = {}) {
   Solved s;
   s.v = std::move(start);
-  s.sol = SolveFrictionStep(c.M, c.h, c.qd, c.b, c.params.data(), 1.0, o, &s.v, &s.tau_f,
-                            &s.stuck);
+  s.sol = SolveFrictionStep(c.M, c.h, c.qd, c.b, c.params.data(), 1.0, o, &s.v, &s.tau_f, &s.stuck);
   return s;
 }
 
@@ -160,8 +159,7 @@ TEST(FrictionStep, OneJointClosedForm) {
     c.b = Eigen::VectorXd::Constant(1, b);
     const Solved s = Solve(c, FrictionSolveOptions{});
     const double excess = std::abs(c.M(0, 0) * b / c.h) - 1.5;
-    const double expected =
-        excess > 0.0 ? std::copysign(excess, b) / (c.M(0, 0) / c.h + 0.4) : 0.0;
+    const double expected = excess > 0.0 ? std::copysign(excess, b) / (c.M(0, 0) / c.h + 0.4) : 0.0;
     EXPECT_NEAR(s.v[0], expected, 1e-15) << b;
     EXPECT_EQ(s.stuck[0], expected == 0.0) << b;
   }
