@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <ctime>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -21,24 +22,60 @@
 namespace pulsevs::tools {
 namespace {
 
-// Times the interval between successive captures: one frame of the loop.
+double MillisecondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Times the plant's part of the loop: every Advance, forwarded to the plant that carries the
+// camera (the free-flying camera or the arm).
+class TimedPlant final : public control::Plant {
+ public:
+  explicit TimedPlant(control::Plant* plant) : plant_(plant) {}
+  void Reset(const Pose& X_CsC0) override { plant_->Reset(X_CsC0); }
+  control::PlantFault Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& w,
+                              double tau) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    const control::PlantFault f = plant_->Advance(v, w, tau);
+    ms += MillisecondsSince(t0);
+    return f;
+  }
+  const Pose& X_CsC() const override { return plant_->X_CsC(); }
+  std::vector<std::string> TraceColumns() const override { return plant_->TraceColumns(); }
+  void AppendTraceValues(std::vector<double>* values) const override {
+    plant_->AppendTraceValues(values);
+  }
+  std::vector<std::pair<std::string, double>> SummaryFields() const override {
+    return plant_->SummaryFields();
+  }
+  std::string FaultMessage() const override { return plant_->FaultMessage(); }
+  double ms = 0.0;  // in Advance so far
+
+ private:
+  control::Plant* plant_;
+};
+
+// Times the interval between successive captures (one frame of the loop) and the plant's
+// share of it.
 class TimedSource final : public control::PoseSource {
  public:
-  explicit TimedSource(sim::VisionLoop* loop) : loop_(loop) {}
+  TimedSource(sim::VisionLoop* loop, const TimedPlant* plant) : loop_(loop), plant_(plant) {}
   control::Measurement Measure(double t, const Pose& X) override {
-    const auto now = std::chrono::steady_clock::now();
-    if (started_)
-      intervals_ms.push_back(std::chrono::duration<double, std::milli>(now - last_).count());
+    if (started_) {
+      intervals_ms.push_back(MillisecondsSince(last_));
+      plant_ms.push_back(plant_->ms - plant_ms_at_last_);
+    }
     started_ = true;
-    control::Measurement m = loop_->Measure(t, X);
-    last_ = now;
-    return m;
+    plant_ms_at_last_ = plant_->ms;
+    last_ = std::chrono::steady_clock::now();
+    return loop_->Measure(t, X);
   }
-  std::vector<double> intervals_ms;
+  std::vector<double> intervals_ms, plant_ms;
 
  private:
   sim::VisionLoop* loop_;
+  const TimedPlant* plant_;
   bool started_ = false;
+  double plant_ms_at_last_ = 0.0;
   std::chrono::steady_clock::time_point last_;
 };
 
@@ -61,7 +98,12 @@ void Run(const Args& a) {
   sim::VisionLoop* loop = sim::MakeVisionLoop(sc, "", &o, nullptr, &owned);
   const Pose X0 = sim::InitialPose(sc);
   o.modes = {mode};
-  TimedSource timed(loop);
+  // The timed mode's plant: the arm of the robot section or the free-flying camera.
+  std::function<control::Plant*(control::Modulation)> robot;
+  if (sc.robot) robot = sim::RobotPlantHook(*sc.robot, o.time.ts);
+  control::FreeFlyingCamera free_flying;
+  TimedPlant timed_plant(robot ? robot(mode) : &free_flying);
+  TimedSource timed(loop, &timed_plant);
   // Runs through the loop: the timed mode and, unless it is gain, the gain-tuning
   // reference with the same noise (the ideal gain run does not render).
   int loop_runs = 0;
@@ -74,7 +116,16 @@ void Run(const Args& a) {
     return m == mode ? static_cast<control::PoseSource*>(&timed) : loop;
   };
   // With a robot section the arm carries the camera, as in `pulsevs run`.
-  if (sc.robot) hooks.plant = sim::RobotPlantHook(*sc.robot, o.time.ts);
+  // The timed run gets the timed plant (in gain mode the noise-free reference that follows
+  // it gets a plant of its own).
+  bool timed_plant_given = false;
+  hooks.plant = [&](control::Modulation m) -> control::Plant* {
+    if (m == mode && !timed_plant_given) {
+      timed_plant_given = true;
+      return &timed_plant;
+    }
+    return robot ? robot(m) : nullptr;
+  };
   const double render0 = loop->render_seconds(), vision0 = loop->vision_seconds();
   const std::clock_t cpu0 = std::clock();
   control::RunExperiment(o, X0, hooks);
@@ -90,6 +141,9 @@ void Run(const Args& a) {
   j["median_ms_per_frame"] = median;
   j["p90_ms_per_frame"] = sim::Percentile(timed.intervals_ms, 0.9);
   j["real_time_factor"] = median > 0 ? o.time.tbar * 1e3 / median : 0.0;
+  // The plant's share of each timed frame (its Advance calls: the arm's physics, drives,
+  // friction and eq. 22, or the free-flying camera's exponentials).
+  j["plant_median_ms_per_frame"] = sim::Percentile(timed.plant_ms, 0.5);
   // Means over every frame of the runs through the loop (the median above is per frame of
   // the timed mode).
   j["render_ms_per_frame_mean"] = (loop->render_seconds() - render0) * per_frame;
