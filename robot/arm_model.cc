@@ -274,6 +274,25 @@ Eigen::VectorXd ArmModel::MujocoGravity(const Eigen::VectorXd& q) const {
   return g;
 }
 
+void ArmModel::MujocoStep(const Eigen::VectorXd& tau, Eigen::VectorXd* q,
+                          Eigen::VectorXd* qd) const {
+  PULSEVS_CHECK(tau.size() == dof() && q->size() == dof() && qd->size() == dof());
+  const mjModel* m = mujoco_->model;
+  mjData* d = mj_makeData(m);
+  PULSEVS_CHECK(d != nullptr);
+  for (int i = 0; i < dof(); ++i) {
+    d->qpos[mujoco_->qpos_adr[i]] = (*q)[i];
+    d->qvel[mujoco_->dof_adr[i]] = (*qd)[i];
+    d->qfrc_applied[mujoco_->dof_adr[i]] = tau[i];
+  }
+  mj_step(m, d);
+  for (int i = 0; i < dof(); ++i) {
+    (*q)[i] = d->qpos[mujoco_->qpos_adr[i]];
+    (*qd)[i] = d->qvel[mujoco_->dof_adr[i]];
+  }
+  mj_deleteData(d);
+}
+
 std::vector<LinkInertia> ArmModel::Links() const {
   const mjModel* m = mujoco_->model;
   std::vector<LinkInertia> out;

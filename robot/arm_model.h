@@ -117,6 +117,9 @@ class ArmModel {
   // Generalized gravity force g(q) (M q̈ + c(q, q̇) = τ has c(q, 0) = g(q)), from MuJoCo.
   Eigen::VectorXd MujocoGravity(const Eigen::VectorXd& q) const;
   std::vector<LinkInertia> Links() const;
+  // One physics step of MuJoCo's own mj_step from (q, q̇) under the applied joint force τ:
+  // the reference that Arm's physics step (arm.h) reproduces bit for bit.
+  void MujocoStep(const Eigen::VectorXd& tau, Eigen::VectorXd* q, Eigen::VectorXd* qd) const;
 
   const ArmModelMujoco& mujoco() const { return *mujoco_; }
 

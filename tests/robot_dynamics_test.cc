@@ -208,6 +208,41 @@ TEST(RobotDrive, PiTracksAConstantVelocityAgainstFrictionAndGravity) {
   EXPECT_FALSE(arm.last_report().stuck.any());
 }
 
+// The arm runs only the stages of MuJoCo's pipeline a bare chain needs and integrates as
+// mj_step2 does (arm.h): its trajectory is mj_step's to the bit, on both arms, under a joint
+// force that depends on the state (a PD pull towards a moving target).
+TEST(RobotDynamics, PhysicsStepIsMujocoStepBitForBit) {
+  for (const char* name : {"ur5e", "gantry-wrist"}) {
+    const auto model = LoadArm(name);
+    const int n = model->dof();
+    const Eigen::VectorXd home = model->home();
+    const auto pull = [&](double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
+                          Eigen::VectorXd* tau) {
+      const double w = 2 * M_PI * 5.0;  // 5 Hz per joint: gravity sags ~1 cm or 0.01 rad
+      for (int i = 0; i < n; ++i) {
+        const double J = model->joints()[i].reference_inertia;
+        const double target = home[i] + 0.1 * std::sin(3.0 * t + i);
+        (*tau)[i] = J * (w * w * (target - q[i]) - 1.4 * w * qd[i]);
+      }
+    };
+    ArmOptions o = Passive();
+    o.friction_scale = 0.0;
+    Arm arm(model, o, home);
+    arm.SetExternalForce(pull);
+    Eigen::VectorXd q = home, qd = Eigen::VectorXd::Zero(n), tau(n);
+    const double h = model->physics_step();
+    double t = 0.0;  // accumulated as the arm does
+    for (int k = 0; k < 2000; ++k, t += h) {
+      pull(t, q, qd, &tau);
+      model->MujocoStep(tau, &q, &qd);
+      ASSERT_EQ(arm.Step(Eigen::VectorXd::Zero(n), h).fault, ArmFault::kNone) << name << k;
+      ASSERT_EQ(arm.q(), q) << name << " step " << k;
+      ASSERT_EQ(arm.qd(), qd) << name << " step " << k;
+    }
+    EXPECT_GT((q - home).cwiseAbs().maxCoeff(), 0.03) << name;  // it did move
+  }
+}
+
 TEST(RobotDrive, GravityCompensationHoldsTheArm) {
   const auto model = LoadArm("ur5e");
   Eigen::VectorXd q0(6);
