@@ -111,6 +111,11 @@ void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
       Fail(desc, "mjcf", mjcf, "expected no joint stiffness (springs are not modelled)");
     }
   }
+  if (m->opt.density != 0.0 || m->opt.viscosity != 0.0 || m->opt.wind[0] != 0.0 ||
+      m->opt.wind[1] != 0.0 || m->opt.wind[2] != 0.0) {
+    Fail(desc, "mjcf", mjcf,
+         "expected no fluid forces (option density, viscosity and wind must be 0)");
+  }
   mj->flange_site = mj_name2id(m, mjOBJ_SITE, desc.flange_site.c_str());
   if (mj->flange_site < 0) {
     Fail(desc, "flange_site", Quoted(desc.flange_site), "expected the name of a site of the MJCF");

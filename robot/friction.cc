@@ -92,17 +92,25 @@ double Objective(const Problem& p, const double* x) {
   return f;
 }
 
-// The stuck joint whose load most exceeds what sticking holds, |(A x − g)_i| − μ_i > 0,
-// with the sign it slips in; −1 when every stuck joint is consistent.
+// Relative round-off allowed in a stuck joint's condition (that of the coordinate descent's
+// tolerance): a load within it of μ_i is held. Without it a load at the threshold to the
+// last bits is freed, solves to ±1e-18 of the wrong sign and sticks again, over and over.
+constexpr double kStickRoundOff = 1e-13;
+
+// The stuck joint whose load most exceeds what sticking holds, |(A x − g)_i| − μ_i > 0 beyond
+// round-off, with the sign it slips in; −1 when every stuck joint is consistent.
 int WorstStuckViolation(const Problem& p, const double* x, const int* sign, int* slip_sign) {
   int worst = -1;
   double most = 0.0;
   for (int i = 0; i < p.n; ++i) {
     if (sign[i] != 0) continue;
-    double grad = -p.g[i];
-    for (int j = 0; j < p.n; ++j) grad += p.A(i, j) * x[j];
+    double grad = -p.g[i], scale = std::abs(p.g[i]) + p.mu[i];
+    for (int j = 0; j < p.n; ++j) {
+      grad += p.A(i, j) * x[j];
+      scale += std::abs(p.A(i, j) * x[j]);
+    }
     const double excess = std::abs(grad) - p.mu[i];
-    if (excess > most) {
+    if (excess > kStickRoundOff * scale && excess > most) {
       most = excess;
       worst = i;
       *slip_sign = grad > 0.0 ? -1 : 1;
@@ -113,10 +121,12 @@ int WorstStuckViolation(const Problem& p, const double* x, const int* sign, int*
 
 // From x (consistent with sign) towards the pattern's minimiser y: the point of lowest
 // objective among y and the points where a free joint crosses zero (that joint then
-// sticks). Updates x and sign.
-void LineSearch(const Problem& p, const double* y, double* x, int* sign) {
+// sticks). Updates x and sign; false when no candidate is lower than x itself (round-off:
+// the search would go round in circles).
+bool LineSearch(const Problem& p, const double* y, double* x, int* sign) {
   double best[kMaxJoints], trial[kMaxJoints];
   for (int i = 0; i < p.n; ++i) best[i] = y[i];
+  const double start_f = Objective(p, x);
   double best_f = Objective(p, y);
   for (int k = 0; k < p.n; ++k) {
     if (sign[k] == 0 || y[k] * sign[k] > 0.0) continue;
@@ -129,17 +139,20 @@ void LineSearch(const Problem& p, const double* y, double* x, int* sign) {
       for (int i = 0; i < p.n; ++i) best[i] = trial[i];
     }
   }
+  if (!(best_f < start_f)) return false;
   for (int i = 0; i < p.n; ++i) {
     x[i] = best[i];
     sign[i] = x[i] > 0.0 ? 1 : (x[i] < 0.0 ? -1 : 0);
   }
+  return true;
 }
 
 // Feature-sign search (Lee, Battle, Raina and Ng, "Efficient sparse coding algorithms",
 // NIPS 2006) from the warm start: solve the pattern; when the solution keeps the signs,
 // free the stuck joint that most violates its condition, or stop; otherwise line-search to
-// the best sign change. The objective decreases strictly, so no pattern repeats. True when
-// it found the minimiser, written into v.
+// the best sign change. The objective decreases at every change (a line search that finds
+// nothing lower hands over to coordinate descent), so no pattern repeats. True when it
+// found the minimiser, written into v.
 bool SolveActiveSet(const Problem& p, const Eigen::VectorXd& start, int max_pivots,
                     Eigen::VectorXd* v, FrictionSolution* sol) {
   int sign[kMaxJoints];
@@ -156,7 +169,7 @@ bool SolveActiveSet(const Problem& p, const Eigen::VectorXd& start, int max_pivo
       consistent = consistent && (sign[i] == 0 || y[i] * sign[i] > 0.0);
     }
     if (!consistent) {
-      LineSearch(p, y, x, sign);
+      if (!LineSearch(p, y, x, sign)) return false;
       continue;
     }
     for (int i = 0; i < p.n; ++i) x[i] = y[i];

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <cmath>
 #include <random>
 
 namespace pulsevs::robot {
@@ -125,6 +126,36 @@ TEST(FrictionStep, WarmStartChangesTheWorkNotTheSolution) {
     fewer += other.sol.pivots > 0;
   }
   EXPECT_GT(fewer, 50);  // a wrong pattern does take pivots
+}
+
+// A stuck joint whose load equals its breakaway level to the last bits (the knife edge a
+// stick-slip cycle passes through): the warm start from the solution is kept as it is,
+// instead of freeing the joint to ±1e-18 and sticking it again until the pivots run out.
+TEST(FrictionStep, LoadAtTheThresholdToRoundOffStaysStuck) {
+  std::mt19937_64 rng(19);
+  int cases = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Case c = RandomCase(&rng, 6);
+    const Solved s = Solve(c, FrictionSolveOptions{});
+    for (int i = 0; i < 6; ++i) {
+      if (!s.stuck[i] || c.qd[i] != 0.0) continue;  // μ_i = breakaway for a joint at rest
+      const double load = std::abs(s.tau_f[i]);
+      for (int ulps = 1; ulps <= 4; ++ulps) {
+        Case edge = c;
+        double mu = load;
+        for (int k = 0; k < ulps; ++k) mu = std::nextafter(mu, 0.0);
+        edge.params[i].breakaway = mu;
+        edge.params[i].coulomb = std::min(edge.params[i].coulomb, mu);
+        const Solved e = Solve(edge, FrictionSolveOptions{}, s.v);
+        ASSERT_TRUE(e.sol.exact) << trial << " joint " << i << " ulps " << ulps;
+        EXPECT_LE(e.sol.pivots, 1) << trial;
+        EXPECT_LT(KktResidual(edge, e), 1e-12) << trial;
+        ++cases;
+      }
+      break;
+    }
+  }
+  EXPECT_GT(cases, 100);
 }
 
 TEST(FrictionStep, NoPivotsLeftFallsBackToCoordinateDescent) {

@@ -123,7 +123,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 // The physics step runs only a bare chain's stages (robot/arm.h): what it would silently
 // ignore is refused.
-TEST(RobotModel, MjcfActuatorsTendonsAndSpringsAreRefused) {
+TEST(RobotModel, MjcfActuatorsTendonsSpringsAndFluidAreRefused) {
   const std::string actuator =
       MjcfVariant("mjcf_actuator", "</worldbody>",
                   "</worldbody>\n  <actuator><position joint=\"elbow\" kp=\"100\"/></actuator>");
@@ -135,6 +135,10 @@ TEST(RobotModel, MjcfActuatorsTendonsAndSpringsAreRefused) {
                                          "<joint name=\"elbow\" type=\"hinge\" stiffness=\"5\"");
   e = LoadError(spring);
   EXPECT_NE(e.find("stiffness"), std::string::npos) << e;
+  const std::string fluid = MjcfVariant("mjcf_fluid", "<option integrator=\"Euler\"",
+                                        "<option viscosity=\"0.01\" integrator=\"Euler\"");
+  e = LoadError(fluid);
+  EXPECT_NE(e.find("fluid"), std::string::npos) << e;
 }
 
 TEST(RobotModel, MissingFileIsAnInputError) {
