@@ -184,7 +184,6 @@ const ArmStepReport& Arm::Step(const Eigen::VectorXd& qd_cmd, double dt) {
   report_.tau_friction_mean.setZero();
   report_.saturated.setConstant(false);
   report_.friction_sweeps_max = 0;
-  report_.friction_pivots_max = 0;
   report_.friction_exact = true;
   if (report_.fault == ArmFault::kNone) {
     if (!qd_cmd.allFinite()) {
@@ -346,7 +345,6 @@ void Arm::FrictionForces(double h) {
       SolveFrictionStep(s.M, h, s.qd0, s.b, s.friction.data(), options_.friction_scale,
                         options_.friction_solver, &s.v, &s.tau_f, &s.stuck);
   report_.friction_sweeps_max = std::max(report_.friction_sweeps_max, sol.sweeps);
-  report_.friction_pivots_max = std::max(report_.friction_pivots_max, sol.pivots);
   report_.friction_exact = report_.friction_exact && sol.exact;
 }
 
@@ -375,9 +373,8 @@ bool Arm::PhysicsStep(const Eigen::VectorXd& qd_cmd) {
   if (finite) AccelerateAndIntegrate(s.m, d, n, s.x.data());
   for (int i = 0; i < n; ++i) {
     if (s.stuck[i]) d->qvel[i] = 0.0;
-    finite = finite && std::isfinite(d->qpos[i]) && std::isfinite(d->qvel[i]);
   }
-  if (!finite || BadState(d, n)) {
+  if (!finite || BadState(d, n)) {  // BadState: any q, q̇ or q̈ not finite or beyond mjMAXVAL
     for (int i = 0; i < n; ++i) d->qpos[i] = s.q_save[i];
     q_ = s.q_save;
     Latch(ArmFault::kNonFinite, -1);

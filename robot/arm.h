@@ -67,7 +67,6 @@ struct ArmStepReport {
   Eigen::Array<bool, Eigen::Dynamic, 1> stuck;      // sticking at the end
   Eigen::Array<bool, Eigen::Dynamic, 1> saturated;  // torque-limited at some physics step
   bool friction_exact = true;   // every friction solve of the call found its exact pattern
-  int friction_pivots_max = 0;  // the most active-set pattern changes of one solve
   int friction_sweeps_max = 0;  // the most coordinate-descent sweeps (after the active set)
 };
 

@@ -225,7 +225,6 @@ FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eig
   PULSEVS_CHECK(M.rows() == n && M.cols() == n && qd.size() == n && h > 0.0);
   PULSEVS_CHECK(n <= kMaxJoints);
   if (v->size() != n || !v->allFinite()) *v = b;
-  stuck->setConstant(n, false);
   Problem p;
   p.n = n;
   p.M = &M;
@@ -249,6 +248,7 @@ FrictionSolution SolveFrictionStep(const Eigen::MatrixXd& M, double h, const Eig
     SolveCoordinateDescent(p, options, v, &sol);
   }
   tau_f->resize(n);
+  stuck->resize(n);
   for (int i = 0; i < n; ++i) {  // (M/h)(v − b), without a temporary
     double t = 0.0;
     for (int j = 0; j < n; ++j) t += M(i, j) * ((*v)[j] - b[j]);

@@ -5,6 +5,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -132,7 +134,10 @@ TEST(BackgroundPngWriter, WritesEveryImageAndReportsTheFirstFailure) {
   for (int k = 0; k < 12; ++k) {
     Image8 img;
     img.Resize(31 + k, 17, k % 2 ? 3 : 1);
-    for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = (i * 7 + k) % 251;
+    // RGB pixels are gray (R = G = B), so that reading them back as gray is exact.
+    for (std::size_t i = 0; i < img.data.size(); ++i) {
+      img.data[i] = (i / img.channels * 7 + k) % 251;
+    }
     images.push_back(img);
   }
   {
@@ -153,16 +158,19 @@ TEST(BackgroundPngWriter, WritesEveryImageAndReportsTheFirstFailure) {
     if (k == 6) continue;
     const Image8 back = ReadPngGray((dir / (std::to_string(k) + ".png")).string());
     ASSERT_EQ(back.width, images[k].width) << k;
-    if (images[k].channels == 1) {
-      EXPECT_EQ(back.data, images[k].data) << k;
+    ASSERT_EQ(back.height, images[k].height) << k;
+    std::vector<std::uint8_t> gray;
+    for (std::size_t i = 0; i < images[k].data.size(); i += images[k].channels) {
+      gray.push_back(images[k].data[i]);
     }
+    EXPECT_EQ(back.data, gray) << k;
   }
   EXPECT_EQ(ReadPngGray((dir / "last.png").string()).data, images[0].data);
   fs::remove_all(dir);
 }
 
-// A writer that is never used starts no thread and its destructor returns at once.
-TEST(BackgroundPngWriter, UnusedWriterIsFree) {
+// A writer that is never used flushes and is destroyed without a hang or an error.
+TEST(BackgroundPngWriter, UnusedWriterFlushesAndCloses) {
   BackgroundPngWriter w;
   EXPECT_NO_THROW(w.Flush());
 }
