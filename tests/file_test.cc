@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <cstdint>
-#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
