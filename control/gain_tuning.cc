@@ -25,18 +25,6 @@ std::string GainTuningOptions::Validate() const {
   return os.str();
 }
 
-const char* ToString(Quantization q) {
-  switch (q) {
-    case Quantization::kNearest:
-      return "nearest";
-    case Quantization::kFloor:
-      return "floor";
-    case Quantization::kCeil:
-      return "ceil";
-  }
-  return "?";
-}
-
 GainTuning TuneGains(double e_v0, double e_w0, const GainTuningOptions& o) {
   const std::string problem = o.Validate();
   if (!problem.empty()) throw InputError("gain tuning: " + problem);

@@ -2,20 +2,6 @@
 
 namespace pulsevs::control {
 
-const char* ToString(PlantFault f) {
-  switch (f) {
-    case PlantFault::kNone:
-      return "none";
-    case PlantFault::kJointLimit:
-      return "joint_limit";
-    case PlantFault::kSingular:
-      return "singular";
-    case PlantFault::kNonFinite:
-      return "non_finite";
-  }
-  return "?";
-}
-
 void FreeFlyingCamera::Reset(const Pose& X_CsC0) {
   X_ = X_CsC0;
   for (Cached& c : cache_) c.tau = -1.0;

@@ -18,12 +18,15 @@
 #include <vector>
 
 #include "core/pose.h"
+#include "core/enum_names.h"
 
 namespace pulsevs::control {
 
 // Why a plant stopped following the command; kNone while it follows.
 enum class PlantFault { kNone, kJointLimit, kSingular, kNonFinite };
-const char* ToString(PlantFault f);  // none|joint_limit|singular|non_finite
+constexpr auto EnumNames(PlantFault) {
+  return std::to_array<EnumName<PlantFault>>({{PlantFault::kNone, "none"}, {PlantFault::kJointLimit, "joint_limit"}, {PlantFault::kSingular, "singular"}, {PlantFault::kNonFinite, "non_finite"}});
+}
 
 class Plant {
  public:

@@ -2,46 +2,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
 
 namespace pulsevs::control {
 
-const char* ToString(Modulation m) {
-  switch (m) {
-    case Modulation::kGain:
-      return "gain";
-    case Modulation::kPwm:
-      return "pwm";
-    case Modulation::kPfm:
-      return "pfm";
-    case Modulation::kPfmGrid:
-      return "pfm-grid";
-  }
-  return "?";
-}
-
-bool ParseModulation(const std::string& s, Modulation* out) {
-  for (Modulation m :
-       {Modulation::kGain, Modulation::kPwm, Modulation::kPfm, Modulation::kPfmGrid}) {
-    if (s == ToString(m)) {
-      *out = m;
-      return true;
+std::string ModesProblem(const std::vector<Modulation>& modes) {
+  for (auto it = modes.begin(); it != modes.end(); ++it) {
+    if (std::find(modes.begin(), it, *it) != it) {
+      return std::string("duplicate mode '") + NameOf(*it) + "'";
     }
   }
-  return false;
+  return modes.empty() ? "expected at least one mode" : "";
 }
 
 std::string ParseModes(const std::vector<std::string>& names, std::vector<Modulation>* out) {
   std::vector<Modulation> modes;
   for (const std::string& name : names) {
-    Modulation m = Modulation::kGain;
+    const std::optional<Modulation> parsed = ParseEnum<Modulation>(name);
+    const Modulation m = parsed.value_or(Modulation::kGain);
     std::string problem;
     if (name.empty()) {
-      problem = "expected gain, pwm, pfm or pfm-grid, got an empty item";
-    } else if (!ParseModulation(name, &m)) {
-      problem = "expected gain, pwm, pfm or pfm-grid, got '";
+      problem = "expected " + EnumChoices<Modulation>() + ", got an empty item";
+    } else if (!parsed) {
+      problem = "expected " + EnumChoices<Modulation>() + ", got '";
       problem += name;
       problem += "'";
     } else if (std::find(modes.begin(), modes.end(), m) != modes.end()) {

@@ -10,19 +10,23 @@
 // A channel with d = 1 is on at λ all the time, whatever the mode.
 #include <string>
 #include <vector>
+#include "core/enum_names.h"
 
 namespace pulsevs::control {
 
 enum class Modulation { kGain, kPwm, kPfm, kPfmGrid };
 
-const char* ToString(Modulation m);
-// "gain", "pwm", "pfm", "pfm-grid"; false when unknown.
-bool ParseModulation(const std::string& s, Modulation* out);
+constexpr auto EnumNames(Modulation) {
+  return std::to_array<EnumName<Modulation>>({{Modulation::kGain, "gain"}, {Modulation::kPwm, "pwm"}, {Modulation::kPfm, "pfm"}, {Modulation::kPfmGrid, "pfm-grid"}});
+}
 // The one parser of mode lists (a scenario's `modes`, a study's `grid.modes`, `--modes`,
 // `--mode`): the names in order. An unknown name, an empty name (a stray comma), a mode
 // given twice or no mode at all is refused. Returns "" and sets *out, or a one-line message
 // naming the item (the caller adds the file and key or the option).
 std::string ParseModes(const std::vector<std::string>& names, std::vector<Modulation>* out);
+// "" or what is wrong with a list of modes already parsed (a mode twice, or none): the
+// rule of the scenario's `modes` setting.
+std::string ModesProblem(const std::vector<Modulation>& modes);
 
 struct Interval {
   double begin = 0.0, end = 0.0;  // seconds from the start of the period

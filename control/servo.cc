@@ -15,73 +15,6 @@
 
 namespace pulsevs::control {
 
-const char* ToString(PoseRefresh r) {
-  switch (r) {
-    case PoseRefresh::kHold:
-      return "hold";
-    case PoseRefresh::kEveryTick:
-      return "every-tick";
-    case PoseRefresh::kPredict:
-      return "predict";
-    case PoseRefresh::kPoly1:
-      return "poly1";
-    case PoseRefresh::kPoly2:
-      return "poly2";
-  }
-  return "?";
-}
-
-bool ParsePoseRefresh(const std::string& s, PoseRefresh* out) {
-  for (PoseRefresh r : {PoseRefresh::kHold, PoseRefresh::kEveryTick, PoseRefresh::kPredict,
-                        PoseRefresh::kPoly1, PoseRefresh::kPoly2}) {
-    if (s == ToString(r)) {
-      *out = r;
-      return true;
-    }
-  }
-  return false;
-}
-
-const char* ToString(LostPolicy p) {
-  switch (p) {
-    case LostPolicy::kHoldLast:
-      return "hold";
-    case LostPolicy::kPredict:
-      return "predict";
-    case LostPolicy::kStop:
-      return "stop";
-  }
-  return "?";
-}
-
-bool ParseLostPolicy(const std::string& s, LostPolicy* out) {
-  for (LostPolicy p : {LostPolicy::kHoldLast, LostPolicy::kPredict, LostPolicy::kStop}) {
-    if (s == ToString(p)) {
-      *out = p;
-      return true;
-    }
-  }
-  return false;
-}
-
-const char* ToString(RunStatus s) {
-  switch (s) {
-    case RunStatus::kConverged:
-      return "converged";
-    case RunStatus::kTimeLimit:
-      return "time_limit";
-    case RunStatus::kDiverged:
-      return "diverged";
-    case RunStatus::kFeaturesLost:
-      return "features_lost";
-    case RunStatus::kJointLimit:
-      return "joint_limit";
-    case RunStatus::kSingular:
-      return "singular";
-  }
-  return "?";
-}
-
 std::string ServoOptions::Validate() const {
   std::string p = time.Validate();
   if (!p.empty()) return p;
@@ -478,7 +411,7 @@ bool ServoLoop::AdvanceSegment(const Segment& s, double t0, bool use_cache) {
                 : fault == PlantFault::kSingular ? RunStatus::kSingular
                                                  : RunStatus::kDiverged;
     r_.message = plant_->FaultMessage();
-    if (r_.message.empty()) r_.message = std::string("plant fault: ") + ToString(fault);
+    if (r_.message.empty()) r_.message = std::string("plant fault: ") + NameOf(fault);
     return false;
   }
   if (observer_) {

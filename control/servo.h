@@ -36,18 +36,21 @@
 #include "control/schedule.h"
 #include "control/time_base.h"
 #include "core/pose.h"
+#include "core/enum_names.h"
 
 namespace pulsevs::control {
 
 enum class PoseRefresh { kHold, kEveryTick, kPredict, kPoly1, kPoly2 };
-const char* ToString(PoseRefresh r);
+constexpr auto EnumNames(PoseRefresh) {
+  return std::to_array<EnumName<PoseRefresh>>({{PoseRefresh::kHold, "hold"}, {PoseRefresh::kEveryTick, "every-tick"}, {PoseRefresh::kPredict, "predict"}, {PoseRefresh::kPoly1, "poly1"}, {PoseRefresh::kPoly2, "poly2"}});
+}
 // hold|every-tick|predict|poly1|poly2
-bool ParsePoseRefresh(const std::string& s, PoseRefresh* out);
 
 // What the loop does with an invalid measurement (features lost, PnP failure).
 enum class LostPolicy { kHoldLast, kPredict, kStop };
-const char* ToString(LostPolicy p);
-bool ParseLostPolicy(const std::string& s, LostPolicy* out);  // hold|predict|stop
+constexpr auto EnumNames(LostPolicy) {
+  return std::to_array<EnumName<LostPolicy>>({{LostPolicy::kHoldLast, "hold"}, {LostPolicy::kPredict, "predict"}, {LostPolicy::kStop, "stop"}});
+}
 
 // A timestamped estimate of the current camera in the desired camera frame.
 struct Measurement {
@@ -148,7 +151,9 @@ struct ServoOptions {
 // limit, or a singular configuration where it cannot follow the command).
 enum class RunStatus { kConverged, kTimeLimit, kDiverged, kFeaturesLost, kJointLimit, kSingular };
 // converged|time_limit|diverged|features_lost|joint_limit|singular
-const char* ToString(RunStatus s);
+constexpr auto EnumNames(RunStatus) {
+  return std::to_array<EnumName<RunStatus>>({{RunStatus::kConverged, "converged"}, {RunStatus::kTimeLimit, "time_limit"}, {RunStatus::kDiverged, "diverged"}, {RunStatus::kFeaturesLost, "features_lost"}, {RunStatus::kJointLimit, "joint_limit"}, {RunStatus::kSingular, "singular"}});
+}
 
 struct RunResult {
   RunStatus status = RunStatus::kTimeLimit;

@@ -149,16 +149,6 @@ std::string AssetsRoot() {
   return PULSEVS_ASSETS_DIR;
 }
 
-std::optional<TargetPrint> ParseTargetPrint(const std::string& name) {
-  if (name == "texture") return TargetPrint::kTexture;
-  if (name == "discs") return TargetPrint::kDiscs;
-  return std::nullopt;
-}
-
-const char* TargetPrintName(TargetPrint p) {
-  return p == TargetPrint::kDiscs ? "discs" : "texture";
-}
-
 namespace {
 
 // The target.yaml that a name (under ASSETS/targets), a folder or a YAML path designates.
@@ -201,7 +191,7 @@ TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
   }
   if (root.Has("print")) {
     const std::string print = root.GetString("print");
-    const std::optional<TargetPrint> p = ParseTargetPrint(print);
+    const std::optional<TargetPrint> p = ParseEnum<TargetPrint>(print);
     if (!p) root.Fail("print", "expected texture or discs, got '" + print + "'");
     a.print = *p;
   }

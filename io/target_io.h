@@ -24,13 +24,15 @@
 #include <string>
 
 #include "core/target.h"
+#include "core/enum_names.h"
 
 namespace pulsevs::io {
 
 enum class TargetPrint { kTexture, kDiscs };
 // "texture", "discs"; nullopt for anything else.
-std::optional<TargetPrint> ParseTargetPrint(const std::string& name);
-const char* TargetPrintName(TargetPrint p);
+constexpr auto EnumNames(TargetPrint) {
+  return std::to_array<EnumName<TargetPrint>>({{TargetPrint::kTexture, "texture"}, {TargetPrint::kDiscs, "discs"}});
+}
 
 struct TargetAsset {
   PlanarTarget target;

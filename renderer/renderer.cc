@@ -181,40 +181,15 @@ bool AnyDisplayInitialized() {
   return !g_display_users.empty();
 }
 
-EglPlatform ParseEglPlatform(const std::string& name) {
-  if (name == "auto") return EglPlatform::kAuto;
-  if (name == "surfaceless") return EglPlatform::kSurfaceless;
-  if (name == "device") return EglPlatform::kDevice;
-  throw InputError("EGL platform must be auto, surfaceless or device, got '" + name + "'");
-}
-
-const char* EglPlatformName(EglPlatform p) {
-  switch (p) {
-    case EglPlatform::kSurfaceless:
-      return "surfaceless";
-    case EglPlatform::kDevice:
-      return "device";
-    case EglPlatform::kAuto:
-      break;
-  }
-  return "auto";
+std::string ImageFormation::MsaaProblem(const int& n) {
+  if (n == 0 || n == 1 || n == 2 || n == 4 || n == 8) return "";
+  return "expected 0, 1, 2, 4 or 8 samples, got " + std::to_string(n);
 }
 
 std::string ImageFormation::Validate() const {
-  std::ostringstream os;
-  if (!(std::isfinite(blur_sigma_px) && blur_sigma_px >= 0.0 && blur_sigma_px <= 20.0)) {
-    os << "blur sigma must be in [0, 20] px, got " << blur_sigma_px;
-  } else if (!(std::isfinite(exposure) && exposure > 0.0)) {
-    os << "exposure must be finite and positive, got " << exposure;
-  } else if (!(std::isfinite(contrast) && contrast >= 0.0)) {
-    os << "contrast must be finite and >= 0, got " << contrast;
-  } else if (!(std::isfinite(noise_sigma) && noise_sigma >= 0.0)) {
-    os << "noise sigma must be finite and >= 0 gray levels, got " << noise_sigma;
-  } else if (msaa_samples != 0 && msaa_samples != 1 && msaa_samples != 2 && msaa_samples != 4 &&
-             msaa_samples != 8) {
-    os << "msaa samples must be 0, 1, 2, 4 or 8, got " << msaa_samples;
-  }
-  return os.str();
+  std::string key;
+  const std::string p = settings::Problem(*this, &key);
+  return p.empty() ? p : key + ": " + p;
 }
 
 std::string RendererOptions::Validate() const {
@@ -528,7 +503,7 @@ EglDevices ListEglDevices(const EglClient& c, EglPlatform platform,
 
 [[noreturn]] void ThrowNoDisplay(EglPlatform platform, const std::vector<std::string>& failures) {
   std::string msg = std::string("no EGL display for headless rendering (platform ") +
-                    EglPlatformName(platform) + "): ";
+                    NameOf(platform) + "): ";
   for (size_t i = 0; i < failures.size(); ++i) msg += (i ? "; " : "") + failures[i];
   msg +=
       ". Install Mesa's EGL and its software rasteriser (Debian: libegl1 libegl-mesa0 "

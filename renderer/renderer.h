@@ -29,6 +29,8 @@
 #include "core/image.h"
 #include "core/pose.h"
 #include "core/target.h"
+#include "core/enum_names.h"
+#include "core/settings.h"
 
 namespace pulsevs::renderer {
 
@@ -44,9 +46,9 @@ enum class EglPlatform {
   kSurfaceless,  // EGL_MESA_platform_surfaceless
   kDevice,       // EGL_EXT_platform_device (the usual path on NVIDIA)
 };
-// "auto", "surfaceless", "device"; throws InputError on anything else.
-EglPlatform ParseEglPlatform(const std::string& name);
-const char* EglPlatformName(EglPlatform p);
+constexpr auto EnumNames(EglPlatform) {
+  return std::to_array<EnumName<EglPlatform>>({{EglPlatform::kAuto, "auto"}, {EglPlatform::kSurfaceless, "surfaceless"}, {EglPlatform::kDevice, "device"}});
+}
 
 // True once a Renderer has initialised an EGL display in this process (displays stay
 // initialised for the life of the process). A process that forks children which render
@@ -67,7 +69,25 @@ struct ImageFormation {
   bool PostProcess() const {
     return blur_sigma_px > 0.0 || exposure != 1.0 || contrast != 1.0 || noise_sigma > 0.0;
   }
+  // "" or "<key>: <what was expected>" (the definitions below).
   std::string Validate() const;
+
+  // The image-formation keys of a scenario's `vision:` section (core/settings.h).
+  template <class Archive>
+  void Serialize(Archive* a) {
+    using settings::Setting;
+    a->Visit(Setting("noise_sigma", &noise_sigma).Min(0).Max(255).Unit("gray levels").Doc(
+        "additive Gaussian pixel noise σ; 0 = off"));
+    a->Visit(Setting("blur_sigma_px", &blur_sigma_px).Min(0).Max(20).Unit("px").Doc(
+        "Gaussian defocus blur σ; 0 = off"));
+    a->Visit(Setting("exposure", &exposure).Above(0).Max(100).Doc(
+        "brightness gain on the gray level: g' = exposure · g"));
+    a->Visit(Setting("contrast", &contrast).Min(0).Max(100).Doc(
+        "contrast about mid-gray: g'' = 127.5 + contrast · (g' − 127.5)"));
+    a->Visit(Setting("msaa", &msaa_samples).Rule(&MsaaProblem).Unit("samples").Doc(
+        "multisample anti-aliasing: 0 or 1 = off, else 2, 4 or 8"));
+  }
+  static std::string MsaaProblem(const int& samples);
   bool operator==(const ImageFormation&) const = default;
 };
 

@@ -7,63 +7,6 @@
 
 namespace pulsevs::robot {
 
-const char* ToString(DriveMode m) {
-  switch (m) {
-    case DriveMode::kPi:
-      return "pi";
-    case DriveMode::kIdeal:
-      return "ideal";
-    case DriveMode::kOff:
-      return "off";
-  }
-  return "?";
-}
-
-const char* ToString(GravityCompensation g) {
-  switch (g) {
-    case GravityCompensation::kNone:
-      return "none";
-    case GravityCompensation::kGravity:
-      return "gravity";
-    case GravityCompensation::kBias:
-      return "bias";
-  }
-  return "?";
-}
-
-const char* ToString(ArmFault f) {
-  switch (f) {
-    case ArmFault::kNone:
-      return "none";
-    case ArmFault::kJointLimit:
-      return "joint-limit";
-    case ArmFault::kNonFinite:
-      return "non-finite";
-  }
-  return "?";
-}
-
-bool ParseDriveMode(const std::string& s, DriveMode* out) {
-  for (DriveMode m : {DriveMode::kPi, DriveMode::kIdeal, DriveMode::kOff}) {
-    if (s == ToString(m)) {
-      *out = m;
-      return true;
-    }
-  }
-  return false;
-}
-
-bool ParseGravityCompensation(const std::string& s, GravityCompensation* out) {
-  for (GravityCompensation g :
-       {GravityCompensation::kNone, GravityCompensation::kGravity, GravityCompensation::kBias}) {
-    if (s == ToString(g)) {
-      *out = g;
-      return true;
-    }
-  }
-  return false;
-}
-
 std::string ArmOptions::Validate() const {
   if (!(friction_scale >= 0.0) || !std::isfinite(friction_scale)) {
     return "arm: friction_scale must be finite and >= 0";

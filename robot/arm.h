@@ -33,15 +33,18 @@
 #include "robot/arm_model.h"
 #include "robot/friction.h"
 #include "robot/kinematics.h"
+#include "core/enum_names.h"
 
 namespace pulsevs::robot {
 
 enum class DriveMode { kPi, kIdeal, kOff };
 enum class GravityCompensation { kNone, kGravity, kBias };
-const char* ToString(DriveMode m);
-const char* ToString(GravityCompensation g);
-bool ParseDriveMode(const std::string& s, DriveMode* out);                      // pi|ideal|off
-bool ParseGravityCompensation(const std::string& s, GravityCompensation* out);  // none|gravity|bias
+constexpr auto EnumNames(DriveMode) {
+  return std::to_array<EnumName<DriveMode>>({{DriveMode::kPi, "pi"}, {DriveMode::kIdeal, "ideal"}, {DriveMode::kOff, "off"}});
+}
+constexpr auto EnumNames(GravityCompensation) {
+  return std::to_array<EnumName<GravityCompensation>>({{GravityCompensation::kNone, "none"}, {GravityCompensation::kGravity, "gravity"}, {GravityCompensation::kBias, "bias"}});
+}
 
 struct ArmOptions {
   DriveMode drive = DriveMode::kPi;
@@ -52,7 +55,9 @@ struct ArmOptions {
 };
 
 enum class ArmFault { kNone, kJointLimit, kNonFinite };
-const char* ToString(ArmFault f);
+constexpr auto EnumNames(ArmFault) {
+  return std::to_array<EnumName<ArmFault>>({{ArmFault::kNone, "none"}, {ArmFault::kJointLimit, "joint_limit"}, {ArmFault::kNonFinite, "non_finite"}});
+}
 
 struct ArmStepReport {
   ArmFault fault = ArmFault::kNone;

@@ -77,9 +77,8 @@ std::string Shown(const Eigen::VectorXd& q) {
   return s + "]";
 }
 
-// Loads the MJCF and checks that its joints are the DH chain's, in order; sets the
-// armature and removes MuJoCo's own damping and friction.
-void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
+// The MJCF of `desc`, loaded by MuJoCo (the caller owns it).
+mjModel* LoadMjcfModel(const ArmDescription& desc) {
   const std::string mjcf = Quoted(desc.mjcf);
   if (!std::filesystem::is_regular_file(desc.mjcf_path)) {
     Fail(desc, "mjcf", mjcf,
@@ -93,15 +92,20 @@ void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
     while (!what.empty() && what.back() == ' ') what.pop_back();
     Fail(desc, "mjcf", mjcf, what);
   }
-  mj->model = m;
+  return m;
+}
+
+// The model is a bare chain of `desc`'s joint count: the arm's physics step runs only the
+// stages such a chain needs (arm.h), so MuJoCo actuators, tendons, springs and fluid forces,
+// which would be ignored there, are refused here.
+void CheckBareChain(const ArmDescription& desc, const mjModel* m) {
+  const std::string mjcf = Quoted(desc.mjcf);
   const int n = static_cast<int>(desc.joints.size());
   if (m->nq != n || m->nv != n || m->njnt != n) {
     Fail(desc, "mjcf", mjcf,
          "expected " + std::to_string(n) + " joints as in `joints`, the MJCF has " +
              std::to_string(m->njnt));
   }
-  // The arm's physics step runs only the stages a bare chain needs (arm.h): MuJoCo actuators,
-  // tendons and springs would be ignored there, so they are refused here.
   if (m->nu != 0 || m->ntendon != 0) {
     Fail(desc, "mjcf", mjcf,
          "expected no actuators or tendons: pulsevs drives the joints itself (joints[].drive)");
@@ -116,35 +120,50 @@ void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
     Fail(desc, "mjcf", mjcf,
          "expected no fluid forces (option density, viscosity and wind must be 0)");
   }
+}
+
+// The MuJoCo joint id of joints[i], checked to be of its type, on the link after
+// `previous_body` and at index i of the MJCF (chain order).
+int MatchJoint(const ArmDescription& desc, const mjModel* m, int i, int previous_body) {
+  const std::string mjcf = Quoted(desc.mjcf);
+  const JointSpec& js = desc.joints[i];
+  const int id = mj_name2id(m, mjOBJ_JOINT, js.name.c_str());
+  const std::string key = "joints[" + std::to_string(i) + "].name";
+  if (id < 0) Fail(desc, "mjcf", mjcf, "expected a joint named '" + js.name + "' (" + key + ")");
+  const int want = js.dh.type == JointType::kRevolute ? mjJNT_HINGE : mjJNT_SLIDE;
+  if (m->jnt_type[id] != want) {
+    Fail(desc, "mjcf", mjcf, "joint '" + js.name + "' is not a " + NameOf(js.dh.type) + " joint");
+  }
+  if (m->body_parentid[m->jnt_bodyid[id]] != previous_body) {
+    Fail(desc, "mjcf", mjcf, "joint '" + js.name + "' is not on the next link of the chain");
+  }
+  if (m->jnt_qposadr[id] != i || m->jnt_dofadr[id] != i) {
+    Fail(desc, "mjcf", mjcf,
+         "expected joint '" + js.name + "' to be joint " + std::to_string(i) +
+             " of the MJCF (chain order)");
+  }
+  return id;
+}
+
+// Loads the MJCF and checks that its joints are the DH chain's, in order; sets the
+// armature and removes MuJoCo's own damping and friction.
+void LoadMjcf(const ArmDescription& desc, ArmModelMujoco* mj) {
+  mjModel* m = LoadMjcfModel(desc);
+  mj->model = m;
+  CheckBareChain(desc, m);
   mj->flange_site = mj_name2id(m, mjOBJ_SITE, desc.flange_site.c_str());
   if (mj->flange_site < 0) {
     Fail(desc, "flange_site", Quoted(desc.flange_site), "expected the name of a site of the MJCF");
   }
   int previous_body = 0;
-  for (int i = 0; i < n; ++i) {
-    const JointSpec& js = desc.joints[i];
-    const int id = mj_name2id(m, mjOBJ_JOINT, js.name.c_str());
-    const std::string key = "joints[" + std::to_string(i) + "].name";
-    if (id < 0) Fail(desc, "mjcf", mjcf, "expected a joint named '" + js.name + "' (" + key + ")");
-    const int want = js.dh.type == JointType::kRevolute ? mjJNT_HINGE : mjJNT_SLIDE;
-    if (m->jnt_type[id] != want) {
-      Fail(desc, "mjcf", mjcf,
-           "joint '" + js.name + "' is not a " + ToString(js.dh.type) + " joint");
-    }
+  for (int i = 0; i < static_cast<int>(desc.joints.size()); ++i) {
+    const int id = MatchJoint(desc, m, i, previous_body);
     const int body = m->jnt_bodyid[id];
-    if (m->body_parentid[body] != previous_body) {
-      Fail(desc, "mjcf", mjcf, "joint '" + js.name + "' is not on the next link of the chain");
-    }
     previous_body = body;
-    if (m->jnt_qposadr[id] != i || m->jnt_dofadr[id] != i) {
-      Fail(desc, "mjcf", mjcf,
-           "expected joint '" + js.name + "' to be joint " + std::to_string(i) +
-               " of the MJCF (chain order)");
-    }
     mj->qpos_adr.push_back(m->jnt_qposadr[id]);
     mj->dof_adr.push_back(m->jnt_dofadr[id]);
     mj->body.push_back(body);
-    m->dof_armature[m->jnt_dofadr[id]] = js.armature;
+    m->dof_armature[m->jnt_dofadr[id]] = desc.joints[i].armature;
     m->dof_damping[m->jnt_dofadr[id]] = 0.0;
     m->dof_frictionloss[m->jnt_dofadr[id]] = 0.0;
   }

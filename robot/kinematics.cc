@@ -8,8 +8,6 @@
 
 namespace pulsevs::robot {
 
-const char* ToString(JointType t) { return t == JointType::kRevolute ? "revolute" : "prismatic"; }
-
 DhChain::DhChain(std::vector<DhJoint> joints, const Pose& X_B0)
     : joints_(std::move(joints)), X_B0_(X_B0) {
   for (const DhJoint& j : joints_) {

@@ -17,13 +17,16 @@
 #include <vector>
 
 #include "core/pose.h"
+#include "core/enum_names.h"
 
 namespace pulsevs::robot {
 
 using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
 enum class JointType { kRevolute, kPrismatic };
-const char* ToString(JointType t);
+constexpr auto EnumNames(JointType) {
+  return std::to_array<EnumName<JointType>>({{JointType::kRevolute, "revolute"}, {JointType::kPrismatic, "prismatic"}});
+}
 
 struct DhJoint {
   JointType type = JointType::kRevolute;

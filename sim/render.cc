@@ -154,7 +154,7 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   j["height"] = cam.height;
   j["target"] = asset.target.name;
   j["plate_fraction"] = std::abs(0.5 * area2) / (static_cast<double>(cam.width) * cam.height);
-  j["print"] = io::TargetPrintName(a.print.value_or(asset.print));
+  j["print"] = NameOf(a.print.value_or(asset.print));
   j["msaa"] = a.renderer.formation.msaa_samples;
   j["post_process"] = a.renderer.formation.PostProcess();
   j["context_ms"] = ms(t1 - t0);

@@ -9,19 +9,6 @@ namespace pulsevs::sim {
 
 using control::PlantFault;
 
-const char* ToString(JacobianRefresh r) { return r == JacobianRefresh::kTick ? "tick" : "physics"; }
-
-bool ParseJacobianRefresh(const std::string& s, JacobianRefresh* out) {
-  if (s == "tick") {
-    *out = JacobianRefresh::kTick;
-  } else if (s == "physics") {
-    *out = JacobianRefresh::kPhysics;
-  } else {
-    return false;
-  }
-  return true;
-}
-
 std::string RobotPlantOptions::Validate() const {
   if (!(ts > 0.0)) return "robot plant: ts must be > 0";
   if (!(singular_sigma >= 0.0)) return "robot plant: singular_sigma must be >= 0";

@@ -46,12 +46,14 @@
 #include "control/plant.h"
 #include "robot/arm.h"
 #include "robot/kinematics.h"
+#include "core/enum_names.h"
 
 namespace pulsevs::sim {
 
 enum class JacobianRefresh { kTick, kPhysics };
-const char* ToString(JacobianRefresh r);  // tick|physics
-bool ParseJacobianRefresh(const std::string& s, JacobianRefresh* out);
+constexpr auto EnumNames(JacobianRefresh) {
+  return std::to_array<EnumName<JacobianRefresh>>({{JacobianRefresh::kTick, "tick"}, {JacobianRefresh::kPhysics, "physics"}});
+}
 
 struct RobotPlantOptions {
   robot::ArmOptions arm;      // drive, gravity compensation, friction scale

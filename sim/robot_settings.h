@@ -1,21 +1,8 @@
 #pragma once
 // The scenario's `robot:` section: the camera is carried by an arm (sim/robot_plant.h)
-// instead of flying free. Every key is optional; unknown keys and wrong values are
-// InputErrors naming the file and key.
-//
-//   robot:
-//     model: ur5e                    # a name under assets/robots, or a robot.yaml path
-//     X_EC: [0.0, 0.05, 0.08, 0, 0, 0]   # the camera mount [tx, ty, tz, rx, ry, rz] (m, θu
-//                                    # rad); default: this offset mount (p_CE ≠ 0: ᶜV_e has
-//                                    # its skew term)
-//     camera_at_flange: false        # true: X_EC = identity (not with X_EC)
-//     base: [tx, ty, tz, rx, ry, rz] # X_C*B; default: the goal at home (robot_plant.h)
-//     physics_step: 0                # s; 0: the model's (robot.yaml)
-//     drive: {mode: pi, bandwidth_hz: 0}   # pi | ideal; bandwidth 0: robot.yaml's per joint
-//     friction_scale: 1.0            # multiplies robot.yaml's friction; 0: none
-//     jacobian_refresh: tick         # tick | physics
-//     gravity_compensation: gravity  # none | gravity | bias
-//     singular_sigma: 0.001          # σ_min(ᶜV_e ᵉJ_e) below this ends a run `singular`
+// instead of flying free. Every key is optional and defined once, in
+// RobotSection::Serialize() below (`pulsevs keys` lists them); unknown keys and wrong values
+// are InputErrors naming the file and key.
 #include <functional>
 #include <memory>
 #include <optional>
@@ -25,6 +12,7 @@
 #include "control/schedule.h"
 #include "core/pose.h"
 #include "robot/arm.h"
+#include "core/settings.h"
 #include "sim/robot_plant.h"
 
 namespace pulsevs::io {
@@ -33,32 +21,66 @@ class YamlMap;
 
 namespace pulsevs::sim {
 
-struct RobotSettings {
+struct RobotSection {
   std::string model = "ur5e";
-  std::string model_path;  // resolved robot.yaml
-  Pose X_EC = DefaultCameraMount();
+  std::string model_path;      // resolved robot.yaml (LoadRobotSection)
+  std::optional<Pose> X_EC;    // absent: DefaultCameraMount(), or the flange
   bool camera_at_flange = false;
-  std::optional<Pose> X_CsB;
-  double physics_step = 0.0;  // 0: the model's
-  robot::DriveMode drive = robot::DriveMode::kPi;
-  double bandwidth_hz = 0.0;  // 0: the model's
-  double friction_scale = 1.0;
-  JacobianRefresh jacobian_refresh = JacobianRefresh::kTick;
-  robot::GravityCompensation gravity_compensation = robot::GravityCompensation::kGravity;
-  double singular_sigma = 1e-3;
+  double physics_step = 0.0;   // s; 0: the model's
+  double bandwidth_hz = 0.0;   // every drive's; 0: the model's per joint
+  RobotPlantOptions plant;     // drive, friction, compensation, base, refresh, singular σ
 
   static Pose DefaultCameraMount();  // (I, (0, 0.05, 0.08))
+  // X_EC as the section says: given, the flange (camera_at_flange) or the default mount.
+  Pose CameraMount() const;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    using settings::Setting;
+    a->Visit(Setting("model", &model).Doc("a robot name under assets/robots, or a robot.yaml path"));
+    a->Visit(Setting("X_EC", &X_EC).Doc(
+        "the camera mount, C in the flange frame E (default [0, 0.05, 0.08, 0, 0, 0]: ᶜV_e has "
+        "its skew term)"));
+    a->Visit(Setting("camera_at_flange", &camera_at_flange).Doc("X_EC = identity (not with X_EC)"));
+    a->Visit(Setting("base", &plant.X_CsB).Doc(
+        "X_C*B, the base in C* (default: the arm's home in the middle of the motion)"));
+    a->Visit(Setting("physics_step", &physics_step).Min(0).Max(0.01).Unit("s").Doc(
+        "MuJoCo's step; 0: the model's (robot.yaml)"));
+    a->Section("drive", "the joint drives", [&](auto* s) {
+      s->Visit(Setting("mode", &plant.arm.drive).Rule(&DriveModeProblem).Doc(
+          "pi: a PI velocity loop per joint; ideal: the joints follow the command exactly"));
+      s->Visit(Setting("bandwidth_hz", &bandwidth_hz).Min(0).Max(1000).Unit("Hz").Doc(
+          "every drive's PI bandwidth; 0: robot.yaml's per joint"));
+    });
+    SerializePlant(a);
+  }
+  template <class Archive>
+  void SerializePlant(Archive* a) {
+    using settings::Setting;
+    a->Visit(Setting("friction_scale", &plant.arm.friction_scale).Min(0).Max(100).Doc(
+        "multiplies robot.yaml's friction; 0: none"));
+    a->Visit(Setting("jacobian_refresh", &plant.jacobian_refresh).Doc(
+        "ᵉJ_e evaluated every control tick or every physics step"));
+    a->Visit(Setting("gravity_compensation", &plant.arm.gravity_compensation).Doc(
+        "feed-forward of the drives: none, gravity, or the full bias (gravity + Coriolis)"));
+    a->Visit(Setting("singular_sigma", &plant.singular_sigma).Min(0).Max(1).Doc(
+        "σ_min(ᶜV_e ᵉJ_e) below this ends a run `singular`"));
+  }
+  // The scenario's drive modes: pi and ideal (off is the arm's, for tests).
+  static std::string DriveModeProblem(const robot::DriveMode& m);
 };
 
-RobotSettings LoadRobotSection(const io::YamlMap& robot_map);
+// What the definitions above cannot check, after the section is read (sim/scenario.cc): the
+// model exists (sets model_path), X_EC and camera_at_flange are not both given.
+void CheckRobotSection(const io::YamlMap& robot_map, RobotSection* s);
 
 // The arm's description with the settings' overrides (physics step, bandwidth) applied.
-robot::ArmDescription DescriptionFor(const RobotSettings& s);
+robot::ArmDescription DescriptionFor(const RobotSection& s);
 // The plant options for the settings and a control tick ts.
-RobotPlantOptions PlantOptionsFor(const RobotSettings& s, double ts);
+RobotPlantOptions PlantOptionsFor(const RobotSection& s, double ts);
 // A plant hook (control::ExperimentHooks::plant) for the settings: one ArmModel loaded now,
 // a new RobotPlant for every run, owned by the hook.
-std::function<control::Plant*(control::Modulation)> RobotPlantHook(const RobotSettings& s,
+std::function<control::Plant*(control::Modulation)> RobotPlantHook(const RobotSection& s,
                                                                    double ts);
 
 }  // namespace pulsevs::sim

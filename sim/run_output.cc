@@ -92,7 +92,7 @@ TraceSet::TraceSet(const control::ExperimentOptions& o, StatusNamer status_name,
       plant_columns_(std::move(plant_columns)) {}
 
 control::TickObserver* TraceSet::For(control::Modulation m) {
-  auto& w = writers_[control::ToString(m)];
+  auto& w = writers_[NameOf(m)];
   w = std::make_unique<TraceWriter>(points_Cs_, status_name_, plant_columns_);
   return w.get();
 }
@@ -122,18 +122,18 @@ nlohmann::ordered_json SummaryInputs(const ScenarioFile& sc, const Pose& X0) {
   in["tbar"] = o.time.tbar;
   in["lambda"] = o.lambda;
   in["e_final"] = o.e_final;
-  in["quantization"] = control::ToString(o.quantization);
+  in["quantization"] = NameOf(o.quantization);
   in["duty_v_override"] = o.duty_v;
   in["duty_w_override"] = o.duty_w;
-  in["pose_refresh"] = control::ToString(o.refresh);
+  in["pose_refresh"] = NameOf(o.refresh);
   in["latency_frames"] = o.latency_frames;
   if (o.pulse_phase_seed != 0) in["pulse_phase_seed"] = o.pulse_phase_seed;  // random phase
-  in["lost_policy"] = control::ToString(o.lost);
+  in["lost_policy"] = NameOf(o.lost);
   in["max_time_s"] = o.max_time_s;
   in["stop_on_converge"] = o.stop_on_converge;
   in["converge_threshold"] = o.ConvergeThreshold();
   nlohmann::ordered_json modes = nlohmann::ordered_json::array();
-  for (control::Modulation m : o.modes) modes.push_back(control::ToString(m));
+  for (control::Modulation m : o.modes) modes.push_back(NameOf(m));
   in["modes"] = modes;
   if (sc.robot) in["robot"] = RobotJson(*sc.robot, X0);
   nlohmann::ordered_json j;
@@ -169,7 +169,7 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
   j["final_rotation_error_rad"] = e.rotation_rad;
   // Absent when the run did not end converged (its status says how it ended): never null.
   if (m.result.convergence_time_s >= 0.0) j["convergence_time_s"] = m.result.convergence_time_s;
-  j["status"] = control::ToString(m.result.status);
+  j["status"] = NameOf(m.result.status);
   if (!m.result.message.empty()) j["status_message"] = m.result.message;
   j["frames"] = m.result.frames;
   j["frames_invalid"] = m.result.frames_invalid;
@@ -207,7 +207,7 @@ nlohmann::ordered_json PoseJson(const Pose& X) {
 nlohmann::ordered_json JointJson(const robot::JointSpec& j) {
   nlohmann::ordered_json o;
   o["name"] = j.name;
-  o["type"] = robot::ToString(j.dh.type);
+  o["type"] = NameOf(j.dh.type);
   o["limits"] = {j.dh.lower, j.dh.upper};
   o["max_speed"] = j.max_speed;
   o["max_torque"] = j.max_torque;
@@ -222,25 +222,26 @@ nlohmann::ordered_json JointJson(const robot::JointSpec& j) {
 
 }  // namespace
 
-nlohmann::ordered_json RobotJson(const RobotSettings& r, const Pose& X0) {
+nlohmann::ordered_json RobotJson(const RobotSection& r, const Pose& X0) {
   const robot::ArmDescription d = DescriptionFor(r);
   nlohmann::ordered_json j;
   j["model"] = d.name;
   j["model_file"] = r.model_path;
   j["dof"] = d.joints.size();
-  j["X_EC"] = PoseJson(r.X_EC);
+  j["X_EC"] = PoseJson(r.CameraMount());
   j["camera_at_flange"] = r.camera_at_flange;
   std::vector<robot::DhJoint> dh;
   for (const robot::JointSpec& s : d.joints) dh.push_back(s.dh);
   const Pose X_BE_home = robot::DhChain(dh, d.X_B0).Fk(d.home);
-  j["base_placement"] = r.X_CsB ? "given" : "home_mid_motion";
-  j["base_X_CsB"] = PoseJson(r.X_CsB ? *r.X_CsB : DefaultBasePlacement(X_BE_home, r.X_EC, X0));
+  const std::optional<Pose>& X_CsB = r.plant.X_CsB;
+  j["base_placement"] = X_CsB ? "given" : "home_mid_motion";
+  j["base_X_CsB"] = PoseJson(X_CsB ? *X_CsB : DefaultBasePlacement(X_BE_home, r.CameraMount(), X0));
   j["physics_step"] = d.physics_step;
-  j["drive"] = robot::ToString(r.drive);
-  j["friction_scale"] = r.friction_scale;
-  j["jacobian_refresh"] = ToString(r.jacobian_refresh);
-  j["gravity_compensation"] = robot::ToString(r.gravity_compensation);
-  j["singular_sigma"] = r.singular_sigma;
+  j["drive"] = NameOf(r.plant.arm.drive);
+  j["friction_scale"] = r.plant.arm.friction_scale;
+  j["jacobian_refresh"] = NameOf(r.plant.jacobian_refresh);
+  j["gravity_compensation"] = NameOf(r.plant.arm.gravity_compensation);
+  j["singular_sigma"] = r.plant.singular_sigma;
   nlohmann::ordered_json joints = nlohmann::ordered_json::array();
   for (const robot::JointSpec& s : d.joints) joints.push_back(JointJson(s));
   j["joints"] = joints;

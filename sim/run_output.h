@@ -65,6 +65,6 @@ nlohmann::ordered_json TuningJson(const control::GainTuning& g);
 nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates);
 // The robot as run: model, joints and their drive and friction parameters, X_EC as
 // [tx, ty, tz, rx, ry, rz], base placement, physics step, plant options.
-nlohmann::ordered_json RobotJson(const RobotSettings& r, const Pose& X0);
+nlohmann::ordered_json RobotJson(const RobotSection& r, const Pose& X0);
 
 }  // namespace pulsevs::sim

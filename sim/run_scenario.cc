@@ -1,4 +1,5 @@
 #include "sim/run_scenario.h"
+#include "sim/settings_json.h"
 
 #include <algorithm>
 #include <array>
@@ -23,7 +24,7 @@
 namespace pulsevs::sim {
 namespace {
 
-const char* FrameStatusName(int code) { return ToString(static_cast<FrameStatus>(code)); }
+const char* FrameStatusName(int code) { return NameOf(static_cast<FrameStatus>(code)); }
 
 // Prints "mode k/n  xx%" on stderr, in place.
 class Progress final : public control::TickObserver {
@@ -94,7 +95,7 @@ class ChannelConvergence final : public control::TickObserver {
 // run, and the per-channel convergence of each mode's run.
 class RobotRig {
  public:
-  RobotRig(const RobotSettings& s, const control::ExperimentOptions& o)
+  RobotRig(const RobotSection& s, const control::ExperimentOptions& o)
       : model_(robot::ArmModel::Load(DescriptionFor(s))),
         options_(PlantOptionsFor(s, o.time.ts)),
         threshold_(o.ConvergeThreshold()) {
@@ -110,7 +111,7 @@ class RobotRig {
   // An observer for mode m that records its channels' convergence and forwards to inner.
   control::TickObserver* Track(std::map<std::string, std::unique_ptr<ChannelConvergence>>* by_mode,
                                control::Modulation m, control::TickObserver* inner) const {
-    auto& c = (*by_mode)[control::ToString(m)];
+    auto& c = (*by_mode)[NameOf(m)];
     c = std::make_unique<ChannelConvergence>(inner, threshold_);
     return c.get();
   }
@@ -137,7 +138,7 @@ void AddRatio(const char* name, double robot, double free_flying,
 void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& robot_channels,
                    const ChannelsByMode& ff_channels, control::ExperimentResult* robot) {
   for (control::ModeRun& m : robot->runs) {
-    const std::string mode = control::ToString(m.mode);
+    const std::string mode = NameOf(m.mode);
     const control::ModeRun* f = ff.Find(m.mode);
     auto& fields = m.result.plant_summary;
     const ChannelConvergence* rc =
@@ -186,7 +187,7 @@ control::ExperimentResult RunFreeFlying(const ScenarioFile& sc, const Pose& X0, 
   control::ExperimentHooks hooks;
   if (loop) {
     hooks.source = [&](control::Modulation m) -> control::PoseSource* {
-      loop->Reset(sc.vision->seed, control::ToString(m));
+      loop->Reset(sc.vision->loop.seed, NameOf(m));
       return loop;
     };
   }
@@ -214,29 +215,19 @@ std::string ResolveCameraPath(const std::string& s) {
 VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
                            control::ExperimentOptions* o, VisionLoopCache* cache,
                            std::unique_ptr<VisionLoop>* owned) {
-  const VisionSettings& vs = *sc.vision;
+  const VisionSection& vs = *sc.vision;
   const io::TargetAsset ta = io::LoadTarget(vs.target);
   const std::string camera_path = ResolveCameraPath(vs.camera);
   const PinholeCamera cam = io::LoadCamera(camera_path);
   o->points_T = ta.target.Points();
-  VisionLoopOptions lo;
-  lo.formation.noise_sigma = vs.noise_sigma;
-  lo.formation.blur_sigma_px = vs.blur_sigma_px;
-  lo.formation.exposure = vs.exposure;
-  lo.formation.contrast = vs.contrast;
-  lo.formation.msaa_samples = vs.msaa;
-  lo.drop_probability = vs.drop_probability;
-  lo.seed = vs.seed;
-  lo.dump_images_every = vs.dump_images_every;
+  VisionLoopOptions lo = vs.loop;
   lo.dump_dir = out_dir + "/images";
-  lo.occlude_feature = vs.occlude_feature;
-  lo.occlude_from_s = vs.occlude_from_s;
   renderer::RendererOptions ro;
-  ro.platform = renderer::ParseEglPlatform(vs.egl_platform);
+  ro.platform = vs.egl_platform;
   ro.background_gray = 0;
   // MSAA is a property of the framebuffer, so it is part of the key.
-  const std::string key =
-      ta.yaml_path + "|" + camera_path + "|" + vs.egl_platform + "|" + std::to_string(vs.msaa);
+  const std::string key = ta.yaml_path + "|" + camera_path + "|" + NameOf(vs.egl_platform) + "|" +
+                          std::to_string(vs.loop.formation.msaa_samples);
   if (cache && cache->loop && cache->key == key) {
     cache->loop->Configure(lo, o->X_CsT());
     return cache->loop.get();
@@ -287,10 +278,10 @@ RunOutcome RunScenario(const RunRequest& req) {
   if (loop) {
     hooks.source = [&](control::Modulation m) -> control::PoseSource* {
       keep_frames();
-      current = control::ToString(m);
+      current = NameOf(m);
       // The same seed for every mode: the modulated runs and the gain-tuning run see the
       // same noise and drop sequences.
-      loop->Reset(sc.vision->seed, current);
+      loop->Reset(sc.vision->loop.seed, current);
       return loop;
     };
   }
@@ -303,7 +294,7 @@ RunOutcome RunScenario(const RunRequest& req) {
       control::TickObserver* inner = req.traces ? out.traces->For(m) : nullptr;
       if (rig) inner = rig->Track(&robot_channels, m, inner);
       if (!req.progress) return inner;
-      bars.push_back(std::make_unique<Progress>(inner, control::ToString(m), expected_ticks));
+      bars.push_back(std::make_unique<Progress>(inner, NameOf(m), expected_ticks));
       return bars.back().get();
     };
   }
@@ -350,7 +341,7 @@ void RunOutcome::WriteFiles(const std::string& dir) const {
     for (const FrameRecord& f : frames_of_mode) {
       csv += std::to_string(f.index);
       field(io::Num(f.t));
-      field(ToString(f.status));
+      field(NameOf(f.status));
       field(f.in_view ? "1" : "0");
       field(std::to_string(f.features_detected));
       // (io::CsvField: an empty cell where a frame has no finite value, never "null".)
@@ -368,22 +359,8 @@ void RunOutcome::WriteFiles(const std::string& dir) const {
   }
 }
 
-nlohmann::ordered_json VisionJson(const VisionSettings& v, const std::string& gl_renderer) {
-  nlohmann::ordered_json j;
-  j["target"] = v.target;
-  j["camera"] = v.camera;
-  j["noise_sigma"] = v.noise_sigma;
-  j["blur_sigma_px"] = v.blur_sigma_px;
-  j["exposure"] = v.exposure;
-  j["contrast"] = v.contrast;
-  j["msaa"] = v.msaa;
-  j["drop_probability"] = v.drop_probability;
-  j["seed"] = v.seed;
-  j["dump_images_every"] = v.dump_images_every;
-  j["egl_platform"] = v.egl_platform;
-  if (v.occlude_feature >= 0) {
-    j["occlude"] = {{"feature", v.occlude_feature}, {"from_s", v.occlude_from_s}};
-  }
+nlohmann::ordered_json VisionJson(const VisionSection& v, const std::string& gl_renderer) {
+  nlohmann::ordered_json j = SettingsJson(v);
   j["gl_renderer"] = gl_renderer;
   return j;
 }

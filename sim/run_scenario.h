@@ -69,6 +69,6 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
                            control::ExperimentOptions* options, VisionLoopCache* cache,
                            std::unique_ptr<VisionLoop>* owned);
 
-nlohmann::ordered_json VisionJson(const VisionSettings& v, const std::string& gl_renderer);
+nlohmann::ordered_json VisionJson(const VisionSection& v, const std::string& gl_renderer);
 
 }  // namespace pulsevs::sim

@@ -1,41 +1,19 @@
 #pragma once
-// Scenario files (YAML): every parameter of the paper scenario, overridable. Unknown
-// keys, wrong types and out-of-range values are InputErrors naming file, key and value.
+// Scenario files (YAML): every parameter of the paper scenario, overridable. Each key is
+// defined once, in the Serialize() of the options that use it (core/settings.h): its type,
+// default, bounds, unit and meaning. `pulsevs keys` lists them all (docs/scenario-keys.md).
+// Unknown keys, wrong types and out-of-range values are InputErrors naming file, key, value
+// and what was expected.
 //
 //   name: paper
-//   target: {side_m: 0.1}              # the 4-point square of the paper
-//   desired_depth_m: 0.5               # D: X_C*T = (I, (0, 0, D))
 //   initial: {paper_case: [10, 60, 180]}   # or {pose: [tx, ty, tz, rx, ry, rz]} (X_C*C0)
 //        # absent: `pulsevs run` needs --case; elsewhere the paper case (10, 10, 180)
-//        # (InitialPose below)
 //   time: {ts: 0.002, tbar: 0.040}
-//   control:
-//     lambda: 1.0
-//     e_final: 1.0e-3
-//     quantization: nearest            # nearest | floor | ceil
-//     duty_v: 0                        # 0 = tuned; else a multiple of ts/tbar in (0, 1]
-//     duty_w: 0
-//     pose_refresh: hold               # hold | every-tick | predict | poly1 | poly2
-//     latency_frames: 0
-//     pulse_phase_seed: 0              # 0: pulses locked to the frames; N: random phase
-//     lost_policy: hold                # hold | predict | stop
-//   run: {max_time_s: 0, stop_on_converge: false, converge_threshold: 0}
-//        # max_time_s 0 = exactly the paper's N ticks; converge_threshold 0 = 2 e_final
-//   modes: [gain, pwm, pfm]            # gain | pwm | pfm | pfm-grid, each at most once
-//   vision:                            # optional: close the loop through rendered images
-//                                      # (bounds: ValidateVision below)
-//     target: paper-dots               # a name under assets/targets or a folder
-//     camera: default-640x480          # a name under assets/cameras or a YAML path
-//     noise_sigma: 0.0                 # additive Gaussian pixel noise, gray levels
-//     blur_sigma_px: 0.0               # defocus blur
-//     exposure: 1.0
-//     contrast: 1.0
-//     msaa: 0
-//     drop_probability: 0.0            # each frame dropped independently
-//     seed: 1                          # noise and drops
-//     dump_images_every: 0             # frames; 0 = no image dumps
-//     egl_platform: auto               # auto | surfaceless | device
-//     occlude: {feature: 2, from_s: 1.0}   # optional: cover feature 2 from t = 1 s on
+//   control: {lambda: 1.0, pose_refresh: hold, ...}    # control::ExperimentOptions
+//   run: {max_time_s: 0}
+//   modes: [gain, pwm, pfm]
+//   vision: {target: paper-dots, noise_sigma: 2, ...}  # optional: through rendered images
+//   robot: {model: ur5e, ...}                          # optional: an arm carries the camera
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -44,21 +22,33 @@
 
 #include "control/experiment.h"
 #include "core/pose.h"
+#include "core/settings.h"
+#include "renderer/renderer.h"
 #include "sim/robot_settings.h"
+#include "sim/vision_loop.h"
 
 namespace pulsevs::sim {
 
-struct VisionSettings {
+// A scenario's `vision:` section: the target and camera, the EGL platform, and the loop's
+// own options (image formation, drops, seed, dumps, occluder), every key defined once in
+// Serialize() here and in the options it holds (VisionLoopOptions, ImageFormation).
+struct VisionSection {
   std::string target = "paper-dots";
   std::string camera = "default-640x480";
-  double noise_sigma = 0.0, blur_sigma_px = 0.0, exposure = 1.0, contrast = 1.0;
-  int msaa = 0;
-  double drop_probability = 0.0;
-  std::uint64_t seed = 1;
-  int dump_images_every = 0;
-  std::string egl_platform = "auto";
-  int occlude_feature = -1;  // vision.occlude: {feature: K, from_s: T}
-  double occlude_from_s = 0.0;
+  renderer::EglPlatform egl_platform = renderer::EglPlatform::kAuto;
+  VisionLoopOptions loop;
+
+  template <class Archive>
+  void Serialize(Archive* a) {
+    using settings::Setting;
+    a->Visit(Setting("target", &target).Doc("a target name under assets/targets, or a folder"));
+    a->Visit(Setting("camera", &camera).Doc("a camera name under assets/cameras, or a YAML path"));
+    loop.formation.Serialize(a);
+    loop.SerializeFrames(a);
+    a->Visit(Setting("egl_platform", &egl_platform).Doc(
+        "EGL platform: auto (a GPU device if any, else Mesa), surfaceless, device"));
+    loop.SerializeOcclusion(a);
+  }
 };
 
 struct ScenarioFile {
@@ -68,8 +58,41 @@ struct ScenarioFile {
   // The initial pose X_C*C0, when the file gives one (a paper case or an explicit pose).
   std::optional<control::PaperCase> paper_case;
   std::optional<Pose> initial_pose;
-  std::optional<VisionSettings> vision;  // absent: the ideal pose
-  std::optional<RobotSettings> robot;    // absent: the free-flying camera (robot_settings.h)
+  std::optional<VisionSection> vision;  // absent: the ideal pose
+  std::optional<RobotSection> robot;    // absent: the free-flying camera (robot_settings.h)
+
+  // Every key of a scenario file, in the file's order (the optional sections' keys with
+  // their defaults when absent). Cross-field rules are LoadScenario's.
+  template <class Archive>
+  void Serialize(Archive* a) {
+    a->Visit(settings::Setting("name", &name).Doc("the scenario's name, echoed in summary.json"));
+    options.Serialize(a);
+    SerializeInitial(a);
+    SerializeOptionalSections(a);
+  }
+  // initial: exactly one of paper_case and pose (LoadScenario checks that).
+  template <class Archive>
+  void SerializeInitial(Archive* a) {
+    using settings::Setting;
+    std::vector<double> angles;
+    if (paper_case) angles = {paper_case->phi_xf_deg, paper_case->phi_yf_deg, paper_case->phi_z_deg};
+    a->Section("initial", "the initial pose X_C*C0 (absent: the paper case (10, 10, 180))",
+               [&](auto* s) {
+                 s->Visit(Setting("paper_case", &angles).Count(3).Min(-360).Max(360).Unit("deg")
+                              .Expect("3 angles [phi_xf, phi_yf, phi_z] in [-360, 360] deg")
+                              .Doc("the paper's initial pose (φ_XF, φ_YF, φ_Z)"));
+                 s->Visit(Setting("pose", &initial_pose).Doc(
+                     "an explicit X_C*C0 [tx, ty, tz, rx, ry, rz] (m, θu rad)"));
+               });
+    paper_case.reset();
+    if (angles.size() == 3) paper_case = control::PaperCase{angles[0], angles[1], angles[2]};
+  }
+  template <class Archive>
+  void SerializeOptionalSections(Archive* a) {
+    a->Optional("vision", "close the loop through rendered images (absent: the ideal pose)",
+                &vision);
+    a->Optional("robot", "an arm carries the camera (absent: the free-flying camera)", &robot);
+  }
 };
 
 // The paper scenario with its defaults (identical to assets/scenarios/paper.yaml).
@@ -82,16 +105,11 @@ ScenarioFile LoadScenario(const std::string& path);
 ScenarioFile LoadScenario(const std::string& path,
                           const std::vector<std::pair<std::string, std::string>>& overrides);
 
-// The one check of every vision and image-formation setting, used by LoadScenario and for
-// each grid point of a study. The bounds are those of the renderer's
-// ImageFormation::Validate() and of VisionLoopOptions::Validate() (each setting is checked
-// on otherwise default options, so that a problem has one key), plus the EGL platform name
-// (renderer::ParseEglPlatform) and sim's own sanity limits where those have none: noise σ
-// at most 255 gray levels, exposure and contrast at most 100. Returns "" or what was
-// expected with the value; *key (if given) is then the setting's key under `vision:`
-// ("exposure", "occlude.from_s"). That the target and camera exist is checked where they
-// are loaded.
-std::string ValidateVision(const VisionSettings& v, std::string* key = nullptr);
+// The bounds check of a vision section (the definitions of VisionSection::Serialize):
+// "" or what was expected with the value; *key (if given) is then the setting's key under
+// `vision:` ("exposure", "occlude.from_s"). That the target and camera exist is checked where
+// they are loaded.
+std::string ValidateVision(const VisionSection& v, std::string* key = nullptr);
 
 // The initial pose X_C*C0 of a run: the paper case's (control::PaperInitialPose at the
 // scenario's desired depth), else the explicit pose, else the default paper case

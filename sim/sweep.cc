@@ -146,9 +146,9 @@ std::string RowsFor(const GridPoint& p, const RunOutcome& r) {
       row += v;
     };
     add(CaseFields(p));
-    add(control::ToString(m.mode));
+    add(NameOf(m.mode));
     add(ImageFields(p));
-    add(control::ToString(m.result.status));
+    add(NameOf(m.result.status));
     add(std::to_string(m.result.ticks));
     add(std::to_string(m.result.frames));
     add(std::to_string(m.result.frames_invalid));
@@ -244,7 +244,7 @@ std::string ManifestText(const Study& s, const std::vector<GridPoint>& grid) {
   std::string modes;
   for (control::Modulation m : s.modes) {
     if (!modes.empty()) modes += ',';
-    modes += control::ToString(m);
+    modes += NameOf(m);
   }
   j["modes"] = modes;
   j["columns"] = SweepCsvHeader().substr(0, SweepCsvHeader().size() - 1);
@@ -385,9 +385,9 @@ void ParseGrid(const io::YamlMap& g, Study* s) {
                       " has no vision section (image noise, blur, drops and seeds need one)");
     }
   }
-  const VisionSettings vdef = vision ? *s->base.vision : VisionSettings{};
-  s->noise_sigma = NumberAxis(g, "noise_sigma", vdef.noise_sigma);
-  s->blur_sigma_px = NumberAxis(g, "blur_sigma_px", vdef.blur_sigma_px);
+  const VisionLoopOptions vdef = vision ? s->base.vision->loop : VisionLoopOptions{};
+  s->noise_sigma = NumberAxis(g, "noise_sigma", vdef.formation.noise_sigma);
+  s->blur_sigma_px = NumberAxis(g, "blur_sigma_px", vdef.formation.blur_sigma_px);
   s->drop_probability = NumberAxis(g, "drop_probability", vdef.drop_probability);
   s->latency_frames = LatencyAxis(g, s->base.options.latency_frames);
   s->seeds = ParseSeeds(g, vdef.seed);
@@ -466,7 +466,7 @@ void AddInput(Study* s, const std::string& role, const std::string& path,
 // The target and camera that every run loads, checked as the runs would (the renderer's
 // refusal of lens distortion, the occluded feature, the texture decoded once), and hashed.
 void CheckVisionAssets(Study* s) {
-  const VisionSettings& v = *s->base.vision;
+  const VisionSection& v = *s->base.vision;
   io::TargetAsset ta;
   PinholeCamera cam;
   const std::string camera_path = ResolveCameraPath(v.camera);
@@ -489,10 +489,10 @@ void CheckVisionAssets(Study* s) {
                    "use an undistorted camera (all coefficients 0 or distortion_model none)");
   }
   const int nfeat = static_cast<int>(ta.target.features.size());
-  if (v.occlude_feature >= nfeat) {
+  if (v.loop.occlude_feature >= nfeat) {
     FailVision(*s, "occlude.feature",
                "expected a feature index of target '" + ta.target.name + "' (0 to " +
-                   std::to_string(nfeat - 1) + "), got " + std::to_string(v.occlude_feature));
+                   std::to_string(nfeat - 1) + "), got " + std::to_string(v.loop.occlude_feature));
   }
   AddInput(s, "target", ta.yaml_path);
   AddInput(s, "mesh", ta.mesh_path, &ta.mesh_obj);
@@ -654,7 +654,7 @@ std::string RowsProblem(const Study& s, const GridPoint& p, const std::string& t
     }
     std::string prefix = RunId(p.index) + ",";
     prefix += CaseFields(p) + ",";
-    prefix += control::ToString(s.modes[i]);
+    prefix += NameOf(s.modes[i]);
     prefix += "," + ImageFields(p) + ",";
     if (!lines[i].starts_with(prefix)) return where + "not grid point " + GridLine(p);
     bool ok = IsWord(f[10]);
@@ -982,11 +982,12 @@ ScenarioFile ScenarioFor(const Study& s, const GridPoint& p) {
   sc.options.latency_frames = p.latency_frames;
   if (s.max_time_s) sc.options.max_time_s = *s.max_time_s;
   if (sc.vision) {
-    sc.vision->noise_sigma = p.noise_sigma;
-    sc.vision->blur_sigma_px = p.blur_sigma_px;
-    sc.vision->drop_probability = p.drop_probability;
-    sc.vision->seed = p.seed;
-    sc.vision->dump_images_every = 0;
+    VisionLoopOptions& v = sc.vision->loop;
+    v.formation.noise_sigma = p.noise_sigma;
+    v.formation.blur_sigma_px = p.blur_sigma_px;
+    v.drop_probability = p.drop_probability;
+    v.seed = p.seed;
+    v.dump_images_every = 0;
   }
   return sc;
 }

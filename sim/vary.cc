@@ -221,7 +221,7 @@ VaryResults RunVary(const VaryStudy& s, void (*progress)(const Variant& v, int t
       throw InputError(VariantName(s, v) + e.what());
     }
     for (const control::ModeRun& m : r.experiment.runs) {
-      rows.push_back({&v, control::ToString(m.mode), ModeJson(m, r.experiment.has_estimates)});
+      rows.push_back({&v, NameOf(m.mode), ModeJson(m, r.experiment.has_estimates)});
     }
   }
   return {Csv(s, rows), Table(s, rows)};

@@ -16,37 +16,14 @@
 
 namespace pulsevs::sim {
 
-const char* ToString(FrameStatus s) {
-  switch (s) {
-    case FrameStatus::kOk:
-      return "ok";
-    case FrameStatus::kAmbiguous:
-      return "ambiguous";
-    case FrameStatus::kTooFewFeatures:
-      return "too_few_features";
-    case FrameStatus::kLost:
-      return "lost";
-    case FrameStatus::kFailed:
-      return "failed";
-    case FrameStatus::kDropped:
-      return "dropped";
-  }
-  return "?";
-}
-
 std::string VisionLoopOptions::Validate() const {
-  std::ostringstream os;
-  const std::string f = formation.Validate();
-  if (!f.empty()) return f;
-  if (!(drop_probability >= 0.0 && drop_probability < 1.0)) {
-    os << "drop_probability must be in [0, 1), got " << drop_probability;
-  } else if (dump_images_every < 0) {
-    os << "dump_images_every must be >= 0, got " << dump_images_every;
-  } else if (occlude_feature < -1 || !(occlude_from_s >= 0.0)) {
-    os << "occlude.feature must be >= 0 (or absent) and occlude.from_s >= 0, got "
-       << occlude_feature << " and " << occlude_from_s;
+  if (occlude_feature < -1) {
+    return "occlude.feature: expected a feature index >= 0 (or -1: none), got " +
+           std::to_string(occlude_feature);
   }
-  return os.str();
+  std::string key;
+  const std::string p = settings::Problem(*this, &key);
+  return p.empty() ? p : key + ": " + p;
 }
 
 namespace {
@@ -58,22 +35,6 @@ double Seconds(std::chrono::steady_clock::time_point a) {
 // Decorrelated sub-seeds from one user seed: SplitMix64 output number `stream` + 1.
 std::uint64_t SubSeed(std::uint64_t seed, std::uint64_t stream) {
   return SplitMix64(seed + kGoldenGamma * stream);
-}
-
-FrameStatus FromVision(vision::Status s) {
-  switch (s) {
-    case vision::Status::kOk:
-      return FrameStatus::kOk;
-    case vision::Status::kAmbiguous:
-      return FrameStatus::kAmbiguous;
-    case vision::Status::kTooFewFeatures:
-      return FrameStatus::kTooFewFeatures;
-    case vision::Status::kLost:
-      return FrameStatus::kLost;
-    case vision::Status::kFailed:
-      return FrameStatus::kFailed;
-  }
-  return FrameStatus::kFailed;
 }
 
 }  // namespace
@@ -222,7 +183,7 @@ void VisionLoop::Dump(const FrameRecord& f, const vision::VisionResult& vr) {
   }
   char label[160];
   std::snprintf(label, sizeof label, "%s  frame %d  t=%.2f s  %s", run_name_.c_str(), f.index, f.t,
-                ToString(f.status));
+                NameOf(f.status));
   a.Text({8, 18}, label, {255, 140, 0});
   char name[128];
   std::snprintf(name, sizeof name, "/%s_%05d.png", run_name_.c_str(), f.index);

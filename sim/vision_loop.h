@@ -24,13 +24,27 @@
 #include "io/png_io.h"
 #include "io/target_io.h"
 #include "renderer/renderer.h"
+#include "core/enum_names.h"
+#include "core/settings.h"
 #include "vision/pipeline.h"
 
 namespace pulsevs::sim {
 
-// Per-frame outcome codes (Measurement::status).
-enum class FrameStatus { kOk = 0, kAmbiguous, kTooFewFeatures, kLost, kFailed, kDropped };
-const char* ToString(FrameStatus s);
+// Per-frame outcome codes (Measurement::status): the vision pipeline's statuses, with the
+// same codes and names (vision::Status's table), and a frame dropped before detection.
+enum class FrameStatus {
+  kOk = static_cast<int>(vision::Status::kOk),
+  kTooFewFeatures = static_cast<int>(vision::Status::kTooFewFeatures),
+  kAmbiguous = static_cast<int>(vision::Status::kAmbiguous),
+  kLost = static_cast<int>(vision::Status::kLost),
+  kFailed = static_cast<int>(vision::Status::kFailed),
+  kDropped,
+};
+constexpr FrameStatus FromVision(vision::Status s) { return static_cast<FrameStatus>(s); }
+constexpr auto EnumNames(FrameStatus) {
+  return ExtendNames(vision::EnumNames(vision::Status{}), &FromVision,
+                     std::to_array<EnumName<FrameStatus>>({{FrameStatus::kDropped, "dropped"}}));
+}
 
 struct VisionLoopOptions {
   renderer::ImageFormation formation;  // noise σ, blur, exposure, contrast, MSAA, seed
@@ -43,7 +57,38 @@ struct VisionLoopOptions {
   // radius, painted on the rendered image before detection.
   int occlude_feature = -1;
   double occlude_from_s = 0.0;
+  // "" or "<key>: <what was expected>" (the definitions below).
   std::string Validate() const;
+
+  // The keys of a scenario's `vision:` section that these options hold (core/settings.h).
+  template <class Archive>
+  void Serialize(Archive* a) {
+    formation.Serialize(a);
+    SerializeFrames(a);
+    SerializeOcclusion(a);
+  }
+  template <class Archive>
+  void SerializeFrames(Archive* a) {
+    using settings::Setting;
+    a->Visit(Setting("drop_probability", &drop_probability).Min(0).Below(1).Doc(
+        "each frame is dropped independently with this probability"));
+    a->Visit(Setting("seed", &seed).Min(0).Max(2147483647).Expect("a non-negative integer")
+                 .Doc("seeds the image noise and the drops (one stream per run)"));
+    a->Visit(Setting("dump_images_every", &dump_images_every).Min(0).Max(2147483647)
+                 .Unit("frames").Doc("write every k-th frame as an annotated PNG; 0 = none"));
+  }
+  template <class Archive>
+  void SerializeOcclusion(Archive* a) {
+    using settings::Setting;
+    a->Section("occlude", "a white patch over one feature from a time on (absent: none)",
+               [&](auto* s) {
+                 s->Visit(Setting("feature", &occlude_feature).Min(0).Max(2147483647).Required()
+                              .Expect("a feature index >= 0").Doc("the covered feature's index"));
+                 s->Visit(Setting("from_s", &occlude_from_s).Min(0).Unit("s").Doc(
+                     "covered from this time on"));
+               },
+               occlude_feature >= 0);
+  }
 };
 
 struct FrameRecord {

@@ -142,7 +142,7 @@ std::string BenchVision(const BenchVisionOptions& o) {
     const std::string key = tracking ? "tracking" : "cold";
     j[key] = {{"median_ms", Percentile(ms, 0.5)},
               {"p90_ms", Percentile(ms, 0.9)},
-              {"status", vision::ToString(st)}};
+              {"status", NameOf(st)}};
   }
   // The loop always has a prior (the previous estimate): its per-frame cost is median_ms.
   j["median_ms"] = j["tracking"]["median_ms"];

@@ -73,7 +73,7 @@ TEST(Loop, ShortPaperCaseConvergesWithVisionInTheLoop) {
   const RunOutcome r = RunQuiet(sc);
   ASSERT_TRUE(r.experiment.has_estimates);
   for (const control::ModeRun& m : r.experiment.runs) {
-    EXPECT_EQ(m.result.status, control::RunStatus::kConverged) << control::ToString(m.mode);
+    EXPECT_EQ(m.result.status, control::RunStatus::kConverged) << NameOf(m.mode);
     EXPECT_EQ(m.result.frames_invalid, 0);
     EXPECT_GT(m.result.frames, 150);
   }

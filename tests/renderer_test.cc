@@ -208,7 +208,7 @@ TEST_P(DiscCentreTest, GrayCentroidsMatchAnalyticEllipseCentres) {
       EXPECT_GT(e.max_projected_offset, 0.05) << np.name;
     }
     std::printf("%-12s %-7s %-15s rms %.4f px  (projected-centre offset up to %.3f px)\n", name,
-                io::TargetPrintName(std::get<1>(GetParam())), np.name.c_str(), e.rms,
+                NameOf(std::get<1>(GetParam())), np.name.c_str(), e.rms,
                 e.max_projected_offset);
   }
 }
@@ -465,13 +465,13 @@ TEST_F(RendererTest, PlatformsCanBeForced) {
     RendererOptions o;
     o.platform = p;
     Renderer r(o);
-    EXPECT_EQ(r.info().platform, EglPlatformName(p));
+    EXPECT_EQ(r.info().platform, NameOf(p));
     LoadInto(r, t);
     Image8 img;
     r.Render(kGeneric, PinholeCamera{}, &img);
-    EXPECT_EQ(img.data, ref.data) << EglPlatformName(p);
+    EXPECT_EQ(img.data, ref.data) << NameOf(p);
   }
-  EXPECT_THROW(ParseEglPlatform("x11"), InputError);
+  EXPECT_FALSE(ParseEnum<EglPlatform>("x11"));
   // No such EGL device: the error names the call that failed and what to install.
   RendererOptions o;
   o.platform = EglPlatform::kDevice;
@@ -498,7 +498,7 @@ TEST_P(GoldenTest, MatchesGoldenImage) {
   std::string name = GetParam();
   std::optional<io::TargetPrint> print;
   if (const std::size_t colon = name.find(':'); colon != std::string::npos) {
-    print = io::ParseTargetPrint(name.substr(colon + 1));
+    print = ParseEnum<io::TargetPrint>(name.substr(colon + 1));
     name = name.substr(0, colon) + "-" + name.substr(colon + 1);
   }
   Load(std::string(GetParam()).substr(0, std::string(GetParam()).find(':')), print);

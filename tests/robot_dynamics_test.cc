@@ -278,7 +278,7 @@ TEST(RobotFaults, JointLimitIsReportedAndLatched) {
     ArmFault f = ArmFault::kNone;
     int k = 0;
     for (; k < 1000 && f == ArmFault::kNone; ++k) f = arm.Step(cmd, 0.002).fault;
-    ASSERT_EQ(f, ArmFault::kJointLimit) << ToString(mode);
+    ASSERT_EQ(f, ArmFault::kJointLimit) << NameOf(mode);
     EXPECT_EQ(arm.last_report().fault_joint, 2);
     EXPECT_DOUBLE_EQ(arm.q()[2], M_PI);
     EXPECT_EQ(arm.qd(), Eigen::VectorXd::Zero(6));

@@ -41,12 +41,12 @@ TEST(ChannelSchedule, EveryModeAveragesToExactlyTheDuty) {
     for (int n = 1; n <= kM; ++n) {
       const ChannelSchedule s(m, lambda, n, kM, kTs);
       const double d = static_cast<double>(n) / kM;
-      EXPECT_NEAR(s.MeanGain(), lambda * d, 1e-14) << ToString(m) << " n=" << n;
+      EXPECT_NEAR(s.MeanGain(), lambda * d, 1e-14) << NameOf(m) << " n=" << n;
       if (m != Modulation::kGain && n < kM) {
         EXPECT_EQ(s.on_gain(), lambda);
-        EXPECT_NEAR(OnTime(s), n * kTs, 1e-15) << ToString(m) << " n=" << n;
+        EXPECT_NEAR(OnTime(s), n * kTs, 1e-15) << NameOf(m) << " n=" << n;
       }
-      EXPECT_NEAR(SampledMean(s), lambda * d, 2e-5) << ToString(m) << " n=" << n;
+      EXPECT_NEAR(SampledMean(s), lambda * d, 2e-5) << NameOf(m) << " n=" << n;
     }
   }
 }

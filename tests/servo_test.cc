@@ -194,10 +194,9 @@ TEST(Servo, PolynomialHoldsAreExactOnTheirCurves) {
     EXPECT_GT(HoldError(PoseRefresh::kHold, &Geodesic, latency), 1e-3);
     EXPECT_GT(HoldError(PoseRefresh::kPoly1, &Parabola, latency), 1e-4);
   }
-  PoseRefresh r;
-  EXPECT_TRUE(ParsePoseRefresh("poly2", &r));
-  EXPECT_EQ(r, PoseRefresh::kPoly2);
-  EXPECT_STREQ(ToString(PoseRefresh::kPoly1), "poly1");
+  EXPECT_EQ(ParseEnum<PoseRefresh>("poly2"), PoseRefresh::kPoly2);
+  EXPECT_FALSE(ParseEnum<PoseRefresh>("poly3"));
+  EXPECT_STREQ(NameOf(PoseRefresh::kPoly1), "poly1");
 }
 
 // Random pulse phase: each period's pulses start a whole number of ticks later, drawn from

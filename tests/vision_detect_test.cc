@@ -85,7 +85,7 @@ TEST_F(Rendered, PaperDotsNoiseFreeBias) {
       EXPECT_LE(PoseError(rt.X_CT, X).tail<3>().norm() / kDeg, 0.01);
     }
     std::printf("paper-dots %-7s noise-free pose bias up to %.4f mm, %.5f deg\n",
-                io::TargetPrintName(print), worst_mm, worst_deg);
+                NameOf(print), worst_mm, worst_deg);
   }
 }
 

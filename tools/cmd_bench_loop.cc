@@ -88,7 +88,7 @@ void Run(const Args& a) {
   sim::ScenarioFile sc = sim::LoadScenario(
       a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml" : a.scenario);
   if (!sc.vision) throw InputError(sc.path + ": vision: bench loop needs a vision section");
-  sc.vision->dump_images_every = 0;
+  sc.vision->loop.dump_images_every = 0;
   std::vector<control::Modulation> modes;
   const std::string problem = control::ParseModes({a.mode}, &modes);
   if (!problem.empty()) throw InputError("--mode: " + problem);
@@ -112,7 +112,7 @@ void Run(const Args& a) {
   hooks.source = [&](control::Modulation m) -> control::PoseSource* {
     loop_frames += loop->frames().size();
     ++loop_runs;
-    loop->Reset(sc.vision->seed, control::ToString(m));
+    loop->Reset(sc.vision->loop.seed, NameOf(m));
     return m == mode ? static_cast<control::PoseSource*>(&timed) : loop;
   };
   // With a robot section the arm carries the camera, as in `pulsevs run`.

@@ -59,7 +59,12 @@ void AddCommonOptions(CLI::App* c, RenderArgs* a) {
 
 renderer::RendererOptions MakeOptions(const RenderArgs& a) {
   renderer::RendererOptions o;
-  o.platform = renderer::ParseEglPlatform(a.platform);
+  const std::optional<renderer::EglPlatform> platform = ParseEnum<renderer::EglPlatform>(a.platform);
+  if (!platform) {
+    throw InputError("--platform: expected " + EnumChoices<renderer::EglPlatform>() + ", got '" +
+                     a.platform + "'");
+  }
+  o.platform = *platform;
   o.near_m = a.near_m;
   o.far_m = a.far_m;
   o.background_gray = a.background;
@@ -101,8 +106,11 @@ sim::RenderRequest MakeRequest(const RenderArgs& a, bool pose_required) {
   r.renderer = MakeOptions(a);
   r.lod_bias = a.lod_bias;
   if (!a.print.empty()) {
-    r.print = io::ParseTargetPrint(a.print);
-    if (!r.print) throw InputError("--print: expected texture or discs, got '" + a.print + "'");
+    r.print = ParseEnum<io::TargetPrint>(a.print);
+    if (!r.print) {
+      throw InputError("--print: expected " + EnumChoices<io::TargetPrint>() + ", got '" + a.print +
+                       "'");
+    }
   }
   return r;
 }

@@ -66,15 +66,15 @@ void PrintSummary(const sim::RunOutcome& r, const ProcessTiming& pt, const std::
     }
     const control::ErrorNorms e = control::ErrorNormsOf(m.result.X_CsC_final);
     std::printf("%-6s %5.2f %5.2f  %-23s %-23s %7.3g m %5.3g rad %8s  %s",
-                control::ToString(m.mode), m.duty_v, m.duty_w, eps, del, e.translation_m,
-                e.rotation_rad, tconv, control::ToString(m.result.status));
+                NameOf(m.mode), m.duty_v, m.duty_w, eps, del, e.translation_m,
+                e.rotation_rad, tconv, NameOf(m.result.status));
     if (vis) std::printf(" (%d/%d frames invalid)", m.result.frames_invalid, m.result.frames);
     std::printf("\n");
   }
   if (vis) {
     std::printf("ripple against the ideal noise-free gain run (eps_table): ");
     for (const control::ModeRun& m : r.experiment.runs) {
-      std::printf("%s %.3g  ", control::ToString(m.mode), m.ripple_table_vs_ideal.epsilon);
+      std::printf("%s %.3g  ", NameOf(m.mode), m.ripple_table_vs_ideal.epsilon);
     }
     std::printf("\n");
   }
@@ -109,13 +109,17 @@ void RunRun(const RunArgs& a) {
     const std::string problem = control::ParseModes(io::SplitList(a.modes), &o.modes);
     if (!problem.empty()) throw InputError("--modes: " + problem + " (in '" + a.modes + "')");
   }
-  if (!a.refresh.empty() && !control::ParsePoseRefresh(a.refresh, &o.refresh)) {
-    throw InputError("--pose-refresh: expected hold, every-tick, predict, poly1 or poly2, got '" +
-                     a.refresh + "'");
+  if (!a.refresh.empty()) {
+    const std::optional<control::PoseRefresh> r = ParseEnum<control::PoseRefresh>(a.refresh);
+    if (!r) {
+      throw InputError("--pose-refresh: expected " + EnumChoices<control::PoseRefresh>() +
+                       ", got '" + a.refresh + "'");
+    }
+    o.refresh = *r;
   }
   if (a.dump_images >= 0) {
     if (!sc.vision) throw InputError("--dump-images needs a scenario with a vision section");
-    sc.vision->dump_images_every = a.dump_images;
+    sc.vision->loop.dump_images_every = a.dump_images;
   }
   sim::RunRequest req;
   req.scenario = sc;
@@ -128,7 +132,7 @@ void RunRun(const RunArgs& a) {
   j["tuning"] = sim::TuningJson(r.experiment.tuning);
   j["modes"] = nlohmann::ordered_json::object();
   for (const control::ModeRun& m : r.experiment.runs) {
-    j["modes"][control::ToString(m.mode)] = sim::ModeJson(m, r.experiment.has_estimates);
+    j["modes"][NameOf(m.mode)] = sim::ModeJson(m, r.experiment.has_estimates);
   }
   if (r.field_of_view_note.size()) j["field_of_view"] = r.field_of_view_note;
   std::filesystem::create_directories(a.out_dir);

@@ -196,77 +196,78 @@ std::string Yaml(const Spec& s) {
   return y;
 }
 
-std::vector<Spec> Specs() {
-  std::vector<Spec> out;
-  {
-    // The paper scenario's square of side 0.1 m, discs ordered as
-    // PlanarTarget::PaperSquare: (−,−), (+,−), (+,+), (−,+). The orientation dot sits on the
-    // midpoint of the (−,−)–(+,−) edge, breaking the square's 4-fold rotational symmetry
-    // (φ_Z reaches 180°), and is 2.25x smaller than the pose discs.
-    Spec s;
-    s.name = "paper-dots";
-    s.description =
-        "4 discs (radius 9 mm) at the corners of the paper's 0.1 m square, plus an "
-        "orientation dot (radius 4 mm) at (0, -0.05), on a 0.15 m white plate";
-    s.plate_w = s.plate_h = 0.15;
-    s.tex_w = s.tex_h = 3072;  // 0.025 m = 512 texels
-    const double h = 0.05, r = 0.009;
-    s.features = {{-h, -h, r}, {h, -h, r}, {h, h, r}, {-h, h, r}};
-    s.markers = {{0.0, -h, 0.004}};
-    s.lod_bias = 0.5;     // pose bias 0.009 mm on noise-free renders, against 0.023 mm at 1
-    s.disc_print = true;  // analytic shading: faster, no texture decode, sharper edges
-    out.push_back(s);
-  }
-  {
-    Spec s;
-    s.name = "circle-grid";
-    s.description = "7 x 5 discs (radius 6 mm) on a 25 mm pitch, row-major from (-,-)";
-    s.rows = 5;
-    s.cols = 7;
-    const double pitch = 0.025, r = 0.006;
-    s.plate_w = 0.2;
-    s.plate_h = 0.15;
-    s.tex_w = 4096;  // pitch 0.025 m = 512 texels
-    s.tex_h = 3072;
-    for (int j = 0; j < s.rows; ++j) {
-      for (int i = 0; i < s.cols; ++i) {
-        s.features.push_back(
-            {(i - 0.5 * (s.cols - 1)) * pitch, (j - 0.5 * (s.rows - 1)) * pitch, r});
-      }
-    }
-    s.lod_bias = 0.5;
-    s.disc_print = true;
-    out.push_back(s);
-  }
-  {
-    Spec s;
-    s.name = "checkerboard";
-    s.description =
-        "8 x 6 inner corners (9 x 7 squares of 20 mm, black top-left), row-major from (-,-)";
-    s.rows = 6;
-    s.cols = 8;
-    const double sq = 0.02;
-    s.plate_w = 0.22;
-    s.plate_h = 0.18;
-    s.tex_w = 2816;  // square 0.02 m = 256 texels
-    s.tex_h = 2304;
-    const int nx = s.cols + 1, ny = s.rows + 1;
-    for (int j = 0; j < ny; ++j) {
-      for (int i = 0; i < nx; ++i) {
-        if ((i + j) % 2 != 0) continue;
-        const double x0 = (i - 0.5 * nx) * sq, y0 = (j - 0.5 * ny) * sq;
-        s.squares.push_back({x0, y0, x0 + sq, y0 + sq});
-      }
-    }
-    for (int j = 0; j < s.rows; ++j) {
-      for (int i = 0; i < s.cols; ++i) {
-        s.corners.push_back({(i - 0.5 * (s.cols - 1)) * sq, (j - 0.5 * (s.rows - 1)) * sq});
-      }
-    }
-    out.push_back(s);
-  }
-  return out;
+// The paper scenario's square of side 0.1 m, discs ordered as
+// PlanarTarget::PaperSquare: (−,−), (+,−), (+,+), (−,+). The orientation dot sits on the
+// midpoint of the (−,−)–(+,−) edge, breaking the square's 4-fold rotational symmetry
+// (φ_Z reaches 180°), and is 2.25x smaller than the pose discs.
+Spec PaperDots() {
+  Spec s;
+  s.name = "paper-dots";
+  s.description =
+      "4 discs (radius 9 mm) at the corners of the paper's 0.1 m square, plus an "
+      "orientation dot (radius 4 mm) at (0, -0.05), on a 0.15 m white plate";
+  s.plate_w = s.plate_h = 0.15;
+  s.tex_w = s.tex_h = 3072;  // 0.025 m = 512 texels
+  const double h = 0.05, r = 0.009;
+  s.features = {{-h, -h, r}, {h, -h, r}, {h, h, r}, {-h, h, r}};
+  s.markers = {{0.0, -h, 0.004}};
+  s.lod_bias = 0.5;     // pose bias 0.009 mm on noise-free renders, against 0.023 mm at 1
+  s.disc_print = true;  // analytic shading: faster, no texture decode, sharper edges
+  return s;
 }
+
+// 7 x 5 discs on a 25 mm pitch, row-major from (−,−).
+Spec CircleGrid() {
+  Spec s;
+  s.name = "circle-grid";
+  s.description = "7 x 5 discs (radius 6 mm) on a 25 mm pitch, row-major from (-,-)";
+  s.rows = 5;
+  s.cols = 7;
+  const double pitch = 0.025, r = 0.006;
+  s.plate_w = 0.2;
+  s.plate_h = 0.15;
+  s.tex_w = 4096;  // pitch 0.025 m = 512 texels
+  s.tex_h = 3072;
+  for (int j = 0; j < s.rows; ++j) {
+    for (int i = 0; i < s.cols; ++i) {
+      s.features.push_back({(i - 0.5 * (s.cols - 1)) * pitch, (j - 0.5 * (s.rows - 1)) * pitch, r});
+    }
+  }
+  s.lod_bias = 0.5;
+  s.disc_print = true;
+  return s;
+}
+
+// 8 x 6 inner corners of 9 x 7 squares of 20 mm, black top-left, row-major from (−,−).
+Spec Checkerboard() {
+  Spec s;
+  s.name = "checkerboard";
+  s.description =
+      "8 x 6 inner corners (9 x 7 squares of 20 mm, black top-left), row-major from (-,-)";
+  s.rows = 6;
+  s.cols = 8;
+  const double sq = 0.02;
+  s.plate_w = 0.22;
+  s.plate_h = 0.18;
+  s.tex_w = 2816;  // square 0.02 m = 256 texels
+  s.tex_h = 2304;
+  const int nx = s.cols + 1, ny = s.rows + 1;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      if ((i + j) % 2 != 0) continue;
+      const double x0 = (i - 0.5 * nx) * sq, y0 = (j - 0.5 * ny) * sq;
+      s.squares.push_back({x0, y0, x0 + sq, y0 + sq});
+    }
+  }
+  for (int j = 0; j < s.rows; ++j) {
+    for (int i = 0; i < s.cols; ++i) {
+      s.corners.push_back({(i - 0.5 * (s.cols - 1)) * sq, (j - 0.5 * (s.rows - 1)) * sq});
+    }
+  }
+  return s;
+}
+
+std::vector<Spec> Specs() { return {PaperDots(), CircleGrid(), Checkerboard()}; }
 
 }  // namespace
 

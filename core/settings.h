@@ -1,0 +1,152 @@
+#pragma once
+// Settings defined once. An options struct names each of its settings in a member template
+//
+//   template <class Archive> void Serialize(Archive* a) {
+//     a->Visit(Setting("noise_sigma", &noise_sigma).Unit("gray levels").Min(0).Max(255)
+//                  .Doc("additive Gaussian pixel noise σ; 0 = off"));
+//     a->Section("occlude", "a simulated occluder", [&](auto* s) { ... }, present);
+//     a->Optional("vision", "...", &vision);   // a std::optional<Section> with its own Serialize
+//   }
+//
+// (Drake's Serialize / name-value visitor is the model.) Every reader of the settings is an
+// archive walking that one list: the scenario loader and its messages (io/yaml_archive.h),
+// the bounds check behind each Validate() (CheckArchive below), `vary`/`sweep` overrides
+// and axes, the `inputs` echo in summary.json, `pulsevs keys` and docs/scenario-keys.md.
+// A field holds a pointer to the value, whose current content is its default.
+//
+// Value types an archive understands: double, int, bool, std::uint64_t, std::string, any
+// enum with an EnumNames table (core/enum_names.h), std::vector<double> (Count: exact
+// length), std::vector<E> of such an enum, and (io/, sim/ archives) Pose and
+// std::optional<Pose> as [tx, ty, tz, rx, ry, rz] (m, θu rad).
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "core/enum_names.h"
+
+namespace pulsevs::settings {
+
+// A closed or open interval of allowed numbers (both ends infinite: any finite number).
+struct Bounds {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool lo_open = false, hi_open = false;
+
+  bool Contains(double x) const {
+    if (!std::isfinite(x)) return false;
+    if (lo_open ? !(x > lo) : !(x >= lo)) return false;
+    return hi_open ? x < hi : x <= hi;
+  }
+  bool Any() const { return std::isinf(lo) && std::isinf(hi); }
+  // "[0, 255]", "(0, 1]", ">= 0", "> 0", "<= 100"; "" when Any().
+  std::string Text() const;
+};
+
+// One setting: its key (within its section), where its value lives, and what it means.
+template <class T>
+struct Field {
+  const char* key = "";
+  T* value = nullptr;
+  const char* unit = "";
+  const char* doc = "";
+  const char* expect = nullptr;  // what a message says was expected (else from the bounds)
+  Bounds bounds;
+  // An extra rule on the value: "" or what was expected (e.g. "a multiple of ts/tbar").
+  std::string (*rule)(const T&) = nullptr;
+  std::size_t count = 0;  // lists: the exact length (0: any)
+  bool required = false;  // must be given when its section is (no default)
+
+  Field& Unit(const char* u) { unit = u; return *this; }
+  Field& Doc(const char* d) { doc = d; return *this; }
+  Field& Expect(const char* e) { expect = e; return *this; }
+  Field& Min(double lo) { bounds.lo = lo; bounds.lo_open = false; return *this; }
+  Field& Above(double lo) { bounds.lo = lo; bounds.lo_open = true; return *this; }
+  Field& Max(double hi) { bounds.hi = hi; bounds.hi_open = false; return *this; }
+  Field& Below(double hi) { bounds.hi = hi; bounds.hi_open = true; return *this; }
+  Field& Rule(std::string (*r)(const T&)) { rule = r; return *this; }
+  Field& Count(std::size_t n) { count = n; return *this; }
+  Field& Required() { required = true; return *this; }
+};
+
+template <class T>
+Field<T> Setting(const char* key, T* value) {
+  Field<T> f;
+  f.key = key;
+  f.value = value;
+  return f;
+}
+
+template <class T>
+inline constexpr bool kIsNumber = std::is_same_v<T, double> || std::is_same_v<T, int> ||
+                                  std::is_same_v<T, std::uint64_t>;
+
+// "expected <what>, got <value>": the field's own text, or its bounds and unit.
+std::string ExpectedText(const char* expect, const Bounds& b, const char* unit,
+                         bool integer);
+
+// Walks an options struct and reports the first value outside its definition: the basis of
+// the structs' Validate(). Keys are dotted paths from the struct ("occlude.from_s").
+class CheckArchive {
+ public:
+  template <class T>
+  void Visit(const Field<T>& f) {
+    if (!problem_.empty()) return;
+    std::string p;
+    if constexpr (kIsNumber<T>) {
+      if (!f.bounds.Contains(static_cast<double>(*f.value))) {
+        p = "expected " + ExpectedText(f.expect, f.bounds, f.unit, !std::is_same_v<T, double>) +
+            ", got " + NumberText(static_cast<double>(*f.value));
+      }
+    } else if constexpr (std::is_same_v<T, std::vector<double>>) {
+      for (double x : *f.value) {
+        if (p.empty() && !f.bounds.Contains(x)) {
+          p = "expected " + ExpectedText(f.expect, f.bounds, f.unit, false) + ", got " +
+              NumberText(x);
+        }
+      }
+    }
+    if (p.empty() && f.rule) p = f.rule(*f.value);
+    if (!p.empty()) {
+      key_ = prefix_ + f.key;
+      problem_ = p;
+    }
+  }
+  // `present` false: the section is not in use (an optional part left at its "none"
+  // value, e.g. no occluder), so its fields are not checked.
+  template <class Body>
+  void Section(const char* key, const char* /*doc*/, Body&& body, bool present = true) {
+    if (!present) return;
+    const std::string saved = prefix_;
+    prefix_ += key;
+    prefix_ += '.';
+    body(this);
+    prefix_ = saved;
+  }
+  template <class T>
+  void Optional(const char* key, const char* doc, std::optional<T>* section) {
+    if (*section) Section(key, doc, [&](auto* s) { (*section)->Serialize(s); });
+  }
+  const std::string& problem() const { return problem_; }
+  const std::string& key() const { return key_; }
+  // The shortest text that reads back to x (as io::Num).
+  static std::string NumberText(double x);
+
+ private:
+  std::string prefix_, key_, problem_;
+};
+
+// "" or "<key>: <problem>" for the first setting of `options` outside its definition.
+// Serialize takes pointers, so the walk needs a mutable object; it only reads.
+template <class Options>
+std::string Problem(const Options& options, std::string* key = nullptr) {
+  CheckArchive a;
+  const_cast<Options&>(options).Serialize(&a);
+  if (key) *key = a.key();
+  return a.problem();
+}
+
+}  // namespace pulsevs::settings
