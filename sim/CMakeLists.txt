@@ -5,7 +5,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 add_library(pulsevs_sim annotate.cc render.cc scenario.cc run_output.cc run_scenario.cc vision_loop.cc sweep.cc
             table.cc vision_study.cc robot_file.cc robot_plant.cc robot_settings.cc vary.cc
-            table_vision.cc)
+            table_vision.cc keys.cc)
 target_link_libraries(pulsevs_sim PUBLIC pulsevs_io pulsevs_control pulsevs_renderer pulsevs_robot
                       pulsevs_vision nlohmann_json::nlohmann_json
                       PRIVATE opencv_core opencv_imgproc pulsevs_warnings)

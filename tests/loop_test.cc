@@ -29,7 +29,7 @@ ScenarioFile VisionScenario(control::PaperCase c, std::vector<control::Modulatio
   ScenarioFile sc = PaperScenario();
   sc.paper_case = c;
   sc.options.modes = std::move(modes);
-  sc.vision = VisionSettings{};
+  sc.vision = VisionSection{};
   return sc;
 }
 
@@ -69,7 +69,7 @@ void ExpectFiniteOutputs(const RunOutcome& r) {
 TEST(Loop, ShortPaperCaseConvergesWithVisionInTheLoop) {
   ScenarioFile sc =
       VisionScenario({10, 10, 30}, {control::Modulation::kGain, control::Modulation::kPfm});
-  sc.vision->noise_sigma = 2.0;
+  sc.vision->loop.formation.noise_sigma = 2.0;
   const RunOutcome r = RunQuiet(sc);
   ASSERT_TRUE(r.experiment.has_estimates);
   for (const control::ModeRun& m : r.experiment.runs) {
@@ -100,9 +100,9 @@ TEST(Loop, NoiseFreeEveryTickRefreshStaysCloseToTheIdealRun) {
 TEST(Loop, SameSeedSameResultsDifferentSeedDifferentNoise) {
   ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
   sc.options.max_time_s = 0.4;
-  sc.vision->noise_sigma = 3.0;
+  sc.vision->loop.formation.noise_sigma = 3.0;
   const RunOutcome a = RunQuiet(sc), b = RunQuiet(sc);
-  sc.vision->seed = 2;
+  sc.vision->loop.seed = 2;
   const RunOutcome c = RunQuiet(sc);
   const Pose& pa = a.experiment.runs[0].result.X_CsC_final;
   const Pose& pb = b.experiment.runs[0].result.X_CsC_final;
@@ -113,7 +113,7 @@ TEST(Loop, SameSeedSameResultsDifferentSeedDifferentNoise) {
 
 TEST(Loop, DroppedFramesAreRecordedAndTheRunEndsWithAStatus) {
   ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
-  sc.vision->drop_probability = 0.3;
+  sc.vision->loop.drop_probability = 0.3;
   const RunOutcome r = RunCase(sc, true, "drops");
   const control::ModeRun& g = r.experiment.runs[0];
   const double rate = static_cast<double>(g.result.frames_invalid) / g.result.frames;
@@ -202,9 +202,9 @@ TEST(Loop, DiscOccludedAfterAcquisitionIsTrackedToConvergence) {
   // The occluder (vision.occlude) covers disc 2 from t = 1 s on: the tracked pose then comes
   // from the three remaining discs and the orientation dot, and the run converges.
   ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
-  sc.vision->noise_sigma = 1.0;
-  sc.vision->occlude_feature = 2;
-  sc.vision->occlude_from_s = 1.0;
+  sc.vision->loop.formation.noise_sigma = 1.0;
+  sc.vision->loop.occlude_feature = 2;
+  sc.vision->loop.occlude_from_s = 1.0;
   const RunOutcome r = RunCase(sc, true, "occl_late");
   const control::ModeRun& g = r.experiment.runs[0];
   EXPECT_EQ(g.result.status, control::RunStatus::kConverged);
@@ -227,8 +227,8 @@ TEST(Loop, DiscOccludedAfterAcquisitionIsTrackedToConvergence) {
 TEST(Loop, OneOccludedDiscStillConverges) {
   ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
   sc.vision->target = OccludedPaperDots();
-  sc.vision->noise_sigma = 2.0;  // the default scenario's image
-  sc.vision->blur_sigma_px = 0.5;
+  sc.vision->loop.formation.noise_sigma = 2.0;  // the default scenario's image
+  sc.vision->loop.formation.blur_sigma_px = 0.5;
   const RunOutcome r = RunCase(sc, true, "occl_cold");
   const control::ModeRun& g = r.experiment.runs[0];
   EXPECT_EQ(g.result.status, control::RunStatus::kConverged);

@@ -112,13 +112,13 @@ TEST(Scenario, MalformedFilesNameFileKeyAndValue) {
 
 TEST(Scenario, ValidateVisionNamesTheKeyWithTheRendererBounds) {
   std::string key;
-  EXPECT_EQ(ValidateVision(VisionSettings{}, &key), "");
-  VisionSettings v;
-  v.exposure = 0.0;
+  EXPECT_EQ(ValidateVision(VisionSection{}, &key), "");
+  VisionSection v;
+  v.loop.formation.exposure = 0.0;
   EXPECT_NE(ValidateVision(v, &key).find("got 0"), std::string::npos);
   EXPECT_EQ(key, "exposure");
-  v = VisionSettings{};
-  v.drop_probability = 1.0;
+  v = VisionSection{};
+  v.loop.drop_probability = 1.0;
   EXPECT_NE(ValidateVision(v, &key), "");
   EXPECT_EQ(key, "drop_probability");
 }

@@ -35,6 +35,7 @@ int RunCommandLine(int argc, char** argv) {
   RegisterBenchLoopCommand(app);
   RegisterSweepCommand(app);
   RegisterVaryCommand(app);
+  RegisterKeysCommand(app);
   // Arguments reach the outputs (paths and names in summary.json): refuse what JSON cannot
   // hold before anything runs.
   for (int i = 1; i < argc; ++i) {

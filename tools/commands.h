@@ -29,6 +29,9 @@ inline constexpr CommandInfo kCommands[] = {
     {"vary",
      "Run a scenario over variants: any of its keys (robot drives, friction, pose refresh, "
      "...) each over a list of values; one CSV row per variant and mode"},
+    {"keys",
+     "List every scenario and study key: type, default, range, unit and description "
+     "(docs/scenario-keys.md)"},
     {"merge",
      "Join sweep results.csv files (shards) into one sorted by run id; refuses duplicate run "
      "ids and different headers"},
@@ -66,6 +69,7 @@ void RegisterBenchVisionCommand(CLI::App& app);  // `bench vision`
 void RegisterBenchLoopCommand(CLI::App& app);    // `bench loop`
 void RegisterSweepCommand(CLI::App& app);        // `sweep` and `merge`
 void RegisterVaryCommand(CLI::App& app);
+void RegisterKeysCommand(CLI::App& app);
 
 // tools/<script_name> DIR with /usr/bin/python3, without a shell (io::RunProgram); its
 // failure is the command's (std::runtime_error: exit 1, one line).
