@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/image.h"
-#include "renderer/renderer.h"
+#include "renderer/image_formation.h"
 
 namespace pulsevs::renderer::internal {
 

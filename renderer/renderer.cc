@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "core/error.h"
-#include "renderer/image_formation.h"
+#include "renderer/image_formation_internal.h"
 #include "renderer/projection.h"
-#include "renderer/target_data.h"
+#include "renderer/target_data_internal.h"
 
 namespace pulsevs::renderer {
 namespace {
@@ -179,17 +179,6 @@ void main() {
 bool AnyDisplayInitialized() {
   std::lock_guard<std::mutex> lock(g_display_mutex);
   return !g_display_users.empty();
-}
-
-std::string ImageFormation::MsaaProblem(const int& n) {
-  if (n == 0 || n == 1 || n == 2 || n == 4 || n == 8) return "";
-  return "expected 0, 1, 2, 4 or 8 samples, got " + std::to_string(n);
-}
-
-std::string ImageFormation::Validate() const {
-  std::string key;
-  const std::string p = settings::Problem(*this, &key);
-  return p.empty() ? p : key + ": " + p;
 }
 
 std::string RendererOptions::Validate() const {
@@ -502,8 +491,8 @@ EglDevices ListEglDevices(const EglClient& c, EglPlatform platform,
 }
 
 [[noreturn]] void ThrowNoDisplay(EglPlatform platform, const std::vector<std::string>& failures) {
-  std::string msg = std::string("no EGL display for headless rendering (platform ") +
-                    NameOf(platform) + "): ";
+  std::string msg =
+      std::string("no EGL display for headless rendering (platform ") + NameOf(platform) + "): ";
   for (size_t i = 0; i < failures.size(); ++i) msg += (i ? "; " : "") + failures[i];
   msg +=
       ". Install Mesa's EGL and its software rasteriser (Debian: libegl1 libegl-mesa0 "

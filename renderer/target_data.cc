@@ -1,5 +1,3 @@
-#include "renderer/target_data.h"
-
 #include <assimp/cimport.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -8,6 +6,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "renderer/target_data_internal.h"
 
 namespace pulsevs::renderer::internal {
 namespace {

@@ -1,11 +1,11 @@
 // The renderer's CPU image-formation pass against a plain reference implementation.
-#include "renderer/image_formation.h"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+
+#include "renderer/image_formation_internal.h"
 
 namespace pulsevs::renderer::internal {
 namespace {

@@ -8,7 +8,7 @@
 #include "io/camera_io.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
-#include "renderer/target_data.h"
+#include "renderer/target_data_internal.h"
 #include "tests/fuzz/fuzz_internal.h"
 
 namespace pulsevs::fuzz {
