@@ -18,6 +18,13 @@ struct Rect {
   int x0, y0, x1, y1;  // [x0, x1) × [y0, y1)
 };
 
+// The seed samples of a scan: nx × ny pixels every `s` px, from (x0 + s/2, y0 + s/2).
+struct SampleGrid {
+  int x0, y0, s, nx, ny;
+  int X(int i) const { return x0 + s / 2 + i * s; }
+  int Y(int j) const { return y0 + s / 2 + j * s; }
+};
+
 int Otsu(const int* hist, int total) {
   double sum = 0.0;
   for (int i = 0; i < 256; ++i) sum += static_cast<double>(i) * hist[i];
@@ -208,6 +215,11 @@ struct TargetDetector::Impl {
   const std::uint8_t* Denoise(const std::uint8_t* g, int w, int h);
   void MakeSmoothKernel();
   void Scan(const std::uint8_t* g, int w, int h, const Rect& r, std::vector<Blob>* out);
+  int SampleThreshold(const std::uint8_t* g, int w, const SampleGrid& grid) const;
+  void FindDarkRuns(const std::uint8_t* g, int w, const SampleGrid& grid, int thr);
+  int RunRoot(int a);
+  void JoinRuns(int ny);
+  void CollectComponents(int nx, int ny);
   bool Refine(const std::uint8_t* g, int w, int h, int thr, Rect box, Blob* b) const;
   bool FillDarkBlob(const std::uint8_t* g, int w, int h, int thr, const Rect& box,
                     BinaryBlob* bin) const;
@@ -241,6 +253,9 @@ struct TargetDetector::Impl {
                               const Eigen::Matrix2d& J) const;
   int ResolveTies(const std::vector<Hypothesis>& hyps, int bi, Detection* d) const;
   void AssignFromHypothesis(const std::vector<Blob>& bl, const Hypothesis& h, Detection* d) const;
+  std::vector<cv::Point2f> CornerSeeds(const cv::Mat& mat, const PinholeCamera& cam,
+                                       const Pose* prior, Detection* d) const;
+  void RefineCorners(const cv::Mat& mat, const std::vector<cv::Point2f>& pts, Detection* d) const;
   Detection DetectCorners(const Image8& im, const std::uint8_t* g, const PinholeCamera& cam,
                           const Pose* prior);
 };
@@ -622,61 +637,72 @@ bool TargetDetector::Impl::PlausibleShape(const BinaryBlob& bin, const Blob& b) 
   return req >= options.min_radius_px && req <= options.max_radius_px;
 }
 
-void TargetDetector::Impl::Scan(const std::uint8_t* g, int w, int h, const Rect& r0,
-                                std::vector<Blob>* out) {
-  const Rect r{std::max(0, r0.x0), std::max(0, r0.y0), std::min(w, r0.x1), std::min(h, r0.y1)};
-  const int s = options.seed_stride;
-  const int nx = (r.x1 - r.x0 - s / 2 + s - 1) / s, ny = (r.y1 - r.y0 - s / 2 + s - 1) / s;
-  if (nx < 2 || ny < 2) return;
-  const auto X = [&](int i) { return r.x0 + s / 2 + i * s; };
-  const auto Y = [&](int j) { return r.y0 + s / 2 + j * s; };
+// The dark/light threshold of a scan: options.threshold, or Otsu's on the samples.
+int TargetDetector::Impl::SampleThreshold(const std::uint8_t* g, int w,
+                                          const SampleGrid& grid) const {
   int thr = options.threshold;
   if (thr < 0) {
     int hist[256] = {0};
-    for (int j = 0; j < ny; ++j) {
-      const std::uint8_t* row = g + Y(j) * w;
-      for (int i = 0; i < nx; ++i) ++hist[row[X(i)]];
+    for (int j = 0; j < grid.ny; ++j) {
+      const std::uint8_t* row = g + grid.Y(j) * w;
+      for (int i = 0; i < grid.nx; ++i) ++hist[row[grid.X(i)]];
     }
-    thr = Otsu(hist, nx * ny) + 1;  // dark: value < thr
+    thr = Otsu(hist, grid.nx * grid.ny) + 1;  // dark: value < thr
   }
-  // Runs of dark samples per sample row, joined across rows (8-connectivity) by union-find.
+  return thr;
+}
+
+// Runs of dark samples (value < thr) per sample row, each its own union-find root.
+void TargetDetector::Impl::FindDarkRuns(const std::uint8_t* g, int w, const SampleGrid& grid,
+                                        int thr) {
+  const int nx = grid.nx, ny = grid.ny;
   runs.clear();
   row_start.assign(static_cast<std::size_t>(ny) + 1, 0);
   for (int j = 0; j < ny; ++j) {
     row_start[j] = static_cast<int>(runs.size());
-    const std::uint8_t* row = g + Y(j) * w;
+    const std::uint8_t* row = g + grid.Y(j) * w;
     int i = 0;
     while (i < nx) {
-      while (i < nx && row[X(i)] >= thr) ++i;
+      while (i < nx && row[grid.X(i)] >= thr) ++i;
       if (i >= nx) break;
       const int i0 = i;
-      while (i < nx && row[X(i)] < thr) ++i;
+      while (i < nx && row[grid.X(i)] < thr) ++i;
       const int id = static_cast<int>(runs.size());
       runs.push_back({i0, i - 1, j, id});
     }
   }
   row_start[ny] = static_cast<int>(runs.size());
-  const auto find = [&](int a) {
-    while (runs[a].parent != a) {
-      runs[a].parent = runs[runs[a].parent].parent;
-      a = runs[a].parent;
-    }
-    return a;
-  };
+}
+
+// The root of run a's set (path halving).
+int TargetDetector::Impl::RunRoot(int a) {
+  while (runs[a].parent != a) {
+    runs[a].parent = runs[runs[a].parent].parent;
+    a = runs[a].parent;
+  }
+  return a;
+}
+
+// Joins the runs that touch across neighbouring sample rows (8-connectivity).
+void TargetDetector::Impl::JoinRuns(int ny) {
   for (int j = 1; j < ny; ++j) {
     int p = row_start[j - 1];
     for (int q = row_start[j]; q < row_start[j + 1]; ++q) {
       while (p < row_start[j] && runs[p].i1 + 1 < runs[q].i0) ++p;
       for (int k = p; k < row_start[j] && runs[k].i0 <= runs[q].i1 + 1; ++k) {
-        const int a = find(k), b = find(q);
+        const int a = RunRoot(k), b = RunRoot(q);
         if (a != b) runs[std::max(a, b)].parent = std::min(a, b);
       }
     }
   }
+}
+
+// The joined runs' components: sample bounding boxes and sample counts.
+void TargetDetector::Impl::CollectComponents(int nx, int ny) {
   comps.clear();
   comp_of.assign(runs.size(), -1);
   for (int k = 0; k < static_cast<int>(runs.size()); ++k) {
-    const int root = find(k);
+    const int root = RunRoot(k);
     if (comp_of[root] < 0) {
       comp_of[root] = static_cast<int>(comps.size());
       comps.push_back({nx, -1, ny, -1, 0});
@@ -688,6 +714,19 @@ void TargetDetector::Impl::Scan(const std::uint8_t* g, int w, int h, const Rect&
     c.jmax = std::max(c.jmax, runs[k].j);
     c.count += runs[k].i1 - runs[k].i0 + 1;
   }
+}
+
+void TargetDetector::Impl::Scan(const std::uint8_t* g, int w, int h, const Rect& r0,
+                                std::vector<Blob>* out) {
+  const Rect r{std::max(0, r0.x0), std::max(0, r0.y0), std::min(w, r0.x1), std::min(h, r0.y1)};
+  const int s = options.seed_stride;
+  const int nx = (r.x1 - r.x0 - s / 2 + s - 1) / s, ny = (r.y1 - r.y0 - s / 2 + s - 1) / s;
+  if (nx < 2 || ny < 2) return;
+  const SampleGrid grid{r.x0, r.y0, s, nx, ny};
+  const int thr = SampleThreshold(g, w, grid);
+  FindDarkRuns(g, w, grid, thr);
+  JoinRuns(ny);
+  CollectComponents(nx, ny);
   const int max_samples =
       static_cast<int>(M_PI * options.max_radius_px * options.max_radius_px / (s * s)) + 4;
   for (const Comp& cc : comps) {
@@ -695,7 +734,7 @@ void TargetDetector::Impl::Scan(const std::uint8_t* g, int w, int h, const Rect&
     if (count > max_samples) continue;
     if (imin == 0 || jmin == 0 || imax == nx - 1 || jmax == ny - 1) continue;  // window edge
     Blob b;
-    const Rect box{X(imin) - s, Y(jmin) - s, X(imax) + s + 1, Y(jmax) + s + 1};
+    const Rect box{grid.X(imin) - s, grid.Y(jmin) - s, grid.X(imax) + s + 1, grid.Y(jmax) + s + 1};
     if (Refine(g, w, h, thr, box, &b)) out->push_back(b);
   }
 }
@@ -1070,16 +1109,15 @@ void TargetDetector::Impl::AssignFromHypothesis(const std::vector<Blob>& bl, con
   }
 }
 
-Detection TargetDetector::Impl::DetectCorners(const Image8& im, const std::uint8_t* g,
-                                              const PinholeCamera& cam, const Pose* prior) {
-  Detection d;
+// The corners' first guesses: the prior's projections, else OpenCV's chessboard search put
+// in the target's order by convention; empty if there are none.
+std::vector<cv::Point2f> TargetDetector::Impl::CornerSeeds(const cv::Mat& mat,
+                                                           const PinholeCamera& cam,
+                                                           const Pose* prior, Detection* d) const {
   const std::size_t nf = target.features.size();
-  const cv::Mat mat(im.height, im.width, CV_8UC1, const_cast<std::uint8_t*>(g));
   std::vector<cv::Point2f> pts;
-  std::vector<int> order(nf);
-  for (std::size_t i = 0; i < nf; ++i) order[i] = static_cast<int>(i);
   if (prior != nullptr) {
-    d.used_prior = true;
+    d->used_prior = true;
     for (const auto& f : target.features) {
       const Eigen::Vector3d pc = *prior * f.p_TF_T;
       if (!(pc.z() > 0)) {
@@ -1101,42 +1139,54 @@ Detection TargetDetector::Impl::DetectCorners(const Image8& im, const std::uint8
       const cv::Point2f dx = pts[1] - pts[0];
       const bool reverse = dx.x < 0;
       if (reverse) std::reverse(pts.begin(), pts.end());
-      d.by_convention = true;
+      d->by_convention = true;
     }
   }
+  return pts;
+}
+
+// cornerSubPix on the seeds clear of the border; a corner that moves more than its window
+// (or lies near the border) is missing.
+void TargetDetector::Impl::RefineCorners(const cv::Mat& mat, const std::vector<cv::Point2f>& pts,
+                                         Detection* d) const {
   const int margin = options.corner_window_px + 2;
-  if (pts.size() == nf) {
-    std::vector<cv::Point2f> in;
-    std::vector<int> idx;
-    for (std::size_t i = 0; i < nf; ++i) {
-      if (pts[i].x >= margin && pts[i].y >= margin && pts[i].x < im.width - margin &&
-          pts[i].y < im.height - margin) {
-        in.push_back(pts[i]);
-        idx.push_back(static_cast<int>(i));
-      } else {
-        d.missing.push_back(static_cast<int>(i));
-      }
-    }
-    if (!in.empty()) {
-      const std::vector<cv::Point2f> before = in;
-      cv::cornerSubPix(mat, in, cv::Size(options.corner_window_px, options.corner_window_px),
-                       cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
-      for (std::size_t k = 0; k < in.size(); ++k) {
-        const double moved = std::hypot(in[k].x - before[k].x, in[k].y - before[k].y);
-        if (moved > options.corner_window_px) {
-          d.missing.push_back(idx[k]);
-          continue;
-        }
-        Correspondence c;
-        c.p_T = target.features[idx[k]].p_TF_T;
-        c.uv = Eigen::Vector2d(in[k].x, in[k].y);
-        c.sigma_px = std::max(options.sigma_floor_px, 0.05);
-        c.feature_index = idx[k];
-        d.features.push_back(c);
-      }
+  std::vector<cv::Point2f> in;
+  std::vector<int> idx;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (pts[i].x >= margin && pts[i].y >= margin && pts[i].x < mat.cols - margin &&
+        pts[i].y < mat.rows - margin) {
+      in.push_back(pts[i]);
+      idx.push_back(static_cast<int>(i));
+    } else {
+      d->missing.push_back(static_cast<int>(i));
     }
   }
+  if (in.empty()) return;
+  const std::vector<cv::Point2f> before = in;
+  cv::cornerSubPix(mat, in, cv::Size(options.corner_window_px, options.corner_window_px),
+                   cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const double moved = std::hypot(in[k].x - before[k].x, in[k].y - before[k].y);
+    if (moved > options.corner_window_px) {
+      d->missing.push_back(idx[k]);
+      continue;
+    }
+    Correspondence c;
+    c.p_T = target.features[idx[k]].p_TF_T;
+    c.uv = Eigen::Vector2d(in[k].x, in[k].y);
+    c.sigma_px = std::max(options.sigma_floor_px, 0.05);
+    c.feature_index = idx[k];
+    d->features.push_back(c);
+  }
+}
+
+Detection TargetDetector::Impl::DetectCorners(const Image8& im, const std::uint8_t* g,
+                                              const PinholeCamera& cam, const Pose* prior) {
+  Detection d;
+  const cv::Mat mat(im.height, im.width, CV_8UC1, const_cast<std::uint8_t*>(g));
+  const std::vector<cv::Point2f> pts = CornerSeeds(mat, cam, prior, &d);
+  if (pts.size() == target.features.size()) RefineCorners(mat, pts, &d);
   std::sort(d.missing.begin(), d.missing.end());
   d.partial = !d.missing.empty();
   d.status = d.features.size() >= 4 ? Status::kOk
