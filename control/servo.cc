@@ -78,74 +78,85 @@ struct PeriodPlan {
   std::vector<SegmentClass> classes;
 };
 
+// The tick grid of a period and the shift of its schedule by phi = shift · ts.
+struct PlanGrid {
+  double ts, tbar, tol, phi;
+  int M;  // ticks per period
+  // An instant of the schedule moved by phi, within [0, tbar] (the period's end stays its end).
+  double Moved(double x) const { return x + phi > tbar + tol ? x + phi - tbar : x + phi; }
+  bool OnGrid(double x) const {
+    const double m = std::round(x / ts);
+    return std::abs(x - m * ts) <= tol;
+  }
+  double SnapToGrid(double x) const {
+    const long m = std::lround(x / ts);
+    return m == M ? tbar : m * ts;
+  }
+};
+
+// The period's breakpoints, sorted: ticks, the moved pulse edges and sample instants, those
+// closer than tol merged (preferring tick-grid values: listed first and equal within tol,
+// the first of each run is kept), those on the grid snapped to it.
+std::vector<double> Breakpoints(const ChannelSchedule& sv, const ChannelSchedule& sw,
+                                const std::vector<double>& samples, const PlanGrid& g) {
+  std::vector<double> b;
+  for (int m = 0; m <= g.M; ++m) b.push_back(m == g.M ? g.tbar : m * g.ts);
+  for (const ChannelSchedule* s : {&sv, &sw}) {
+    for (const Interval& iv : s->on_intervals()) {
+      b.push_back(g.Moved(iv.begin));
+      b.push_back(g.Moved(iv.end));
+    }
+  }
+  for (double s : samples) b.push_back(s);
+  std::sort(b.begin(), b.end());
+  std::vector<double> u;
+  for (double x : b) {
+    if (x < -g.tol || x > g.tbar + g.tol) continue;
+    if (u.empty() || x - u.back() > g.tol) u.push_back(x);
+  }
+  for (double& x : u) {
+    if (g.OnGrid(x)) x = g.SnapToGrid(x);
+  }
+  return u;
+}
+
+// The class of s in plan->classes, added if new. Classes: equal gains and durations (to
+// 1e-15 s) share one exponential per period.
+int SegmentClassOf(const Segment& s, PeriodPlan* plan) {
+  for (std::size_t c = 0; c < plan->classes.size(); ++c) {
+    const SegmentClass& sc = plan->classes[c];
+    if (sc.gain_v == s.gain_v && sc.gain_w == s.gain_w && std::abs(sc.dur - s.dur) < 1e-15) {
+      return static_cast<int>(c);
+    }
+  }
+  plan->classes.push_back({s.dur, s.gain_v, s.gain_w});
+  return static_cast<int>(plan->classes.size()) - 1;
+}
+
 // The plan with every pulse and sample instant `shift` ticks later in the period (wrapping
 // round its end; 0: as scheduled, phase-locked to the frame).
 PeriodPlan MakePlan(const ChannelSchedule& sv, const ChannelSchedule& sw, const ServoOptions& o,
                     int shift = 0) {
-  const double ts = o.time.ts, tbar = o.time.tbar;
-  const int M = o.time.TicksPerPeriod();
-  const double tol = 1e-12 * tbar;
-  const double phi = shift * ts;
-  // An instant of the schedule moved by phi, within [0, tbar] (the period's end stays its end).
-  const auto moved = [&](double x) { return x + phi > tbar + tol ? x + phi - tbar : x + phi; };
-  std::vector<double> b;
-  for (int m = 0; m <= M; ++m) b.push_back(m == M ? tbar : m * ts);
-  for (const ChannelSchedule* s : {&sv, &sw}) {
-    for (const Interval& iv : s->on_intervals()) {
-      b.push_back(moved(iv.begin));
-      b.push_back(moved(iv.end));
-    }
-  }
+  const double tbar = o.time.tbar;
+  const PlanGrid g{o.time.ts, tbar, 1e-12 * tbar, shift * o.time.ts, o.time.TicksPerPeriod()};
   std::vector<double> samples;
-  for (double s : o.sample_offsets) samples.push_back(moved(std::min(s, tbar)));
-  for (double s : samples) b.push_back(s);
-  std::sort(b.begin(), b.end());
-  // Merge breakpoints closer than tol, preferring tick-grid values (listed first above
-  // and equal within tol: keep the first of each run).
-  std::vector<double> u;
-  for (double x : b) {
-    if (x < -tol || x > tbar + tol) continue;
-    if (u.empty() || x - u.back() > tol) u.push_back(x);
-  }
-  auto on_grid = [&](double x) {
-    const double m = std::round(x / ts);
-    return std::abs(x - m * ts) <= tol;
-  };
-  auto snap_grid = [&](double x) {
-    const long m = std::lround(x / ts);
-    return m == M ? tbar : m * ts;
-  };
-  for (double& x : u) {
-    if (on_grid(x)) x = snap_grid(x);
-  }
+  for (double s : o.sample_offsets) samples.push_back(g.Moved(std::min(s, tbar)));
+  const std::vector<double> u = Breakpoints(sv, sw, samples, g);
   PeriodPlan plan;
   for (std::size_t k = 0; k + 1 < u.size(); ++k) {
     Segment s;
     s.dur = u[k + 1] - u[k];
     const double mid = 0.5 * (u[k] + u[k + 1]);
-    const double at = mid - phi < 0.0 ? mid - phi + tbar : mid - phi;  // in the schedule
+    const double at = mid - g.phi < 0.0 ? mid - g.phi + tbar : mid - g.phi;  // in the schedule
     s.gain_v = sv.GainAt(at);
     s.gain_w = sw.GainAt(at);
-    s.starts_tick = on_grid(u[k]);
-    s.ends_tick = on_grid(u[k + 1]);
+    s.starts_tick = g.OnGrid(u[k]);
+    s.ends_tick = g.OnGrid(u[k + 1]);
     s.end = u[k + 1];
     for (double off : samples) {
-      if (std::abs(off - u[k + 1]) <= tol) s.ends_sample = true;
+      if (std::abs(off - u[k + 1]) <= g.tol) s.ends_sample = true;
     }
-    // Classes: equal gains and durations (to 1e-15 s) share one exponential per period.
-    int cls = -1;
-    for (std::size_t c = 0; c < plan.classes.size(); ++c) {
-      const SegmentClass& sc = plan.classes[c];
-      if (sc.gain_v == s.gain_v && sc.gain_w == s.gain_w && std::abs(sc.dur - s.dur) < 1e-15) {
-        cls = static_cast<int>(c);
-        break;
-      }
-    }
-    if (cls < 0) {
-      cls = static_cast<int>(plan.classes.size());
-      plan.classes.push_back({s.dur, s.gain_v, s.gain_w});
-    }
-    s.cls = cls;
+    s.cls = SegmentClassOf(s, &plan);
     plan.segments.push_back(s);
   }
   return plan;

@@ -175,6 +175,80 @@ fs::path FindTargetYaml(const std::string& name_or_dir, const std::string& asset
   return yaml;
 }
 
+// How the print looks: description, LOD bias, print kind, ink and paper grays.
+void ReadPrintLook(const YamlMap& root, TargetAsset* a) {
+  a->description = root.GetString("description", "");
+  a->lod_bias = root.GetDouble("lod_bias", 1.0);
+  if (std::abs(a->lod_bias) > 4.0) {
+    root.Fail("lod_bias", "expected a texture LOD bias in [-4, 4] mip levels, got " +
+                              std::to_string(a->lod_bias));
+  }
+  if (root.Has("print")) {
+    const std::string print = root.GetString("print");
+    const std::optional<TargetPrint> p = ParseEnum<TargetPrint>(print);
+    if (!p) root.Fail("print", "expected texture or discs, got '" + print + "'");
+    a->print = *p;
+  }
+  a->ink_gray = root.GetInt("ink_gray", 0);
+  a->paper_gray = root.GetInt("paper_gray", 255);
+  if (a->ink_gray < 0 || a->paper_gray > 255 || a->ink_gray >= a->paper_gray) {
+    root.Fail("ink_gray", "expected 0 <= ink_gray < paper_gray <= 255, got ink_gray " +
+                              std::to_string(a->ink_gray) + " paper_gray " +
+                              std::to_string(a->paper_gray));
+  }
+}
+
+// The mesh and texture paths (relative to the YAML's folder) and the plate's size.
+void ReadPlate(const YamlMap& root, const fs::path& dir, TargetAsset* a) {
+  a->mesh_path = (dir / root.GetString("mesh")).string();
+  a->texture_path = (dir / root.GetString("texture")).string();
+  const std::vector<double> plate = root.GetDoubles("plate_size");
+  if (plate.size() != 2 || !(plate[0] > 0.0) || !(plate[1] > 0.0)) {
+    root.Fail("plate_size", "expected [width, height] in metres, both positive");
+  }
+  a->target.plate_width_m = plate[0];
+  a->target.plate_height_m = plate[1];
+}
+
+// The optional grid, the features (as many as the grid's cells, if there is a grid) and the
+// optional markers.
+void ReadMarks(const YamlMap& root, PlanarTarget* t) {
+  if (root.Has("grid")) {
+    const YamlMap g = root.GetMap("grid");
+    t->grid_rows = g.GetInt("rows");
+    t->grid_cols = g.GetInt("cols");
+    g.CheckNoUnknownKeys();
+    if (t->grid_rows < 0 || t->grid_cols < 0 || t->grid_rows > 1000 || t->grid_cols > 1000) {
+      root.Fail("grid", "expected rows and cols in [0, 1000], got " + std::to_string(t->grid_rows) +
+                            " x " + std::to_string(t->grid_cols));
+    }
+  }
+  const std::vector<YamlMap> features = root.GetMaps("features");
+  if (features.empty()) root.Fail("features", "expected at least one feature");
+  for (const YamlMap& f : features) t->features.push_back(ReadFeature(f, "features", nullptr));
+  if (t->grid_rows * t->grid_cols != 0 &&
+      t->grid_rows * t->grid_cols != static_cast<int>(t->features.size())) {
+    root.Fail("grid", "rows × cols = " + std::to_string(t->grid_rows * t->grid_cols) +
+                          " but there are " + std::to_string(t->features.size()) + " features");
+  }
+  if (root.Has("markers")) {
+    for (const YamlMap& f : root.GetMaps("markers")) {
+      std::string role;
+      t->markers.push_back(ReadFeature(f, "markers", &role));
+    }
+  }
+}
+
+// print: discs needs every mark of `list` (under `key`) to be a disc.
+void CheckAllDiscs(const YamlMap& root, const std::vector<TargetFeature>& list, const char* key) {
+  for (size_t i = 0; i < list.size(); ++i) {
+    if (list[i].kind != FeatureKind::kDisc) {
+      root.Fail("print", std::string("print: discs needs every mark to be a disc, but ") + key +
+                             "[" + std::to_string(i) + "] is a corner");
+    }
+  }
+}
+
 // The fields of target.yaml; `tex_size` gets the optional texture_size.
 TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
   TargetAsset a;
@@ -183,73 +257,16 @@ TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
   const YamlMap root = YamlMap::LoadFile(a.yaml_path);
   PlanarTarget& t = a.target;
   t.name = root.GetString("name");
-  a.description = root.GetString("description", "");
-  a.lod_bias = root.GetDouble("lod_bias", 1.0);
-  if (std::abs(a.lod_bias) > 4.0) {
-    root.Fail("lod_bias", "expected a texture LOD bias in [-4, 4] mip levels, got " +
-                              std::to_string(a.lod_bias));
-  }
-  if (root.Has("print")) {
-    const std::string print = root.GetString("print");
-    const std::optional<TargetPrint> p = ParseEnum<TargetPrint>(print);
-    if (!p) root.Fail("print", "expected texture or discs, got '" + print + "'");
-    a.print = *p;
-  }
-  a.ink_gray = root.GetInt("ink_gray", 0);
-  a.paper_gray = root.GetInt("paper_gray", 255);
-  if (a.ink_gray < 0 || a.paper_gray > 255 || a.ink_gray >= a.paper_gray) {
-    root.Fail("ink_gray", "expected 0 <= ink_gray < paper_gray <= 255, got ink_gray " +
-                              std::to_string(a.ink_gray) + " paper_gray " +
-                              std::to_string(a.paper_gray));
-  }
-  const fs::path dir = yaml.parent_path();
-  a.mesh_path = (dir / root.GetString("mesh")).string();
-  a.texture_path = (dir / root.GetString("texture")).string();
-  const std::vector<double> plate = root.GetDoubles("plate_size");
-  if (plate.size() != 2 || !(plate[0] > 0.0) || !(plate[1] > 0.0)) {
-    root.Fail("plate_size", "expected [width, height] in metres, both positive");
-  }
-  t.plate_width_m = plate[0];
-  t.plate_height_m = plate[1];
-  if (root.Has("grid")) {
-    const YamlMap g = root.GetMap("grid");
-    t.grid_rows = g.GetInt("rows");
-    t.grid_cols = g.GetInt("cols");
-    g.CheckNoUnknownKeys();
-    if (t.grid_rows < 0 || t.grid_cols < 0 || t.grid_rows > 1000 || t.grid_cols > 1000) {
-      root.Fail("grid", "expected rows and cols in [0, 1000], got " + std::to_string(t.grid_rows) +
-                            " x " + std::to_string(t.grid_cols));
-    }
-  }
-  const std::vector<YamlMap> features = root.GetMaps("features");
-  if (features.empty()) root.Fail("features", "expected at least one feature");
-  for (const YamlMap& f : features) t.features.push_back(ReadFeature(f, "features", nullptr));
-  if (t.grid_rows * t.grid_cols != 0 &&
-      t.grid_rows * t.grid_cols != static_cast<int>(t.features.size())) {
-    root.Fail("grid", "rows × cols = " + std::to_string(t.grid_rows * t.grid_cols) +
-                          " but there are " + std::to_string(t.features.size()) + " features");
-  }
-  if (root.Has("markers")) {
-    for (const YamlMap& f : root.GetMaps("markers")) {
-      std::string role;
-      t.markers.push_back(ReadFeature(f, "markers", &role));
-    }
-  }
+  ReadPrintLook(root, &a);
+  ReadPlate(root, yaml.parent_path(), &a);
+  ReadMarks(root, &t);
   if (root.Has("texture_size")) {
     for (double v : root.GetDoubles("texture_size")) tex_size->push_back(static_cast<int>(v));
   }
   root.CheckNoUnknownKeys();
   if (a.print == TargetPrint::kDiscs) {
-    auto all_discs = [&](const std::vector<TargetFeature>& list, const char* key) {
-      for (size_t i = 0; i < list.size(); ++i) {
-        if (list[i].kind != FeatureKind::kDisc) {
-          root.Fail("print", std::string("print: discs needs every mark to be a disc, but ") + key +
-                                 "[" + std::to_string(i) + "] is a corner");
-        }
-      }
-    };
-    all_discs(t.features, "features");
-    all_discs(t.markers, "markers");
+    CheckAllDiscs(root, t.features, "features");
+    CheckAllDiscs(root, t.markers, "markers");
   }
   if (fs::path(a.mesh_path).extension() != ".obj") {
     root.Fail("mesh", "expected a Wavefront .obj file, got '" + a.mesh_path + "'");
