@@ -82,7 +82,10 @@ class YamlReadArchive {
   template <class E>
   E ReadEnum(const char* key, const std::string& name) const {
     const std::optional<E> e = ParseEnum<E>(name);
-    if (!e) map_->Fail(key, "expected " + EnumChoices<E>() + ", got '" + name + "'");
+    if (!e) {
+      map_->Fail(key, "expected " + EnumChoices<E>() + ", got " +
+                          (name.empty() ? std::string("an empty item") : "'" + name + "'"));
+    }
     return *e;
   }
 

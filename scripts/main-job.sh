@@ -5,7 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-bash scripts/build.sh build
+bash scripts/build.sh build -DPULSEVS_WERROR=ON  # the same flags as scripts/test.sh: one build
 mkdir -p out
 echo "== pulsevs table (paper Tables 1-2, ideal pose) =="
 build/bin/pulsevs table --out out/table

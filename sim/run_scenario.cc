@@ -242,15 +242,62 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
   return owned->get();
 }
 
-RunOutcome RunScenario(const RunRequest& req) {
-  ScenarioFile sc = req.scenario;
-  control::ExperimentOptions& o = sc.options;
-  o.measure_camera_band = true;  // summary.json: camera_band_rms_v, camera_band_rms_w
+namespace {
+
+void RequireInitialPose(const ScenarioFile& sc) {
   if (!sc.paper_case && !sc.initial_pose) {
     throw InputError(
         "run: no initial pose: give --case PHI_XF,PHI_YF,PHI_Z (degrees) or a "
         "scenario with initial.paper_case or initial.pose");
   }
+}
+
+// Each mode's frame log (and its count of frames out of view), kept when the next mode's
+// run starts and after the last.
+struct FrameKeeper {
+  VisionLoop* loop;
+  bool traces;
+  RunOutcome* out;
+  std::string current;
+
+  void Keep() {
+    if (!loop || current.empty()) return;
+    int out_of_view = 0;
+    for (const FrameRecord& f : loop->frames()) out_of_view += f.in_view ? 0 : 1;
+    out->frames_out_of_view[current] = out_of_view;
+    if (traces) out->frames[current] = loop->frames();
+  }
+  // The same seed for every mode: the modulated runs and the gain-tuning run see the same
+  // noise and drop sequences.
+  control::PoseSource* Start(control::Modulation m, std::uint64_t seed) {
+    Keep();
+    current = NameOf(m);
+    loop->Reset(seed, current);
+    return loop;
+  }
+};
+
+// The vision loop's share of the run: renderer, times, and features out of view.
+void AddLoopFigures(const VisionLoop& loop, double render0, double vision0, RunOutcome* out) {
+  out->gl_renderer = loop.gl_info().gl_renderer;
+  out->render_s = loop.render_seconds() - render0;
+  out->first_frame = loop.first_frame_time();
+  out->vision_s = loop.vision_seconds() - vision0;
+  int worst = 0;
+  for (const auto& [mode, n] : out->frames_out_of_view) worst = std::max(worst, n);
+  if (worst > 0) {
+    out->field_of_view_note = "features left the camera's field of view in up to " +
+                              std::to_string(worst) + " frames of a run (frames_out_of_view)";
+  }
+}
+
+}  // namespace
+
+RunOutcome RunScenario(const RunRequest& req) {
+  ScenarioFile sc = req.scenario;
+  control::ExperimentOptions& o = sc.options;
+  o.measure_camera_band = true;  // summary.json: camera_band_rms_v, camera_band_rms_w
+  RequireInitialPose(sc);
   std::unique_ptr<VisionLoop> owned;
   VisionLoop* loop = sc.vision ? MakeVisionLoop(sc, req.out_dir, &o, req.loops, &owned) : nullptr;
   const std::string problem = o.Validate();
@@ -267,22 +314,10 @@ RunOutcome RunScenario(const RunRequest& req) {
   }
   const auto start = std::chrono::steady_clock::now();
   control::ExperimentHooks hooks;
-  std::string current;
-  auto keep_frames = [&] {
-    if (!loop || current.empty()) return;
-    int out_of_view = 0;
-    for (const FrameRecord& f : loop->frames()) out_of_view += f.in_view ? 0 : 1;
-    out.frames_out_of_view[current] = out_of_view;
-    if (req.traces) out.frames[current] = loop->frames();
-  };
+  FrameKeeper frames{loop, req.traces, &out, {}};
   if (loop) {
     hooks.source = [&](control::Modulation m) -> control::PoseSource* {
-      keep_frames();
-      current = NameOf(m);
-      // The same seed for every mode: the modulated runs and the gain-tuning run see the
-      // same noise and drop sequences.
-      loop->Reset(sc.vision->loop.seed, current);
-      return loop;
+      return frames.Start(m, sc.vision->loop.seed);
     };
   }
   std::vector<std::unique_ptr<Progress>> bars;
@@ -294,14 +329,13 @@ RunOutcome RunScenario(const RunRequest& req) {
       control::TickObserver* inner = req.traces ? out.traces->For(m) : nullptr;
       if (rig) inner = rig->Track(&robot_channels, m, inner);
       if (!req.progress) return inner;
-      bars.push_back(std::make_unique<Progress>(inner, NameOf(m), expected_ticks));
-      return bars.back().get();
+      return bars.emplace_back(std::make_unique<Progress>(inner, NameOf(m), expected_ticks)).get();
     };
   }
   const double render0 = loop ? loop->render_seconds() : 0.0;
   const double vision0 = loop ? loop->vision_seconds() : 0.0;
   out.experiment = control::RunExperiment(o, out.X0, hooks);
-  keep_frames();
+  frames.Keep();
   if (rig) {
     ChannelsByMode ff_channels;
     const control::ExperimentResult ff = RunFreeFlying(sc, out.X0, loop, *rig, &ff_channels);
@@ -313,18 +347,7 @@ RunOutcome RunScenario(const RunRequest& req) {
     out.simulated_s += m.result.ticks * o.time.ts;
   }
   out.real_time_factor = out.wall_s > 0 ? out.simulated_s / out.wall_s : 0.0;
-  if (loop) {
-    out.gl_renderer = loop->gl_info().gl_renderer;
-    out.render_s = loop->render_seconds() - render0;
-    out.first_frame = loop->first_frame_time();
-    out.vision_s = loop->vision_seconds() - vision0;
-    int worst = 0;
-    for (const auto& [mode, n] : out.frames_out_of_view) worst = std::max(worst, n);
-    if (worst > 0) {
-      out.field_of_view_note = "features left the camera's field of view in up to " +
-                               std::to_string(worst) + " frames of a run (frames_out_of_view)";
-    }
-  }
+  if (loop) AddLoopFigures(*loop, render0, vision0, &out);
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "control/experiment.h"
+#include "control/pbvs.h"
 #include "sim/run_output.h"
 #include "sim/scenario.h"
 #include "sim/vision_loop.h"

@@ -9,8 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "control/experiment.h"
-#include "control/pbvs.h"
 #include "core/error.h"
 #include "io/target_io.h"
 #include "sim/robot_settings.h"

@@ -11,7 +11,6 @@
 #include "io/yaml_util.h"
 #include "sim/vision_study.h"
 #include "tools/commands.h"
-#include "vision/pose_study.h"
 
 namespace pulsevs::tools {
 namespace {

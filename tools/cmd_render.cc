@@ -6,10 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "control/experiment.h"
 #include "core/error.h"
-#include "renderer/renderer.h"
 #include "sim/render.h"
+#include "sim/scenario.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {

@@ -11,8 +11,6 @@
 #include <optional>
 #include <string>
 
-#include "control/experiment.h"
-#include "control/pbvs.h"
 #include "core/error.h"
 #include "io/file.h"
 #include "io/text.h"
