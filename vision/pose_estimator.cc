@@ -380,31 +380,42 @@ void DegenerateStarts(const std::vector<Eigen::Vector2d>& q, const std::vector<E
   collect(obj, img, cv::SOLVEPNP_SQPNP);
 }
 
-// Homography-based IPPE on target points `q` (in-plane, any centre) and normalized image
-// points `x`. Returns the number of solutions (0 on degenerate data), X_CT for each.
-int Ippe(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
-         Pose out[2]) {
-  const std::size_t n = q.size();
+// Isotropic normalisation of both point sets: centroids and the inverse mean distances to
+// them (mean distance -> 1).
+struct IppeNormalization {
   Eigen::Vector2d cq = Eigen::Vector2d::Zero(), cx = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    cq += q[i];
-    cx += x[i];
-  }
-  cq /= static_cast<double>(n);
-  cx /= static_cast<double>(n);
   double sq = 0.0, sx = 0.0;
+};
+
+// False if either point set has no extent.
+bool Normalize(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
+               IppeNormalization* nz) {
+  const std::size_t n = q.size();
   for (std::size_t i = 0; i < n; ++i) {
-    sq += (q[i] - cq).norm();
-    sx += (x[i] - cx).norm();
+    nz->cq += q[i];
+    nz->cx += x[i];
   }
-  if (!(sq > 0.0) || !(sx > 0.0)) return 0;
-  sq = static_cast<double>(n) / sq;  // mean distance -> 1
-  sx = static_cast<double>(n) / sx;
-  // DLT with h33 = 1 on normalized data: the centred plane origin images to a finite point.
+  nz->cq /= static_cast<double>(n);
+  nz->cx /= static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    nz->sq += (q[i] - nz->cq).norm();
+    nz->sx += (x[i] - nz->cx).norm();
+  }
+  if (!(nz->sq > 0.0) || !(nz->sx > 0.0)) return false;
+  nz->sq = static_cast<double>(n) / nz->sq;  // mean distance -> 1
+  nz->sx = static_cast<double>(n) / nz->sx;
+  return true;
+}
+
+// The homography H (H(2, 2) = 1) from centred plane coordinates q − cq to normalized image
+// coordinates: DLT with h33 = 1 on normalized data (the centred plane origin images to a
+// finite point), then undone. False on degenerate data.
+bool CentredHomography(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
+                       const IppeNormalization& nz, Eigen::Matrix3d* H) {
   Eigen::Matrix<double, 8, 8> AtA = Eigen::Matrix<double, 8, 8>::Zero();
   Eigen::Matrix<double, 8, 1> Atb = Eigen::Matrix<double, 8, 1>::Zero();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2d a = sq * (q[i] - cq), m = sx * (x[i] - cx);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Eigen::Vector2d a = nz.sq * (q[i] - nz.cq), m = nz.sx * (x[i] - nz.cx);
     Eigen::Matrix<double, 8, 1> r1, r2;
     r1 << a.x(), a.y(), 1, 0, 0, 0, -m.x() * a.x(), -m.x() * a.y();
     r2 << 0, 0, 0, a.x(), a.y(), 1, -m.y() * a.x(), -m.y() * a.y();
@@ -412,20 +423,46 @@ int Ippe(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2
     Atb += r1 * m.x() + r2 * m.y();
   }
   Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(AtA);
-  if (ldlt.info() != Eigen::Success) return 0;
+  if (ldlt.info() != Eigen::Success) return false;
   const Eigen::Matrix<double, 8, 1> h = ldlt.solve(Atb);
-  if (!h.allFinite()) return 0;
+  if (!h.allFinite()) return false;
   Eigen::Matrix3d Hn;
   Hn << h[0], h[1], h[2], h[3], h[4], h[5], h[6], h[7], 1.0;
-  // H maps centred plane coordinates to normalized image coordinates.
   Eigen::Matrix3d Tx = Eigen::Matrix3d::Identity(), Sq = Eigen::Matrix3d::Identity();
-  Tx(0, 0) = Tx(1, 1) = 1.0 / sx;
-  Tx(0, 2) = cx.x();
-  Tx(1, 2) = cx.y();
-  Sq(0, 0) = Sq(1, 1) = sq;
-  Eigen::Matrix3d H = Tx * Hn * Sq;
-  if (!(std::abs(H(2, 2)) > 1e-300)) return 0;
-  H /= H(2, 2);
+  Tx(0, 0) = Tx(1, 1) = 1.0 / nz.sx;
+  Tx(0, 2) = nz.cx.x();
+  Tx(1, 2) = nz.cx.y();
+  Sq(0, 0) = Sq(1, 1) = nz.sq;
+  *H = Tx * Hn * Sq;
+  if (!(std::abs((*H)(2, 2)) > 1e-300)) return false;
+  *H /= (*H)(2, 2);
+  return true;
+}
+
+// Least-squares translation for fixed R (algebraic error), on the original points; false if
+// it is not finite.
+bool IppeTranslation(const Eigen::Matrix3d& R, const std::vector<Eigen::Vector2d>& q,
+                     const std::vector<Eigen::Vector2d>& x, Eigen::Vector3d* t) {
+  Eigen::Matrix3d AtA3 = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d Atb3 = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Eigen::Vector3d a = R.leftCols<2>() * q[i];
+    const Eigen::Vector3d r1(1, 0, -x[i].x()), r2(0, 1, -x[i].y());
+    AtA3.noalias() += r1 * r1.transpose() + r2 * r2.transpose();
+    Atb3 += r1 * (x[i].x() * a.z() - a.x()) + r2 * (x[i].y() * a.z() - a.y());
+  }
+  *t = AtA3.ldlt().solve(Atb3);
+  return t->allFinite();
+}
+
+// Homography-based IPPE on target points `q` (in-plane, any centre) and normalized image
+// points `x`. Returns the number of solutions (0 on degenerate data), X_CT for each.
+int Ippe(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2d>& x,
+         Pose out[2]) {
+  IppeNormalization nz;
+  if (!Normalize(q, x, &nz)) return 0;
+  Eigen::Matrix3d H;
+  if (!CentredHomography(q, x, nz, &H)) return 0;
   const Eigen::Vector2d v(H(0, 2), H(1, 2));
   Eigen::Matrix2d J;
   J << H(0, 0) - H(2, 0) * H(0, 2), H(0, 1) - H(2, 1) * H(0, 2), H(1, 0) - H(2, 0) * H(1, 2),
@@ -437,17 +474,8 @@ int Ippe(const std::vector<Eigen::Vector2d>& q, const std::vector<Eigen::Vector2
   for (const auto& Rraw : Rs) {
     Eigen::Matrix3d R;
     if (!NearestRotation(Rraw, &R)) continue;
-    // Least-squares translation for fixed R (algebraic error), on the original points.
-    Eigen::Matrix3d AtA3 = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d Atb3 = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d a = R.leftCols<2>() * q[i];
-      const Eigen::Vector3d r1(1, 0, -x[i].x()), r2(0, 1, -x[i].y());
-      AtA3.noalias() += r1 * r1.transpose() + r2 * r2.transpose();
-      Atb3 += r1 * (x[i].x() * a.z() - a.x()) + r2 * (x[i].y() * a.z() - a.y());
-    }
-    const Eigen::Vector3d t = AtA3.ldlt().solve(Atb3);
-    if (!t.allFinite()) continue;
+    Eigen::Vector3d t;
+    if (!IppeTranslation(R, q, x, &t)) continue;
     out[k++] = Pose(R, t);
   }
   return k;
