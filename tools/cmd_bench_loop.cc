@@ -82,15 +82,59 @@ struct Args {
   std::string mode = "pfm";
 };
 
-void Run(const Args& a) {
+// The scenario to time (default assets/scenarios/default.yaml): it needs a vision section,
+// and dumps no images.
+sim::ScenarioFile LoadBenchScenario(const Args& a) {
   sim::ScenarioFile sc = sim::LoadScenario(
       a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml" : a.scenario);
   if (!sc.vision) throw InputError(sc.path + ": vision: bench loop needs a vision section");
   sc.vision->loop.dump_images_every = 0;
+  return sc;
+}
+
+control::Modulation ParseTimedMode(const std::string& text) {
   std::vector<control::Modulation> modes;
-  const std::string problem = control::ParseModes({a.mode}, &modes);
+  const std::string problem = control::ParseModes({text}, &modes);
   if (!problem.empty()) throw InputError("--mode: " + problem);
-  const control::Modulation mode = modes.front();
+  return modes.front();
+}
+
+// What the runs through the loop left to report besides the timed frames.
+struct LoopCounts {
+  int runs = 0;            // runs through the loop
+  std::size_t frames = 0;  // frames of those runs
+  double cpu_s = 0.0;      // process CPU time of RunExperiment
+  double render0_s = 0.0;  // the loop's render time before RunExperiment
+  double vision0_s = 0.0;  // the loop's vision time before RunExperiment
+};
+
+void PrintReport(const Args& a, const sim::ScenarioFile& sc, double tbar, sim::VisionLoop* loop,
+                 const TimedSource& timed, const LoopCounts& c) {
+  const double per_frame = 1e3 / static_cast<double>(std::max<std::size_t>(1, c.frames));
+  const double median = sim::Percentile(timed.intervals_ms, 0.5);
+  nlohmann::ordered_json j;
+  j["scenario"] = sc.path;
+  j["mode"] = a.mode;
+  j["plant"] = sc.robot ? "robot " + sc.robot->model : std::string("free-flying");
+  j["frames"] = static_cast<int>(timed.intervals_ms.size());
+  j["median_ms_per_frame"] = median;
+  j["p90_ms_per_frame"] = sim::Percentile(timed.intervals_ms, 0.9);
+  j["real_time_factor"] = median > 0 ? tbar * 1e3 / median : 0.0;
+  // The plant's share of each timed frame (its Advance calls: the arm's physics, drives,
+  // friction and eq. 22, or the free-flying camera's exponentials).
+  j["plant_median_ms_per_frame"] = sim::Percentile(timed.plant_ms, 0.5);
+  // Means over every frame of the runs through the loop (the median above is per frame of
+  // the timed mode).
+  j["render_ms_per_frame_mean"] = (loop->render_seconds() - c.render0_s) * per_frame;
+  j["vision_ms_per_frame_mean"] = (loop->vision_seconds() - c.vision0_s) * per_frame;
+  j["cpu_s_per_run"] = c.cpu_s / std::max(1, c.runs);  // process CPU time per loop run
+  j["gl_renderer"] = loop->gl_info().gl_renderer;
+  std::printf("%s\n", j.dump(2).c_str());
+}
+
+void Run(const Args& a) {
+  sim::ScenarioFile sc = LoadBenchScenario(a);
+  const control::Modulation mode = ParseTimedMode(a.mode);
   control::ExperimentOptions o = sc.options;
   std::unique_ptr<sim::VisionLoop> owned;
   sim::VisionLoop* loop = sim::MakeVisionLoop(sc, "", &o, nullptr, &owned);
@@ -104,12 +148,11 @@ void Run(const Args& a) {
   TimedSource timed(loop, &timed_plant);
   // Runs through the loop: the timed mode and, unless it is gain, the gain-tuning
   // reference with the same noise (the ideal gain run does not render).
-  int loop_runs = 0;
-  std::size_t loop_frames = 0;
+  LoopCounts counts;
   control::ExperimentHooks hooks;
   hooks.source = [&](control::Modulation m) -> control::PoseSource* {
-    loop_frames += loop->frames().size();
-    ++loop_runs;
+    counts.frames += loop->frames().size();
+    ++counts.runs;
     loop->Reset(sc.vision->loop.seed, NameOf(m));
     return m == mode ? static_cast<control::PoseSource*>(&timed) : loop;
   };
@@ -124,31 +167,13 @@ void Run(const Args& a) {
     }
     return robot ? robot(m) : nullptr;
   };
-  const double render0 = loop->render_seconds(), vision0 = loop->vision_seconds();
+  counts.render0_s = loop->render_seconds();
+  counts.vision0_s = loop->vision_seconds();
   const std::clock_t cpu0 = std::clock();
   control::RunExperiment(o, X0, hooks);
-  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  loop_frames += loop->frames().size();
-  const double per_frame = 1e3 / static_cast<double>(std::max<std::size_t>(1, loop_frames));
-  const double median = sim::Percentile(timed.intervals_ms, 0.5);
-  nlohmann::ordered_json j;
-  j["scenario"] = sc.path;
-  j["mode"] = a.mode;
-  j["plant"] = sc.robot ? "robot " + sc.robot->model : std::string("free-flying");
-  j["frames"] = static_cast<int>(timed.intervals_ms.size());
-  j["median_ms_per_frame"] = median;
-  j["p90_ms_per_frame"] = sim::Percentile(timed.intervals_ms, 0.9);
-  j["real_time_factor"] = median > 0 ? o.time.tbar * 1e3 / median : 0.0;
-  // The plant's share of each timed frame (its Advance calls: the arm's physics, drives,
-  // friction and eq. 22, or the free-flying camera's exponentials).
-  j["plant_median_ms_per_frame"] = sim::Percentile(timed.plant_ms, 0.5);
-  // Means over every frame of the runs through the loop (the median above is per frame of
-  // the timed mode).
-  j["render_ms_per_frame_mean"] = (loop->render_seconds() - render0) * per_frame;
-  j["vision_ms_per_frame_mean"] = (loop->vision_seconds() - vision0) * per_frame;
-  j["cpu_s_per_run"] = cpu / std::max(1, loop_runs);  // process CPU time per loop run
-  j["gl_renderer"] = loop->gl_info().gl_renderer;
-  std::printf("%s\n", j.dump(2).c_str());
+  counts.cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  counts.frames += loop->frames().size();
+  PrintReport(a, sc, o.time.tbar, loop, timed, counts);
 }
 
 }  // namespace

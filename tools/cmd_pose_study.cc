@@ -44,21 +44,62 @@ vision::PoseStudyCase ParsePose(const std::string& s) {
   return {s, Pose::FromTranslationThetaU({v[0], v[1], v[2]}, {v[3], v[4], v[5]})};
 }
 
+struct Args {
+  std::string target = "paper-dots";
+  std::string camera;
+  std::vector<std::string> poses;
+  std::string sigmas = "0.1,0.5,1.0";
+  int trials = 1000;
+  std::uint64_t seed = 1;
+  std::string estimator = "ours";
+  std::string format = "markdown";
+  bool rendered = false;
+  std::string output;
+};
+
+void CheckFormat(const std::string& format) {
+  if (format != "markdown" && format != "csv") {
+    throw InputError("--format '" + format + "': expected markdown or csv");
+  }
+}
+
+// The study's options from the command line (no poses given: tilted and fronto).
+vision::PoseStudyOptions StudyOptions(Args* args) {
+  vision::PoseStudyOptions o;
+  o.target = sim::LoadStudyTarget(args->target);
+  if (!args->camera.empty()) o.camera = io::LoadCamera(args->camera);
+  if (args->poses.empty()) args->poses = {"tilted", "fronto"};
+  for (const auto& p : args->poses) o.poses.push_back(ParsePose(p));
+  o.sigmas_px = ParseNumbers("--sigma", args->sigmas);
+  o.trials = args->trials;
+  o.seed = args->seed;
+  o.estimator = args->estimator;
+  return o;
+}
+
+std::string StudyTable(const vision::PoseStudyOptions& o, const Args& args) {
+  if (args.rendered) return sim::RunRenderedPoseStudy(o, args.target, args.format);
+  const auto rows = vision::RunPoseStudy(o);
+  return args.format == "csv" ? vision::PoseStudyCsv(rows) : vision::PoseStudyMarkdown(rows);
+}
+
+void WriteTable(const std::string& text, const std::string& output) {
+  if (output.empty()) {
+    std::fputs(text.c_str(), stdout);
+  } else {
+    io::WriteFileAtomic(output, text);
+  }
+}
+
+void RunPoseStudyCommand(Args* args) {
+  CheckFormat(args->format);
+  const vision::PoseStudyOptions o = StudyOptions(args);
+  WriteTable(StudyTable(o, *args), args->output);
+}
+
 }  // namespace
 
 void RegisterPoseStudyCommand(CLI::App& app) {
-  struct Args {
-    std::string target = "paper-dots";
-    std::string camera;
-    std::vector<std::string> poses;
-    std::string sigmas = "0.1,0.5,1.0";
-    int trials = 1000;
-    std::uint64_t seed = 1;
-    std::string estimator = "ours";
-    std::string format = "markdown";
-    bool rendered = false;
-    std::string output;
-  };
   auto args = std::make_shared<Args>();
   CLI::App* c = Subcommand(app, "pose-study");
   c->add_option("--target", args->target,
@@ -80,32 +121,7 @@ void RegisterPoseStudyCommand(CLI::App& app) {
               "Render images (sigma = gray-level noise), detect, estimate; adds the "
               "noise-free bias");
   c->add_option("--output", args->output, "Write the table here instead of stdout");
-  c->callback([args]() {
-    if (args->format != "markdown" && args->format != "csv") {
-      throw InputError("--format '" + args->format + "': expected markdown or csv");
-    }
-    vision::PoseStudyOptions o;
-    o.target = sim::LoadStudyTarget(args->target);
-    if (!args->camera.empty()) o.camera = io::LoadCamera(args->camera);
-    if (args->poses.empty()) args->poses = {"tilted", "fronto"};
-    for (const auto& p : args->poses) o.poses.push_back(ParsePose(p));
-    o.sigmas_px = ParseNumbers("--sigma", args->sigmas);
-    o.trials = args->trials;
-    o.seed = args->seed;
-    o.estimator = args->estimator;
-    std::string text;
-    if (args->rendered) {
-      text = sim::RunRenderedPoseStudy(o, args->target, args->format);
-    } else {
-      const auto rows = vision::RunPoseStudy(o);
-      text = args->format == "csv" ? vision::PoseStudyCsv(rows) : vision::PoseStudyMarkdown(rows);
-    }
-    if (args->output.empty()) {
-      std::fputs(text.c_str(), stdout);
-    } else {
-      io::WriteFileAtomic(args->output, text);
-    }
-  });
+  c->callback([args]() { RunPoseStudyCommand(args.get()); });
 }
 
 }  // namespace pulsevs::tools

@@ -63,9 +63,9 @@ void PrintSummary(const sim::RunOutcome& r, const ProcessTiming& pt, const std::
       std::snprintf(tconv, sizeof tconv, "never");
     }
     const control::ErrorNorms e = control::ErrorNormsOf(m.result.X_CsC_final);
-    std::printf("%-6s %5.2f %5.2f  %-23s %-23s %7.3g m %5.3g rad %8s  %s",
-                NameOf(m.mode), m.duty_v, m.duty_w, eps, del, e.translation_m,
-                e.rotation_rad, tconv, NameOf(m.result.status));
+    std::printf("%-6s %5.2f %5.2f  %-23s %-23s %7.3g m %5.3g rad %8s  %s", NameOf(m.mode), m.duty_v,
+                m.duty_w, eps, del, e.translation_m, e.rotation_rad, tconv,
+                NameOf(m.result.status));
     if (vis) std::printf(" (%d/%d frames invalid)", m.result.frames_invalid, m.result.frames);
     std::printf("\n");
   }
@@ -86,45 +86,50 @@ void PrintSummary(const sim::RunOutcome& r, const ProcessTiming& pt, const std::
               vis ? ", frames_<mode>.csv, images/ (if dumped)" : "");
 }
 
-void RunRun(const RunArgs& a) {
+// The scenario of the command line (positional or --scenario, not both; default: the paper
+// scenario).
+sim::ScenarioFile LoadRunScenario(const RunArgs& a) {
   if (!a.scenario_pos.empty() && !a.scenario_opt.empty()) {
     throw InputError("run: give the scenario once (positional or --scenario), not both");
   }
   const std::string scenario_path = a.scenario_pos.empty() ? a.scenario_opt : a.scenario_pos;
-  sim::ScenarioFile sc =
-      scenario_path.empty() ? sim::PaperScenario() : sim::LoadScenario(scenario_path);
-  control::ExperimentOptions& o = sc.options;
-  if (!a.case_text.empty()) {
-    const std::vector<double> v =
-        sim::ParseNumberList(a.case_text, 3, "--case PHI_XF,PHI_YF,PHI_Z");
-    sc.paper_case = control::PaperCase{v[0], v[1], v[2]};
-    if (const std::string p = control::PaperCaseProblem(*sc.paper_case); !p.empty()) {
-      throw InputError("--case: " + p);
-    }
-    sc.initial_pose.reset();
-  }
-  if (!a.modes.empty()) {
-    const std::string problem = control::ParseModes(io::SplitList(a.modes), &o.modes);
-    if (!problem.empty()) throw InputError("--modes: " + problem + " (in '" + a.modes + "')");
-  }
-  if (!a.refresh.empty()) {
-    const std::optional<control::PoseRefresh> r = ParseEnum<control::PoseRefresh>(a.refresh);
-    if (!r) {
-      throw InputError("--pose-refresh: expected " + EnumChoices<control::PoseRefresh>() +
-                       ", got '" + a.refresh + "'");
-    }
-    o.refresh = *r;
-  }
-  if (a.dump_images >= 0) {
-    if (!sc.vision) throw InputError("--dump-images needs a scenario with a vision section");
-    sc.vision->loop.dump_images_every = a.dump_images;
-  }
-  sim::RunRequest req;
-  req.scenario = sc;
-  req.out_dir = a.out_dir;
-  req.progress = ::isatty(2);
-  const sim::RunOutcome r = sim::RunScenario(req);  // validates everything before writing
+  return scenario_path.empty() ? sim::PaperScenario() : sim::LoadScenario(scenario_path);
+}
 
+void ApplyCase(const std::string& case_text, sim::ScenarioFile* sc) {
+  if (case_text.empty()) return;
+  const std::vector<double> v = sim::ParseNumberList(case_text, 3, "--case PHI_XF,PHI_YF,PHI_Z");
+  sc->paper_case = control::PaperCase{v[0], v[1], v[2]};
+  if (const std::string p = control::PaperCaseProblem(*sc->paper_case); !p.empty()) {
+    throw InputError("--case: " + p);
+  }
+  sc->initial_pose.reset();
+}
+
+void ApplyModes(const std::string& modes, control::ExperimentOptions* o) {
+  if (modes.empty()) return;
+  const std::string problem = control::ParseModes(io::SplitList(modes), &o->modes);
+  if (!problem.empty()) throw InputError("--modes: " + problem + " (in '" + modes + "')");
+}
+
+void ApplyRefresh(const std::string& refresh, control::ExperimentOptions* o) {
+  if (refresh.empty()) return;
+  const std::optional<control::PoseRefresh> r = ParseEnum<control::PoseRefresh>(refresh);
+  if (!r) {
+    throw InputError("--pose-refresh: expected " + EnumChoices<control::PoseRefresh>() + ", got '" +
+                     refresh + "'");
+  }
+  o->refresh = *r;
+}
+
+void ApplyDumpImages(int dump_images, sim::ScenarioFile* sc) {
+  if (dump_images < 0) return;
+  if (!sc->vision) throw InputError("--dump-images needs a scenario with a vision section");
+  sc->vision->loop.dump_images_every = dump_images;
+}
+
+// summary.json without the timings.
+nlohmann::ordered_json SummaryJson(const sim::ScenarioFile& sc, const sim::RunOutcome& r) {
   nlohmann::ordered_json j = sim::SummaryInputs(sc, r.X0);
   if (sc.vision) j["inputs"]["vision"] = sim::VisionJson(*sc.vision, r.gl_renderer);
   j["tuning"] = sim::TuningJson(r.experiment.tuning);
@@ -133,8 +138,11 @@ void RunRun(const RunArgs& a) {
     j["modes"][NameOf(m.mode)] = sim::ModeJson(m, r.experiment.has_estimates);
   }
   if (r.field_of_view_note.size()) j["field_of_view"] = r.field_of_view_note;
-  std::filesystem::create_directories(a.out_dir);
-  r.WriteFiles(a.out_dir);
+  return j;
+}
+
+// Measured now: launch -> every output on disk.
+ProcessTiming MeasureProcessTiming(const sim::RunOutcome& r) {
   const auto since_launch = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double>(t - LaunchTime()).count();
   };
@@ -142,13 +150,34 @@ void RunRun(const RunArgs& a) {
   pt.process_s = since_launch(std::chrono::steady_clock::now());
   if (r.first_frame) pt.first_frame_s = since_launch(*r.first_frame);
   pt.real_time_factor = pt.process_s > 0 ? r.simulated_s / pt.process_s : 0.0;
-  if (!a.no_timing) {
-    j["wall_time_s"] = r.wall_s;
-    j["real_time_factor"] = r.real_time_factor;
-    j["process_time_s"] = pt.process_s;
-    j["process_real_time_factor"] = pt.real_time_factor;
-    if (pt.first_frame_s) j["first_frame_after_launch_s"] = *pt.first_frame_s;
-  }
+  return pt;
+}
+
+void AddTimings(const sim::RunOutcome& r, const ProcessTiming& pt, nlohmann::ordered_json* j) {
+  (*j)["wall_time_s"] = r.wall_s;
+  (*j)["real_time_factor"] = r.real_time_factor;
+  (*j)["process_time_s"] = pt.process_s;
+  (*j)["process_real_time_factor"] = pt.real_time_factor;
+  if (pt.first_frame_s) (*j)["first_frame_after_launch_s"] = *pt.first_frame_s;
+}
+
+void RunRun(const RunArgs& a) {
+  sim::ScenarioFile sc = LoadRunScenario(a);
+  ApplyCase(a.case_text, &sc);
+  ApplyModes(a.modes, &sc.options);
+  ApplyRefresh(a.refresh, &sc.options);
+  ApplyDumpImages(a.dump_images, &sc);
+  sim::RunRequest req;
+  req.scenario = sc;
+  req.out_dir = a.out_dir;
+  req.progress = ::isatty(2);
+  const sim::RunOutcome r = sim::RunScenario(req);  // validates everything before writing
+
+  nlohmann::ordered_json j = SummaryJson(sc, r);
+  std::filesystem::create_directories(a.out_dir);
+  r.WriteFiles(a.out_dir);
+  const ProcessTiming pt = MeasureProcessTiming(r);
+  if (!a.no_timing) AddTimings(r, pt, &j);
   io::WriteFileAtomic(a.out_dir + "/summary.json", j.dump(2) + "\n");
   PrintSummary(r, pt, a.out_dir);
 }
