@@ -62,48 +62,71 @@ struct ExperimentOptions {
   template <class Archive>
   void Serialize(Archive* a) {
     a->Section("target", "the built-in square target (without a vision section)", [&](auto* s) {
-      s->Visit(settings::Setting("side_m", &target_side_m).Above(0).Unit("m").Doc(
-          "side of the paper's 4-point square"));
+      s->Visit(settings::Setting("side_m", &target_side_m)
+                   .Above(0)
+                   .Unit("m")
+                   .Doc("side of the paper's 4-point square"));
     });
-    a->Visit(settings::Setting("desired_depth_m", &depth_m).Above(0).Unit("m").Doc(
-        "D: the desired pose is X_C*T = (I, (0, 0, D))"));
+    a->Visit(settings::Setting("desired_depth_m", &depth_m)
+                 .Above(0)
+                 .Unit("m")
+                 .Doc("D: the desired pose is X_C*T = (I, (0, 0, D))"));
     a->Section("time", "the two clocks of the loop", [&](auto* s) { time.Serialize(s); });
     a->Section("control", "the control law, its modulation and the pose it is fed",
                [&](auto* s) { SerializeControl(s); });
     a->Section("run", "run length", [&](auto* s) { SerializeRun(s); });
-    a->Visit(settings::Setting("modes", &modes).Rule(&ModesProblem).Doc(
-        "the runs of an experiment, each at most once (gain is the ripple reference)"));
+    a->Visit(
+        settings::Setting("modes", &modes)
+            .Rule(&ModesProblem)
+            .Doc("the runs of an experiment, each at most once (gain is the ripple reference)"));
   }
   template <class Archive>
   void SerializeControl(Archive* a) {
     using settings::Setting;
     a->Visit(Setting("lambda", &lambda).Above(0).Unit("1/s").Doc("λ: gain and pulse amplitude"));
-    a->Visit(Setting("e_final", &e_final).Above(0).Unit("m, rad").Doc(
-        "e_N: the common final error of the gain tuning (eq. 15)"));
+    a->Visit(Setting("e_final", &e_final)
+                 .Above(0)
+                 .Unit("m, rad")
+                 .Doc("e_N: the common final error of the gain tuning (eq. 15)"));
     a->Visit(Setting("quantization", &quantization).Doc("rounding of the tuned duty cycles"));
-    a->Visit(Setting("duty_v", &duty_v).Min(0).Max(1).Doc(
-        "translation duty cycle: 0 = tuned, else a multiple of ts/tbar in (0, 1]"));
-    a->Visit(Setting("duty_w", &duty_w).Min(0).Max(1).Doc(
-        "rotation duty cycle: 0 = tuned, else a multiple of ts/tbar in (0, 1]"));
-    a->Visit(Setting("pose_refresh", &refresh).Doc(
-        "how the pose is refreshed between frames (poly1/poly2: dual-rate polynomial holds)"));
-    a->Visit(Setting("latency_frames", &latency_frames).Min(0).Max(1000).Unit("frames").Doc(
-        "a measurement reaches the controller this many frames late"));
-    a->Visit(Setting("pulse_phase_seed", &pulse_phase_seed).Min(0).Max(4294967295.0).Expect(
-        "0 (pulses locked to the frames) or a whole seed up to 2^32 - 1").Doc(
-        "0: pulses locked to the frames (the paper); N: a random phase from seed N"));
+    a->Visit(Setting("duty_v", &duty_v)
+                 .Min(0)
+                 .Max(1)
+                 .Doc("translation duty cycle: 0 = tuned, else a multiple of ts/tbar in (0, 1]"));
+    a->Visit(Setting("duty_w", &duty_w)
+                 .Min(0)
+                 .Max(1)
+                 .Doc("rotation duty cycle: 0 = tuned, else a multiple of ts/tbar in (0, 1]"));
+    a->Visit(Setting("pose_refresh", &refresh)
+                 .Doc("how the pose is refreshed between frames (poly1/poly2: dual-rate polynomial "
+                      "holds)"));
+    a->Visit(Setting("latency_frames", &latency_frames)
+                 .Min(0)
+                 .Max(1000)
+                 .Unit("frames")
+                 .Doc("a measurement reaches the controller this many frames late"));
+    a->Visit(Setting("pulse_phase_seed", &pulse_phase_seed)
+                 .Min(0)
+                 .Max(4294967295.0)
+                 .Expect("0 (pulses locked to the frames) or a whole seed up to 2^32 - 1")
+                 .Doc("0: pulses locked to the frames (the paper); N: a random phase from seed N"));
     a->Visit(Setting("lost_policy", &lost).Doc("what the controller does on a lost frame"));
   }
   template <class Archive>
   void SerializeRun(Archive* a) {
     using settings::Setting;
-    a->Visit(Setting("max_time_s", &max_time_s).Min(0).Max(1e5).Unit("s").Expect(
-        "0 (the paper's N ticks) to 1e5 s").Doc("run length; 0: exactly the N ticks of eq. 15"));
-    a->Visit(Setting("stop_on_converge", &stop_on_converge).Doc(
-        "end a run once it has converged"));
-    a->Visit(Setting("converge_threshold", &converge_threshold).Min(0).Unit("m, rad").Expect(
-        "0 (2 e_final) or a positive threshold").Doc(
-        "both true error norms at most this at the end: converged; 0 = 2 e_final"));
+    a->Visit(Setting("max_time_s", &max_time_s)
+                 .Min(0)
+                 .Max(1e5)
+                 .Unit("s")
+                 .Expect("0 (the paper's N ticks) to 1e5 s")
+                 .Doc("run length; 0: exactly the N ticks of eq. 15"));
+    a->Visit(Setting("stop_on_converge", &stop_on_converge).Doc("end a run once it has converged"));
+    a->Visit(Setting("converge_threshold", &converge_threshold)
+                 .Min(0)
+                 .Unit("m, rad")
+                 .Expect("0 (2 e_final) or a positive threshold")
+                 .Doc("both true error norms at most this at the end: converged; 0 = 2 e_final"));
   }
 
   // The feature points in T (points_T, or the paper square).

@@ -11,6 +11,7 @@
 // Gains: λ_v = λ d_v, λ_ω = λ d_ω. Note that e_v is in metres and e_ω in radians: the
 // comparison of the two is the paper's, unit-dependent by design.
 #include <string>
+
 #include "core/enum_names.h"
 
 namespace pulsevs::control {
@@ -53,7 +54,9 @@ inline constexpr double kMaxRunTicks = 1e8;
 GainTuning TuneGains(double e_v0, double e_w0, const GainTuningOptions& options);
 
 constexpr auto EnumNames(Quantization) {
-  return std::to_array<EnumName<Quantization>>({{Quantization::kNearest, "nearest"}, {Quantization::kFloor, "floor"}, {Quantization::kCeil, "ceil"}});
+  return std::to_array<EnumName<Quantization>>({{Quantization::kNearest, "nearest"},
+                                                {Quantization::kFloor, "floor"},
+                                                {Quantization::kCeil, "ceil"}});
 }
 
 }  // namespace pulsevs::control

@@ -17,15 +17,18 @@
 #include <utility>
 #include <vector>
 
-#include "core/pose.h"
 #include "core/enum_names.h"
+#include "core/pose.h"
 
 namespace pulsevs::control {
 
 // Why a plant stopped following the command; kNone while it follows.
 enum class PlantFault { kNone, kJointLimit, kSingular, kNonFinite };
 constexpr auto EnumNames(PlantFault) {
-  return std::to_array<EnumName<PlantFault>>({{PlantFault::kNone, "none"}, {PlantFault::kJointLimit, "joint_limit"}, {PlantFault::kSingular, "singular"}, {PlantFault::kNonFinite, "non_finite"}});
+  return std::to_array<EnumName<PlantFault>>({{PlantFault::kNone, "none"},
+                                              {PlantFault::kJointLimit, "joint_limit"},
+                                              {PlantFault::kSingular, "singular"},
+                                              {PlantFault::kNonFinite, "non_finite"}});
 }
 
 class Plant {

@@ -10,6 +10,7 @@
 // A channel with d = 1 is on at λ all the time, whatever the mode.
 #include <string>
 #include <vector>
+
 #include "core/enum_names.h"
 
 namespace pulsevs::control {
@@ -17,7 +18,10 @@ namespace pulsevs::control {
 enum class Modulation { kGain, kPwm, kPfm, kPfmGrid };
 
 constexpr auto EnumNames(Modulation) {
-  return std::to_array<EnumName<Modulation>>({{Modulation::kGain, "gain"}, {Modulation::kPwm, "pwm"}, {Modulation::kPfm, "pfm"}, {Modulation::kPfmGrid, "pfm-grid"}});
+  return std::to_array<EnumName<Modulation>>({{Modulation::kGain, "gain"},
+                                              {Modulation::kPwm, "pwm"},
+                                              {Modulation::kPfm, "pfm"},
+                                              {Modulation::kPfmGrid, "pfm-grid"}});
 }
 // The one parser of mode lists (a scenario's `modes`, a study's `grid.modes`, `--modes`,
 // `--mode`): the names in order. An unknown name, an empty name (a stray comma), a mode

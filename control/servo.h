@@ -35,21 +35,27 @@
 #include "control/plant.h"
 #include "control/schedule.h"
 #include "control/time_base.h"
-#include "core/pose.h"
 #include "core/enum_names.h"
+#include "core/pose.h"
 
 namespace pulsevs::control {
 
 enum class PoseRefresh { kHold, kEveryTick, kPredict, kPoly1, kPoly2 };
 constexpr auto EnumNames(PoseRefresh) {
-  return std::to_array<EnumName<PoseRefresh>>({{PoseRefresh::kHold, "hold"}, {PoseRefresh::kEveryTick, "every-tick"}, {PoseRefresh::kPredict, "predict"}, {PoseRefresh::kPoly1, "poly1"}, {PoseRefresh::kPoly2, "poly2"}});
+  return std::to_array<EnumName<PoseRefresh>>({{PoseRefresh::kHold, "hold"},
+                                               {PoseRefresh::kEveryTick, "every-tick"},
+                                               {PoseRefresh::kPredict, "predict"},
+                                               {PoseRefresh::kPoly1, "poly1"},
+                                               {PoseRefresh::kPoly2, "poly2"}});
 }
 // hold|every-tick|predict|poly1|poly2
 
 // What the loop does with an invalid measurement (features lost, PnP failure).
 enum class LostPolicy { kHoldLast, kPredict, kStop };
 constexpr auto EnumNames(LostPolicy) {
-  return std::to_array<EnumName<LostPolicy>>({{LostPolicy::kHoldLast, "hold"}, {LostPolicy::kPredict, "predict"}, {LostPolicy::kStop, "stop"}});
+  return std::to_array<EnumName<LostPolicy>>({{LostPolicy::kHoldLast, "hold"},
+                                              {LostPolicy::kPredict, "predict"},
+                                              {LostPolicy::kStop, "stop"}});
 }
 
 // A timestamped estimate of the current camera in the desired camera frame.
@@ -152,7 +158,12 @@ struct ServoOptions {
 enum class RunStatus { kConverged, kTimeLimit, kDiverged, kFeaturesLost, kJointLimit, kSingular };
 // converged|time_limit|diverged|features_lost|joint_limit|singular
 constexpr auto EnumNames(RunStatus) {
-  return std::to_array<EnumName<RunStatus>>({{RunStatus::kConverged, "converged"}, {RunStatus::kTimeLimit, "time_limit"}, {RunStatus::kDiverged, "diverged"}, {RunStatus::kFeaturesLost, "features_lost"}, {RunStatus::kJointLimit, "joint_limit"}, {RunStatus::kSingular, "singular"}});
+  return std::to_array<EnumName<RunStatus>>({{RunStatus::kConverged, "converged"},
+                                             {RunStatus::kTimeLimit, "time_limit"},
+                                             {RunStatus::kDiverged, "diverged"},
+                                             {RunStatus::kFeaturesLost, "features_lost"},
+                                             {RunStatus::kJointLimit, "joint_limit"},
+                                             {RunStatus::kSingular, "singular"}});
 }
 
 struct RunResult {

@@ -21,8 +21,10 @@ struct TimeBase {
   void Serialize(Archive* a) {
     a->Visit(settings::Setting("ts", &ts).Above(0).Unit("s").Doc(
         "control period Ts: gain switching and the integration grid"));
-    a->Visit(settings::Setting("tbar", &tbar).Above(0).Unit("s").Doc(
-        "vision period T̄ (a pose every T̄), an integer multiple of ts"));
+    a->Visit(settings::Setting("tbar", &tbar)
+                 .Above(0)
+                 .Unit("s")
+                 .Doc("vision period T̄ (a pose every T̄), an integer multiple of ts"));
   }
 };
 

@@ -60,16 +60,50 @@ struct Field {
   std::size_t count = 0;  // lists: the exact length (0: any)
   bool required = false;  // must be given when its section is (no default)
 
-  Field& Unit(const char* u) { unit = u; return *this; }
-  Field& Doc(const char* d) { doc = d; return *this; }
-  Field& Expect(const char* e) { expect = e; return *this; }
-  Field& Min(double lo) { bounds.lo = lo; bounds.lo_open = false; return *this; }
-  Field& Above(double lo) { bounds.lo = lo; bounds.lo_open = true; return *this; }
-  Field& Max(double hi) { bounds.hi = hi; bounds.hi_open = false; return *this; }
-  Field& Below(double hi) { bounds.hi = hi; bounds.hi_open = true; return *this; }
-  Field& Rule(std::string (*r)(const T&)) { rule = r; return *this; }
-  Field& Count(std::size_t n) { count = n; return *this; }
-  Field& Required() { required = true; return *this; }
+  Field& Unit(const char* u) {
+    unit = u;
+    return *this;
+  }
+  Field& Doc(const char* d) {
+    doc = d;
+    return *this;
+  }
+  Field& Expect(const char* e) {
+    expect = e;
+    return *this;
+  }
+  Field& Min(double lo) {
+    bounds.lo = lo;
+    bounds.lo_open = false;
+    return *this;
+  }
+  Field& Above(double lo) {
+    bounds.lo = lo;
+    bounds.lo_open = true;
+    return *this;
+  }
+  Field& Max(double hi) {
+    bounds.hi = hi;
+    bounds.hi_open = false;
+    return *this;
+  }
+  Field& Below(double hi) {
+    bounds.hi = hi;
+    bounds.hi_open = true;
+    return *this;
+  }
+  Field& Rule(std::string (*r)(const T&)) {
+    rule = r;
+    return *this;
+  }
+  Field& Count(std::size_t n) {
+    count = n;
+    return *this;
+  }
+  Field& Required() {
+    required = true;
+    return *this;
+  }
 };
 
 template <class T>
@@ -81,12 +115,11 @@ Field<T> Setting(const char* key, T* value) {
 }
 
 template <class T>
-inline constexpr bool kIsNumber = std::is_same_v<T, double> || std::is_same_v<T, int> ||
-                                  std::is_same_v<T, std::uint64_t>;
+inline constexpr bool kIsNumber =
+    std::is_same_v<T, double> || std::is_same_v<T, int> || std::is_same_v<T, std::uint64_t>;
 
 // "expected <what>, got <value>": the field's own text, or its bounds and unit.
-std::string ExpectedText(const char* expect, const Bounds& b, const char* unit,
-                         bool integer);
+std::string ExpectedText(const char* expect, const Bounds& b, const char* unit, bool integer);
 
 // Walks an options struct and reports the first value outside its definition: the basis of
 // the structs' Validate(). Keys are dotted paths from the struct ("occlude.from_s").

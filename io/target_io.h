@@ -23,15 +23,16 @@
 #include <optional>
 #include <string>
 
-#include "core/target.h"
 #include "core/enum_names.h"
+#include "core/target.h"
 
 namespace pulsevs::io {
 
 enum class TargetPrint { kTexture, kDiscs };
 // "texture", "discs"; nullopt for anything else.
 constexpr auto EnumNames(TargetPrint) {
-  return std::to_array<EnumName<TargetPrint>>({{TargetPrint::kTexture, "texture"}, {TargetPrint::kDiscs, "discs"}});
+  return std::to_array<EnumName<TargetPrint>>(
+      {{TargetPrint::kTexture, "texture"}, {TargetPrint::kDiscs, "discs"}});
 }
 
 struct TargetAsset {

@@ -29,21 +29,24 @@
 #include <memory>
 #include <string>
 
+#include "core/enum_names.h"
 #include "core/pose.h"
 #include "robot/arm_model.h"
 #include "robot/friction.h"
 #include "robot/kinematics.h"
-#include "core/enum_names.h"
 
 namespace pulsevs::robot {
 
 enum class DriveMode { kPi, kIdeal, kOff };
 enum class GravityCompensation { kNone, kGravity, kBias };
 constexpr auto EnumNames(DriveMode) {
-  return std::to_array<EnumName<DriveMode>>({{DriveMode::kPi, "pi"}, {DriveMode::kIdeal, "ideal"}, {DriveMode::kOff, "off"}});
+  return std::to_array<EnumName<DriveMode>>(
+      {{DriveMode::kPi, "pi"}, {DriveMode::kIdeal, "ideal"}, {DriveMode::kOff, "off"}});
 }
 constexpr auto EnumNames(GravityCompensation) {
-  return std::to_array<EnumName<GravityCompensation>>({{GravityCompensation::kNone, "none"}, {GravityCompensation::kGravity, "gravity"}, {GravityCompensation::kBias, "bias"}});
+  return std::to_array<EnumName<GravityCompensation>>({{GravityCompensation::kNone, "none"},
+                                                       {GravityCompensation::kGravity, "gravity"},
+                                                       {GravityCompensation::kBias, "bias"}});
 }
 
 struct ArmOptions {
@@ -56,7 +59,9 @@ struct ArmOptions {
 
 enum class ArmFault { kNone, kJointLimit, kNonFinite };
 constexpr auto EnumNames(ArmFault) {
-  return std::to_array<EnumName<ArmFault>>({{ArmFault::kNone, "none"}, {ArmFault::kJointLimit, "joint_limit"}, {ArmFault::kNonFinite, "non_finite"}});
+  return std::to_array<EnumName<ArmFault>>({{ArmFault::kNone, "none"},
+                                            {ArmFault::kJointLimit, "joint_limit"},
+                                            {ArmFault::kNonFinite, "non_finite"}});
 }
 
 struct ArmStepReport {

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "core/pose.h"
 #include "core/enum_names.h"
+#include "core/pose.h"
 
 namespace pulsevs::robot {
 
@@ -25,7 +25,8 @@ using Matrix6Xd = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
 enum class JointType { kRevolute, kPrismatic };
 constexpr auto EnumNames(JointType) {
-  return std::to_array<EnumName<JointType>>({{JointType::kRevolute, "revolute"}, {JointType::kPrismatic, "prismatic"}});
+  return std::to_array<EnumName<JointType>>(
+      {{JointType::kRevolute, "revolute"}, {JointType::kPrismatic, "prismatic"}});
 }
 
 struct DhJoint {

@@ -120,8 +120,12 @@ const KeyInfo* Find(const std::vector<KeyInfo>& keys, const std::string& key) {
 // A sweep axis: a list of values of one scenario key.
 KeyInfo Axis(const std::vector<KeyInfo>& scenario, const char* grid_key, const char* key) {
   const KeyInfo* k = Find(scenario, key);
-  return {std::string("grid.") + grid_key, "list of " + k->type + "s", std::string("[") + key + "]", k->range,
-          k->unit, std::string("values of ") + key + " (" + k->doc + ")"};
+  return {std::string("grid.") + grid_key,
+          "list of " + k->type + "s",
+          std::string("[") + key + "]",
+          k->range,
+          k->unit,
+          std::string("values of ") + key + " (" + k->doc + ")"};
 }
 
 std::string Cell(const std::string& s) {

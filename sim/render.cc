@@ -101,20 +101,36 @@ std::string RenderToPng(const RenderRequest& a, bool overlay, const std::string&
   return j.dump();
 }
 
+namespace {
+
+// Fronto-parallel, at the distance where the plate covers half the frame.
+Pose HalfFrameView(const PlanarTarget& t, const PinholeCamera& cam) {
+  const double area = t.plate_width_m * t.plate_height_m;
+  const double z = std::sqrt(cam.fx * cam.fy * area / (0.5 * cam.width * cam.height));
+  return Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, z));
+}
+
+// Fraction of the frame covered by the plate (its projected quad, unclipped).
+double PlateFraction(const PlanarTarget& t, const Pose& X_CT, const PinholeCamera& cam) {
+  const double hw = 0.5 * t.plate_width_m, hh = 0.5 * t.plate_height_m;
+  const Eigen::Vector3d q[4] = {{-hw, -hh, 0}, {hw, -hh, 0}, {hw, hh, 0}, {-hw, hh, 0}};
+  double area2 = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d p = renderer::ProjectToPixel(X_CT, cam, q[k]);
+    const Eigen::Vector2d n = renderer::ProjectToPixel(X_CT, cam, q[(k + 1) % 4]);
+    area2 += p.x() * n.y() - n.x() * p.y();
+  }
+  return std::abs(0.5 * area2) / (static_cast<double>(cam.width) * cam.height);
+}
+
+}  // namespace
+
 std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   if (frames < 1) throw InputError("--frames: expected at least 1");
   if (warmup < 0) throw InputError("--warmup: expected >= 0");
   const io::TargetAsset asset = io::LoadTarget(a.target);
   const PinholeCamera cam = io::LoadCamera(CameraPath(a));
-  Pose X_CT;
-  if (a.X_CT) {
-    X_CT = *a.X_CT;
-  } else {
-    // Default scene: fronto-parallel, at the distance where the plate covers half the frame.
-    const double area = asset.target.plate_width_m * asset.target.plate_height_m;
-    const double z = std::sqrt(cam.fx * cam.fy * area / (0.5 * cam.width * cam.height));
-    X_CT = Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, z));
-  }
+  const Pose X_CT = a.X_CT ? *a.X_CT : HalfFrameView(asset.target, cam);
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
   const auto t0 = Clock::now();
@@ -133,15 +149,6 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
     r.Render(X_CT, cam, &img);
     times.push_back(ms(Clock::now() - s));
   }
-  // Fraction of the frame covered by the plate (its projected quad, unclipped).
-  const double hw = 0.5 * asset.target.plate_width_m, hh = 0.5 * asset.target.plate_height_m;
-  const Eigen::Vector3d q[4] = {{-hw, -hh, 0}, {hw, -hh, 0}, {hw, hh, 0}, {-hw, hh, 0}};
-  double area2 = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector2d p = renderer::ProjectToPixel(X_CT, cam, q[k]);
-    const Eigen::Vector2d n = renderer::ProjectToPixel(X_CT, cam, q[(k + 1) % 4]);
-    area2 += p.x() * n.y() - n.x() * p.y();
-  }
   double sum = 0.0;
   for (double t : times) sum += t;
   nlohmann::ordered_json j;
@@ -153,7 +160,7 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   j["width"] = cam.width;
   j["height"] = cam.height;
   j["target"] = asset.target.name;
-  j["plate_fraction"] = std::abs(0.5 * area2) / (static_cast<double>(cam.width) * cam.height);
+  j["plate_fraction"] = PlateFraction(asset.target, X_CT, cam);
   j["print"] = NameOf(a.print.value_or(asset.print));
   j["msaa"] = a.renderer.formation.msaa_samples;
   j["post_process"] = a.renderer.formation.PostProcess();

@@ -44,15 +44,16 @@
 
 #include "control/joint_law.h"
 #include "control/plant.h"
+#include "core/enum_names.h"
 #include "robot/arm.h"
 #include "robot/kinematics.h"
-#include "core/enum_names.h"
 
 namespace pulsevs::sim {
 
 enum class JacobianRefresh { kTick, kPhysics };
 constexpr auto EnumNames(JacobianRefresh) {
-  return std::to_array<EnumName<JacobianRefresh>>({{JacobianRefresh::kTick, "tick"}, {JacobianRefresh::kPhysics, "physics"}});
+  return std::to_array<EnumName<JacobianRefresh>>(
+      {{JacobianRefresh::kTick, "tick"}, {JacobianRefresh::kPhysics, "physics"}});
 }
 
 struct RobotPlantOptions {

@@ -11,8 +11,8 @@
 
 #include "control/schedule.h"
 #include "core/pose.h"
-#include "robot/arm.h"
 #include "core/settings.h"
+#include "robot/arm.h"
 #include "sim/robot_plant.h"
 
 namespace pulsevs::io {
@@ -23,12 +23,12 @@ namespace pulsevs::sim {
 
 struct RobotSection {
   std::string model = "ur5e";
-  std::string model_path;      // resolved robot.yaml (LoadRobotSection)
-  std::optional<Pose> X_EC;    // absent: DefaultCameraMount(), or the flange
+  std::string model_path;    // resolved robot.yaml (LoadRobotSection)
+  std::optional<Pose> X_EC;  // absent: DefaultCameraMount(), or the flange
   bool camera_at_flange = false;
-  double physics_step = 0.0;   // s; 0: the model's
-  double bandwidth_hz = 0.0;   // every drive's; 0: the model's per joint
-  RobotPlantOptions plant;     // drive, friction, compensation, base, refresh, singular σ
+  double physics_step = 0.0;  // s; 0: the model's
+  double bandwidth_hz = 0.0;  // every drive's; 0: the model's per joint
+  RobotPlantOptions plant;    // drive, friction, compensation, base, refresh, singular σ
 
   static Pose DefaultCameraMount();  // (I, (0, 0.05, 0.08))
   // X_EC as the section says: given, the flange (camera_at_flange) or the default mount.
@@ -37,34 +37,50 @@ struct RobotSection {
   template <class Archive>
   void Serialize(Archive* a) {
     using settings::Setting;
-    a->Visit(Setting("model", &model).Doc("a robot name under assets/robots, or a robot.yaml path"));
-    a->Visit(Setting("X_EC", &X_EC).Doc(
-        "the camera mount, C in the flange frame E (default [0, 0.05, 0.08, 0, 0, 0]: ᶜV_e has "
-        "its skew term)"));
+    a->Visit(
+        Setting("model", &model).Doc("a robot name under assets/robots, or a robot.yaml path"));
+    a->Visit(Setting("X_EC", &X_EC)
+                 .Doc("the camera mount, C in the flange frame E (default [0, 0.05, 0.08, 0, 0, "
+                      "0]: ᶜV_e has "
+                      "its skew term)"));
     a->Visit(Setting("camera_at_flange", &camera_at_flange).Doc("X_EC = identity (not with X_EC)"));
-    a->Visit(Setting("base", &plant.X_CsB).Doc(
-        "X_C*B, the base in C* (default: the arm's home in the middle of the motion)"));
-    a->Visit(Setting("physics_step", &physics_step).Min(0).Max(0.01).Unit("s").Doc(
-        "MuJoCo's step; 0: the model's (robot.yaml)"));
+    a->Visit(
+        Setting("base", &plant.X_CsB)
+            .Doc("X_C*B, the base in C* (default: the arm's home in the middle of the motion)"));
+    a->Visit(Setting("physics_step", &physics_step)
+                 .Min(0)
+                 .Max(0.01)
+                 .Unit("s")
+                 .Doc("MuJoCo's step; 0: the model's (robot.yaml)"));
     a->Section("drive", "the joint drives", [&](auto* s) {
-      s->Visit(Setting("mode", &plant.arm.drive).Rule(&DriveModeProblem).Doc(
-          "pi: a PI velocity loop per joint; ideal: the joints follow the command exactly"));
-      s->Visit(Setting("bandwidth_hz", &bandwidth_hz).Min(0).Max(1000).Unit("Hz").Doc(
-          "every drive's PI bandwidth; 0: robot.yaml's per joint"));
+      s->Visit(Setting("mode", &plant.arm.drive)
+                   .Rule(&DriveModeProblem)
+                   .Doc("pi: a PI velocity loop per joint; ideal: the joints follow the command "
+                        "exactly"));
+      s->Visit(Setting("bandwidth_hz", &bandwidth_hz)
+                   .Min(0)
+                   .Max(1000)
+                   .Unit("Hz")
+                   .Doc("every drive's PI bandwidth; 0: robot.yaml's per joint"));
     });
     SerializePlant(a);
   }
   template <class Archive>
   void SerializePlant(Archive* a) {
     using settings::Setting;
-    a->Visit(Setting("friction_scale", &plant.arm.friction_scale).Min(0).Max(100).Doc(
-        "multiplies robot.yaml's friction; 0: none"));
-    a->Visit(Setting("jacobian_refresh", &plant.jacobian_refresh).Doc(
-        "ᵉJ_e evaluated every control tick or every physics step"));
-    a->Visit(Setting("gravity_compensation", &plant.arm.gravity_compensation).Doc(
-        "feed-forward of the drives: none, gravity, or the full bias (gravity + Coriolis)"));
-    a->Visit(Setting("singular_sigma", &plant.singular_sigma).Min(0).Max(1).Doc(
-        "σ_min(ᶜV_e ᵉJ_e) below this ends a run `singular`"));
+    a->Visit(Setting("friction_scale", &plant.arm.friction_scale)
+                 .Min(0)
+                 .Max(100)
+                 .Doc("multiplies robot.yaml's friction; 0: none"));
+    a->Visit(Setting("jacobian_refresh", &plant.jacobian_refresh)
+                 .Doc("ᵉJ_e evaluated every control tick or every physics step"));
+    a->Visit(Setting("gravity_compensation", &plant.arm.gravity_compensation)
+                 .Doc("feed-forward of the drives: none, gravity, or the full bias (gravity + "
+                      "Coriolis)"));
+    a->Visit(Setting("singular_sigma", &plant.singular_sigma)
+                 .Min(0)
+                 .Max(1)
+                 .Doc("σ_min(ᶜV_e ᵉJ_e) below this ends a run `singular`"));
   }
   // The scenario's drive modes: pi and ideal (off is the arm's, for tests).
   static std::string DriveModeProblem(const robot::DriveMode& m);

@@ -1,5 +1,4 @@
 #include "sim/run_scenario.h"
-#include "sim/settings_json.h"
 
 #include <algorithm>
 #include <array>
@@ -20,6 +19,7 @@
 #include "io/yaml_util.h"
 #include "sim/robot_plant.h"
 #include "sim/robot_settings.h"
+#include "sim/settings_json.h"
 
 namespace pulsevs::sim {
 namespace {

@@ -45,8 +45,8 @@ struct VisionSection {
     a->Visit(Setting("camera", &camera).Doc("a camera name under assets/cameras, or a YAML path"));
     loop.formation.Serialize(a);
     loop.SerializeFrames(a);
-    a->Visit(Setting("egl_platform", &egl_platform).Doc(
-        "EGL platform: auto (a GPU device if any, else Mesa), surfaceless, device"));
+    a->Visit(Setting("egl_platform", &egl_platform)
+                 .Doc("EGL platform: auto (a GPU device if any, else Mesa), surfaceless, device"));
     loop.SerializeOcclusion(a);
   }
 };
@@ -75,14 +75,19 @@ struct ScenarioFile {
   void SerializeInitial(Archive* a) {
     using settings::Setting;
     std::vector<double> angles;
-    if (paper_case) angles = {paper_case->phi_xf_deg, paper_case->phi_yf_deg, paper_case->phi_z_deg};
+    if (paper_case)
+      angles = {paper_case->phi_xf_deg, paper_case->phi_yf_deg, paper_case->phi_z_deg};
     a->Section("initial", "the initial pose X_C*C0 (absent: the paper case (10, 10, 180))",
                [&](auto* s) {
-                 s->Visit(Setting("paper_case", &angles).Count(3).Min(-360).Max(360).Unit("deg")
+                 s->Visit(Setting("paper_case", &angles)
+                              .Count(3)
+                              .Min(-360)
+                              .Max(360)
+                              .Unit("deg")
                               .Expect("3 angles [phi_xf, phi_yf, phi_z] in [-360, 360] deg")
                               .Doc("the paper's initial pose (φ_XF, φ_YF, φ_Z)"));
-                 s->Visit(Setting("pose", &initial_pose).Doc(
-                     "an explicit X_C*C0 [tx, ty, tz, rx, ry, rz] (m, θu rad)"));
+                 s->Visit(Setting("pose", &initial_pose)
+                              .Doc("an explicit X_C*C0 [tx, ty, tz, rx, ry, rz] (m, θu rad)"));
                });
     paper_case.reset();
     if (angles.size() == 3) paper_case = control::PaperCase{angles[0], angles[1], angles[2]};

@@ -50,8 +50,8 @@ class JsonArchive {
       return PoseJson(v);
     } else if constexpr (std::is_same_v<T, std::optional<Pose>>) {
       return v ? PoseJson(*v) : nlohmann::ordered_json();
-    } else if constexpr (std::is_same_v<T, std::vector<double>> ||
-                         !std::is_class_v<T> || std::is_same_v<T, std::string>) {
+    } else if constexpr (std::is_same_v<T, std::vector<double>> || !std::is_class_v<T> ||
+                         std::is_same_v<T, std::string>) {
       return v;
     } else {
       nlohmann::ordered_json list = nlohmann::ordered_json::array();

@@ -18,14 +18,14 @@
 
 #include "control/servo.h"
 #include "core/camera.h"
+#include "core/enum_names.h"
 #include "core/image.h"
 #include "core/pose.h"
+#include "core/settings.h"
 #include "core/target.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
 #include "renderer/renderer.h"
-#include "core/enum_names.h"
-#include "core/settings.h"
 #include "vision/pipeline.h"
 
 namespace pulsevs::sim {
@@ -70,24 +70,37 @@ struct VisionLoopOptions {
   template <class Archive>
   void SerializeFrames(Archive* a) {
     using settings::Setting;
-    a->Visit(Setting("drop_probability", &drop_probability).Min(0).Below(1).Doc(
-        "each frame is dropped independently with this probability"));
-    a->Visit(Setting("seed", &seed).Min(0).Max(2147483647).Expect("a non-negative integer")
+    a->Visit(Setting("drop_probability", &drop_probability)
+                 .Min(0)
+                 .Below(1)
+                 .Doc("each frame is dropped independently with this probability"));
+    a->Visit(Setting("seed", &seed)
+                 .Min(0)
+                 .Max(2147483647)
+                 .Expect("a non-negative integer")
                  .Doc("seeds the image noise and the drops (one stream per run)"));
-    a->Visit(Setting("dump_images_every", &dump_images_every).Min(0).Max(2147483647)
-                 .Unit("frames").Doc("write every k-th frame as an annotated PNG; 0 = none"));
+    a->Visit(Setting("dump_images_every", &dump_images_every)
+                 .Min(0)
+                 .Max(2147483647)
+                 .Unit("frames")
+                 .Doc("write every k-th frame as an annotated PNG; 0 = none"));
   }
   template <class Archive>
   void SerializeOcclusion(Archive* a) {
     using settings::Setting;
-    a->Section("occlude", "a white patch over one feature from a time on (absent: none)",
-               [&](auto* s) {
-                 s->Visit(Setting("feature", &occlude_feature).Min(0).Max(2147483647).Required()
-                              .Expect("a feature index >= 0").Doc("the covered feature's index"));
-                 s->Visit(Setting("from_s", &occlude_from_s).Min(0).Unit("s").Doc(
-                     "covered from this time on"));
-               },
-               occlude_feature >= 0);
+    a->Section(
+        "occlude", "a white patch over one feature from a time on (absent: none)",
+        [&](auto* s) {
+          s->Visit(Setting("feature", &occlude_feature)
+                       .Min(0)
+                       .Max(2147483647)
+                       .Required()
+                       .Expect("a feature index >= 0")
+                       .Doc("the covered feature's index"));
+          s->Visit(
+              Setting("from_s", &occlude_from_s).Min(0).Unit("s").Doc("covered from this time on"));
+        },
+        occlude_feature >= 0);
   }
 };
 

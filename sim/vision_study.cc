@@ -33,6 +33,40 @@ PlanarTarget LoadStudyTarget(const std::string& name) {
   return io::LoadTarget(name).target;
 }
 
+namespace {
+
+struct TrialEstimate {
+  bool ok = false;
+  Pose X;
+  vision::Matrix6d cov = vision::Matrix6d::Zero();
+  std::vector<vision::Correspondence> used;
+};
+
+// One trial's pose: our pipeline ("ours"), or OpenCV's solver named after "opencv-".
+TrialEstimate EstimateTrial(const std::string& estimator, const PinholeCamera& camera,
+                            const Image8& img, vision::VisionPipeline* pipe,
+                            vision::TargetDetector* detector) {
+  TrialEstimate t;
+  if (estimator == "ours") {
+    const vision::VisionResult r = pipe->Estimate(img, camera);
+    t.ok = r.status == vision::Status::kOk || r.status == vision::Status::kAmbiguous;
+    t.X = r.X_CT;
+    t.cov = r.covariance;
+    t.used = r.correspondences;
+    return t;
+  }
+  const vision::Detection d = detector->Detect(img, camera);
+  if (d.status != vision::Status::kOk) return t;
+  const vision::PoseEstimate e =
+      vision::EstimatePoseOpenCv(estimator.substr(7), d.features, camera);
+  t.ok = e.status == vision::Status::kOk;
+  t.X = e.X_CT;
+  t.used = d.features;
+  return t;
+}
+
+}  // namespace
+
 std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::string& target_name,
                                  const std::string& format) {
   if (const std::string e = o.Validate(); !e.empty()) throw InputError(e);
@@ -65,38 +99,19 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
         rend.SetFormation(f);
         rend.Render(pc.X_CT, o.camera, &img);
         const auto t0 = std::chrono::steady_clock::now();
-        Pose X;
-        bool ok = false;
-        vision::Matrix6d cov = vision::Matrix6d::Zero();
-        std::vector<vision::Correspondence> used;
-        if (o.estimator == "ours") {
-          const vision::VisionResult r = pipe.Estimate(img, o.camera);
-          ok = r.status == vision::Status::kOk || r.status == vision::Status::kAmbiguous;
-          X = r.X_CT;
-          cov = r.covariance;
-          used = r.correspondences;
-        } else {
-          const vision::Detection d = detector.Detect(img, o.camera);
-          if (d.status == vision::Status::kOk) {
-            const vision::PoseEstimate e =
-                vision::EstimatePoseOpenCv(o.estimator.substr(7), d.features, o.camera);
-            ok = e.status == vision::Status::kOk;
-            X = e.X_CT;
-            used = d.features;
-          }
-        }
+        const TrialEstimate est = EstimateTrial(o.estimator, o.camera, img, &pipe, &detector);
         const auto t1 = std::chrono::steady_clock::now();
         acc.AddTime(std::chrono::duration<double, std::micro>(t1 - t0).count());
-        if (!ok) {
+        if (!est.ok) {
           ++row.failures;
           continue;
         }
-        for (const auto& c : used) {
+        for (const auto& c : est.used) {
           const Eigen::Vector2d p = o.camera.ToPixel(ProjectNormalized(pc.X_CT * c.p_T));
           centre_ss += (c.uv - p).squaredNorm();
           centre_n += 2;
         }
-        acc.AddPose(vision::PoseError(X, pc.X_CT), cov, o.flip_deg, &row);
+        acc.AddPose(vision::PoseError(est.X, pc.X_CT), est.cov, o.flip_deg, &row);
       }
       // The bound at the detector's empirical centre noise (none on noise-free renders).
       const double centre_sigma = centre_n > 0 ? std::sqrt(centre_ss / centre_n) : 0.0;

@@ -208,8 +208,7 @@ TEST_P(DiscCentreTest, GrayCentroidsMatchAnalyticEllipseCentres) {
       EXPECT_GT(e.max_projected_offset, 0.05) << np.name;
     }
     std::printf("%-12s %-7s %-15s rms %.4f px  (projected-centre offset up to %.3f px)\n", name,
-                NameOf(std::get<1>(GetParam())), np.name.c_str(), e.rms,
-                e.max_projected_offset);
+                NameOf(std::get<1>(GetParam())), np.name.c_str(), e.rms, e.max_projected_offset);
   }
 }
 

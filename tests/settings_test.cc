@@ -83,7 +83,8 @@ TEST(ScenarioSettings, MessagesNameFileKeyValueAndChoices) {
   EXPECT_EQ(ErrorOf([&] { LoadScenario(g); }),
             g + ": control.quantization: expected nearest, floor or ceil, got 'up'");
   const std::string h = Write("occ.yaml", "vision: {occlude: {from_s: 1}}\n");
-  EXPECT_EQ(ErrorOf([&] { LoadScenario(h); }), h + ": vision.occlude.feature: missing required key");
+  EXPECT_EQ(ErrorOf([&] { LoadScenario(h); }),
+            h + ": vision.occlude.feature: missing required key");
   const std::string u = Write("unknown.yaml", "robot: {drive: {mode: pi, gain: 3}}\n");
   EXPECT_NE(ErrorOf([&] { LoadScenario(u); }).find(u + ": robot.drive.gain: unknown key"),
             std::string::npos);
@@ -104,7 +105,8 @@ TEST(ScenarioSettings, TheKeyListHoldsEveryKeyOfTheShippedScenarios) {
   std::set<std::string> defined;
   for (const KeyInfo& k : sim::ScenarioKeys()) defined.insert(k.key);
   int files = 0;
-  for (const auto& e : fs::directory_iterator(std::string(PULSEVS_SOURCE_DIR) + "/assets/scenarios")) {
+  for (const auto& e :
+       fs::directory_iterator(std::string(PULSEVS_SOURCE_DIR) + "/assets/scenarios")) {
     std::set<std::string> used;
     CollectKeys(YAML::LoadFile(e.path().string()), "", &used);
     for (const std::string& k : used) EXPECT_TRUE(defined.count(k)) << e.path() << ": " << k;
@@ -155,7 +157,8 @@ TEST(EnumNames, EveryTableRoundTripsAndFrameStatusSharesVisionsNames) {
 
 // docs/scenario-keys.md is what `pulsevs keys --format markdown` prints.
 TEST(Keys, TheCheckedInKeyPageIsCurrent) {
-  const std::string page = test::ReadFile(std::string(PULSEVS_SOURCE_DIR) + "/docs/scenario-keys.md");
+  const std::string page =
+      test::ReadFile(std::string(PULSEVS_SOURCE_DIR) + "/docs/scenario-keys.md");
   EXPECT_EQ(page, sim::KeysMarkdown())
       << "docs/scenario-keys.md is stale: build/bin/pulsevs keys --format markdown > "
          "docs/scenario-keys.md";

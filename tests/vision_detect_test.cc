@@ -84,8 +84,8 @@ TEST_F(Rendered, PaperDotsNoiseFreeBias) {
       EXPECT_LE(PoseError(rt.X_CT, X).head<3>().norm() * 1e3, 0.02);
       EXPECT_LE(PoseError(rt.X_CT, X).tail<3>().norm() / kDeg, 0.01);
     }
-    std::printf("paper-dots %-7s noise-free pose bias up to %.4f mm, %.5f deg\n",
-                NameOf(print), worst_mm, worst_deg);
+    std::printf("paper-dots %-7s noise-free pose bias up to %.4f mm, %.5f deg\n", NameOf(print),
+                worst_mm, worst_deg);
   }
 }
 

@@ -58,7 +58,8 @@ void AddCommonOptions(CLI::App* c, RenderArgs* a) {
 
 renderer::RendererOptions MakeOptions(const RenderArgs& a) {
   renderer::RendererOptions o;
-  const std::optional<renderer::EglPlatform> platform = ParseEnum<renderer::EglPlatform>(a.platform);
+  const std::optional<renderer::EglPlatform> platform =
+      ParseEnum<renderer::EglPlatform>(a.platform);
   if (!platform) {
     throw InputError("--platform: expected " + EnumChoices<renderer::EglPlatform>() + ", got '" +
                      a.platform + "'");

@@ -3,6 +3,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "core/enum_names.h"
+
 namespace pulsevs::vision {
 
 // Outcome of detection or pose estimation. Expected failures are statuses, never throws.
@@ -13,7 +15,13 @@ enum class Status {
   kLost,            // the target was not found in the image
   kFailed,          // degenerate input (collinear, non-finite, behind the camera) or no solution
 };
-const char* ToString(Status s);
+constexpr auto EnumNames(Status) {
+  return std::to_array<EnumName<Status>>({{Status::kOk, "ok"},
+                                          {Status::kTooFewFeatures, "too_few_features"},
+                                          {Status::kAmbiguous, "ambiguous"},
+                                          {Status::kLost, "lost"},
+                                          {Status::kFailed, "failed"}});
+}
 
 // One target point (in T, metres) matched to one measured pixel (OpenCV convention) with
 // an isotropic standard deviation sigma_px (pixels, > 0).
