@@ -23,22 +23,6 @@ double EllipseShapeMismatch(const Eigen::Matrix2d& S, const Eigen::Matrix2d& J) 
   return 2.0 * l * l;
 }
 
-const char* ToString(Status s) {
-  switch (s) {
-    case Status::kOk:
-      return "ok";
-    case Status::kTooFewFeatures:
-      return "too_few_features";
-    case Status::kAmbiguous:
-      return "ambiguous";
-    case Status::kLost:
-      return "lost";
-    case Status::kFailed:
-      return "failed";
-  }
-  return "unknown";
-}
-
 namespace {
 
 constexpr double kMinDepth = 1e-6;         // m; points closer than this (or behind) are invalid
