@@ -4,7 +4,7 @@
 
 namespace pulsevs::settings {
 
-std::string CheckArchive::NumberText(double x) {
+std::string NumberText(double x) {
   if (!std::isfinite(x)) return std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
   char buf[32];
   const auto r = std::to_chars(buf, buf + sizeof buf, x);
@@ -12,14 +12,13 @@ std::string CheckArchive::NumberText(double x) {
 }
 
 std::string Bounds::Text() const {
-  using N = CheckArchive;
   const bool has_lo = std::isfinite(lo), has_hi = std::isfinite(hi);
   if (has_lo && has_hi) {
-    return std::string(lo_open ? "(" : "[") + N::NumberText(lo) + ", " + N::NumberText(hi) +
+    return std::string(lo_open ? "(" : "[") + NumberText(lo) + ", " + NumberText(hi) +
            (hi_open ? ")" : "]");
   }
-  if (has_lo) return std::string(lo_open ? "> " : ">= ") + N::NumberText(lo);
-  if (has_hi) return std::string(hi_open ? "< " : "<= ") + N::NumberText(hi);
+  if (has_lo) return std::string(lo_open ? "> " : ">= ") + NumberText(lo);
+  if (has_hi) return std::string(hi_open ? "< " : "<= ") + NumberText(hi);
   return "";
 }
 

@@ -118,8 +118,39 @@ template <class T>
 inline constexpr bool kIsNumber =
     std::is_same_v<T, double> || std::is_same_v<T, int> || std::is_same_v<T, std::uint64_t>;
 
-// "expected <what>, got <value>": the field's own text, or its bounds and unit.
+template <class T>
+inline constexpr bool kIsInteger = std::is_same_v<T, int> || std::is_same_v<T, std::uint64_t>;
+
+// What a message says was expected: the field's own text, or its bounds and unit.
 std::string ExpectedText(const char* expect, const Bounds& b, const char* unit, bool integer);
+// The shortest text that reads back to x (as io::Num).
+std::string NumberText(double x);
+
+// "" if x is within the field's bounds, else "expected <what>, got <x>": the one message of
+// an out-of-range number, for the file loader and the checks alike.
+template <class T>
+std::string BoundsProblem(const Field<T>& f, double x) {
+  if (f.bounds.Contains(x)) return "";
+  return "expected " + ExpectedText(f.expect, f.bounds, f.unit, kIsInteger<T>) + ", got " +
+         NumberText(x);
+}
+
+// The dotted path of the section an archive is walking ("vision.occlude.").
+class KeyPath {
+ public:
+  template <class Body>
+  void Within(const char* section, Body&& body) {
+    const std::size_t n = prefix_.size();
+    prefix_ += section;
+    prefix_ += '.';
+    body();
+    prefix_.resize(n);
+  }
+  std::string Of(const char* key) const { return prefix_ + key; }
+
+ private:
+  std::string prefix_;
+};
 
 // Walks an options struct and reports the first value outside its definition: the basis of
 // the structs' Validate(). Keys are dotted paths from the struct ("occlude.from_s").
@@ -130,21 +161,15 @@ class CheckArchive {
     if (!problem_.empty()) return;
     std::string p;
     if constexpr (kIsNumber<T>) {
-      if (!f.bounds.Contains(static_cast<double>(*f.value))) {
-        p = "expected " + ExpectedText(f.expect, f.bounds, f.unit, !std::is_same_v<T, double>) +
-            ", got " + NumberText(static_cast<double>(*f.value));
-      }
+      p = BoundsProblem(f, static_cast<double>(*f.value));
     } else if constexpr (std::is_same_v<T, std::vector<double>>) {
       for (double x : *f.value) {
-        if (p.empty() && !f.bounds.Contains(x)) {
-          p = "expected " + ExpectedText(f.expect, f.bounds, f.unit, false) + ", got " +
-              NumberText(x);
-        }
+        if (p.empty()) p = BoundsProblem(f, x);
       }
     }
     if (p.empty() && f.rule) p = f.rule(*f.value);
     if (!p.empty()) {
-      key_ = prefix_ + f.key;
+      key_ = path_.Of(f.key);
       problem_ = p;
     }
   }
@@ -152,12 +177,7 @@ class CheckArchive {
   // value, e.g. no occluder), so its fields are not checked.
   template <class Body>
   void Section(const char* key, const char* /*doc*/, Body&& body, bool present = true) {
-    if (!present) return;
-    const std::string saved = prefix_;
-    prefix_ += key;
-    prefix_ += '.';
-    body(this);
-    prefix_ = saved;
+    if (present) path_.Within(key, [&] { body(this); });
   }
   template <class T>
   void Optional(const char* key, const char* doc, std::optional<T>* section) {
@@ -165,11 +185,10 @@ class CheckArchive {
   }
   const std::string& problem() const { return problem_; }
   const std::string& key() const { return key_; }
-  // The shortest text that reads back to x (as io::Num).
-  static std::string NumberText(double x);
 
  private:
-  std::string prefix_, key_, problem_;
+  KeyPath path_;
+  std::string key_, problem_;
 };
 
 // "" or "<key>: <problem>" for the first setting of `options` outside its definition.

@@ -72,11 +72,7 @@ class YamlReadArchive {
  private:
   template <class T>
   void CheckNumber(const settings::Field<T>& f, double x) const {
-    if (!f.bounds.Contains(x)) {
-      map_->Fail(f.key, Expected(settings::ExpectedText(f.expect, f.bounds, f.unit,
-                                                        !std::is_same_v<T, double>),
-                                 x));
-    }
+    if (const std::string p = settings::BoundsProblem(f, x); !p.empty()) map_->Fail(f.key, p);
   }
 
   template <class E>

@@ -1,4 +1,4 @@
-#include "sim/table_vision.h"
+#include "studies/table_vision.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,10 +18,10 @@
 #include "io/yaml_util.h"
 #include "sim/run_scenario.h"
 #include "sim/scenario.h"
-#include "sim/sweep.h"
-#include "sim/table.h"
+#include "studies/sweep.h"
+#include "studies/table.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 namespace {
 
 namespace fs = std::filesystem;
@@ -276,4 +276,4 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
   return t;
 }
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

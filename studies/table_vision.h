@@ -10,7 +10,7 @@
 // on the ideal (ideal-pose, gain-tuned) trajectory.
 #include <string>
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 
 inline constexpr double kMaxObservableTiltDeg = 80.0;
 
@@ -30,4 +30,4 @@ struct VisionTable {
 // Throws InputError for bad options or a scenario without a vision section.
 VisionTable RunVisionTable(const VisionTableOptions& options);
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

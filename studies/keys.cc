@@ -80,7 +80,7 @@ class ListArchive {
   template <class T>
   void Visit(const settings::Field<T>& f) {
     KeyInfo k;
-    k.key = prefix_ + f.key;
+    k.key = path_.Of(f.key);
     k.type = TypeOf<T>();
     if (f.count) k.type += " (" + std::to_string(f.count) + ")";
     k.default_value = f.required ? "(required)" : DefaultOf(*f.value);
@@ -92,12 +92,8 @@ class ListArchive {
   }
   template <class Body>
   void Section(const char* key, const char* doc, Body&& body, bool /*present*/ = true) {
-    out_->push_back({prefix_ + key, "section", "", "", "", doc});
-    const std::string saved = prefix_;
-    prefix_ += key;
-    prefix_ += '.';
-    body(this);
-    prefix_ = saved;
+    out_->push_back({path_.Of(key), "section", "", "", "", doc});
+    path_.Within(key, [&] { body(this); });
   }
   template <class T>
   void Optional(const char* key, const char* doc, std::optional<T>* /*section*/) {
@@ -107,7 +103,7 @@ class ListArchive {
 
  private:
   std::vector<KeyInfo>* out_;
-  std::string prefix_;
+  settings::KeyPath path_;
 };
 
 const KeyInfo* Find(const std::vector<KeyInfo>& keys, const std::string& key) {

@@ -6,7 +6,7 @@
 
 #include "sim/scenario.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 
 struct PaperTable {
   std::string csv;       // phi_xf_deg,phi_yf_deg,phi_z_deg,ratio,mode,epsilon,delta,n_ticks
@@ -18,4 +18,4 @@ struct PaperTable {
 // (which reproduces the published numbers; only it is compared with them).
 PaperTable MakePaperTable(const ScenarioFile& scenario, bool literal);
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

@@ -1,4 +1,4 @@
-#include "sim/vision_study.h"
+#include "studies/rendered_pose_study.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,23 +10,26 @@
 #include "io/camera_io.h"
 #include "io/target_io.h"
 #include "renderer/renderer.h"
-#include "sim/render.h"
-#include "sim/stats.h"
+#include "sim/still_image.h"
+#include "studies/stats.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
+
+using sim::LoadAsset;
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
 
-io::TargetAsset LoadAsset(const std::string& name) {
+}  // namespace
+
+io::TargetAsset LoadImageAsset(const std::string& name) {
   if (name == "paper-square") {
     throw InputError("--target paper-square has no image asset; use paper-dots with --rendered");
   }
   return io::LoadTarget(name);
 }
-}  // namespace
 
 PlanarTarget LoadStudyTarget(const std::string& name) {
   if (name == "paper-square") return PlanarTarget::PaperSquare();
@@ -70,7 +73,7 @@ TrialEstimate EstimateTrial(const std::string& estimator, const PinholeCamera& c
 std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::string& target_name,
                                  const std::string& format) {
   if (const std::string e = o.Validate(); !e.empty()) throw InputError(e);
-  const io::TargetAsset asset = LoadAsset(target_name);
+  const io::TargetAsset asset = LoadImageAsset(target_name);
   renderer::Renderer rend;
   LoadAsset(asset, &rend);
   vision::VisionPipeline pipe(asset.target);
@@ -127,42 +130,4 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
          vision::PoseStudyMarkdown(rows);
 }
 
-std::string BenchVision(const BenchVisionOptions& o) {
-  if (o.frames < 1 || o.warmup < 0) throw InputError("--frames >= 1 and --warmup >= 0");
-  const io::TargetAsset asset = LoadAsset(o.target);
-  PinholeCamera cam;
-  if (!o.camera.empty()) cam = io::LoadCamera(o.camera);
-  renderer::Renderer rend;
-  LoadAsset(asset, &rend);
-  const Pose X = vision::NamedStudyPose("tilted").X_CT;
-  Image8 img;
-  rend.Render(X, cam, &img);
-  vision::VisionPipeline pipe(asset.target);
-  nlohmann::json j;
-  j["target"] = asset.target.name;
-  j["width"] = cam.width;
-  j["height"] = cam.height;
-  j["frames"] = o.frames;
-  j["pose"] = "tilted";
-  for (const bool tracking : {false, true}) {
-    std::vector<double> ms;
-    vision::Status st = vision::Status::kOk;
-    for (int k = 0; k < o.warmup + o.frames; ++k) {
-      const auto t0 = std::chrono::steady_clock::now();
-      const vision::VisionResult r = pipe.Estimate(img, cam, tracking ? &X : nullptr);
-      const auto t1 = std::chrono::steady_clock::now();
-      if (k >= o.warmup) ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      st = r.status;
-    }
-    const std::string key = tracking ? "tracking" : "cold";
-    j[key] = {{"median_ms", Percentile(ms, 0.5)},
-              {"p90_ms", Percentile(ms, 0.9)},
-              {"status", NameOf(st)}};
-  }
-  // The loop always has a prior (the previous estimate): its per-frame cost is median_ms.
-  j["median_ms"] = j["tracking"]["median_ms"];
-  j["note"] = "median_ms = tracking (prior given, as in the closed loop); cold = no prior";
-  return j.dump(2);
-}
-
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

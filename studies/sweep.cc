@@ -1,4 +1,4 @@
-#include "sim/sweep.h"
+#include "studies/sweep.h"
 
 #include <sys/mman.h>
 #include <sys/prctl.h>
@@ -37,7 +37,7 @@
 #include "renderer/renderer.h"
 #include "sim/run_scenario.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 namespace {
 
 namespace fs = std::filesystem;
@@ -1087,4 +1087,4 @@ int MergeSweepCsv(const std::vector<std::string>& inputs, const std::string& out
   return rows;
 }
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

@@ -1,13 +1,15 @@
 #pragma once
-// Rendered-image variants of the vision studies (tools wire renderer and vision together):
-// `pulsevs pose-study --rendered` and `pulsevs bench vision`.
+// The vision study on rendered images: `pulsevs pose-study --rendered`.
 #include <string>
 
 #include "core/target.h"
+#include "io/target_io.h"
 #include "vision/pose_study.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 
+// The image asset of a rendered study's target (paper-square has none: an InputError).
+io::TargetAsset LoadImageAsset(const std::string& name);
 // Loads a study target: "paper-square" (built in, no assets) or a target asset name/path.
 PlanarTarget LoadStudyTarget(const std::string& name);
 
@@ -21,14 +23,5 @@ PlanarTarget LoadStudyTarget(const std::string& name);
 std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::string& target_name,
                                  const std::string& format);
 
-// `pulsevs bench vision`: detection + pose + covariance per rendered frame of `target`
-// (tilted study pose), cold (no prior) and tracking (the true pose as prior). Returns JSON
-// with median_ms (= tracking, as in the closed loop).
-struct BenchVisionOptions {
-  std::string target = "paper-dots";
-  std::string camera;  // camera YAML; empty: the built-in 640x480
-  int frames = 500, warmup = 20;
-};
-std::string BenchVision(const BenchVisionOptions& o);
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

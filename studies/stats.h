@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 
 // The q-quantile (0 ≤ q ≤ 1) of v with linear interpolation between order statistics
 // (q = 0.5: the median, the mean of the middle two for an even count); 0 if v is empty.
@@ -17,4 +17,4 @@ inline double Percentile(std::vector<double> v, double q) {
   return v[i] + (pos - static_cast<double>(i)) * (v[k] - v[i]);
 }
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

@@ -28,7 +28,7 @@
 #include "control/schedule.h"
 #include "sim/scenario.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 
 // The most runs a study may hold (run ids have 6 digits). The grid's size is computed from
 // its axes before the grid is built, so a larger study is refused without allocating it.
@@ -121,4 +121,4 @@ SweepReport RunSweep(const Study& s, const SweepOptions& o);
 // an InputError. Returns the number of rows.
 int MergeSweepCsv(const std::vector<std::string>& inputs, const std::string& out);
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

@@ -1,11 +1,11 @@
-#include "sim/table.h"
+#include "studies/table.h"
 
 #include <cstdio>
 
 #include "control/experiment.h"
 #include "io/text.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 namespace {
 
 // Published values (paper units: PWM ×1e-3, PFM ×1e-5, table convention), as restated in
@@ -100,4 +100,4 @@ PaperTable MakePaperTable(const ScenarioFile& scenario, bool literal) {
   return t;
 }
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

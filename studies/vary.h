@@ -21,7 +21,7 @@
 
 #include "sim/scenario.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 
 inline constexpr int kMaxVariants = 10000;
 
@@ -51,4 +51,4 @@ struct VaryResults {
 VaryResults RunVary(const VaryStudy& study,
                     void (*progress)(const Variant& v, int total) = nullptr);
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

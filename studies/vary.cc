@@ -1,4 +1,4 @@
-#include "sim/vary.h"
+#include "studies/vary.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -11,7 +11,7 @@
 #include "sim/run_output.h"
 #include "sim/run_scenario.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 namespace {
 
 namespace fs = std::filesystem;
@@ -227,4 +227,4 @@ VaryResults RunVary(const VaryStudy& s, void (*progress)(const Variant& v, int t
   return {Csv(s, rows), Table(s, rows)};
 }
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies
