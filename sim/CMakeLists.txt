@@ -1,11 +1,11 @@
-# sim/ — the simulation: scenarios and their validation, the loop through images, running
-# a scenario and its outputs, sweeps (grid, process pool, resume, merge), pose studies.
-# Wires the libraries together; the command line (tools/) calls it.
+# sim/ — the simulation: scenarios and their validation, the loop through images, the robot
+# plant wired, running a scenario and its outputs, one still image of a target. Wires the
+# libraries together; studies/ and the command line (tools/) call it.
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
-add_library(pulsevs_sim annotate.cc render.cc scenario.cc run_output.cc run_scenario.cc vision_loop.cc sweep.cc
-            table.cc vision_study.cc robot_file.cc robot_plant.cc robot_settings.cc vary.cc
-            table_vision.cc keys.cc)
+add_library(pulsevs_sim annotate.cc still_image.cc scenario.cc run_output.cc run_scenario.cc
+            vision_loop.cc robot_file.cc robot_plant.cc robot_settings.cc)
+add_library(pulsevs::sim ALIAS pulsevs_sim)
 target_link_libraries(pulsevs_sim PUBLIC pulsevs_io pulsevs_control pulsevs_renderer pulsevs_robot
                       pulsevs_vision nlohmann_json::nlohmann_json
                       PRIVATE opencv_core opencv_imgproc pulsevs_warnings)

@@ -1,4 +1,4 @@
-#include "sim/render.h"
+#include "sim/still_image.h"
 
 #include <algorithm>
 #include <chrono>
@@ -13,22 +13,17 @@
 #include "io/target_io.h"
 #include "renderer/projection.h"
 #include "sim/annotate.h"
-#include "sim/stats.h"
 
 namespace pulsevs::sim {
-namespace {
-
-std::string CameraPath(const RenderRequest& a) {
+std::string CameraPathOf(const RenderRequest& a) {
   return a.camera.empty() ? io::AssetsRoot() + "/cameras/default-640x480.yaml" : a.camera;
 }
 
-renderer::RendererOptions ValidOptions(const RenderRequest& a) {
+renderer::RendererOptions ValidRendererOptions(const RenderRequest& a) {
   const std::string problem = a.renderer.Validate();
   if (!problem.empty()) throw InputError(problem);
   return a.renderer;
 }
-
-}  // namespace
 
 void LoadAsset(const io::TargetAsset& asset, renderer::Renderer* renderer,
                std::optional<double> lod_bias, std::optional<io::TargetPrint> print) {
@@ -83,10 +78,10 @@ Image8 OverlayProjections(const Image8& gray, const PlanarTarget& t, const Pose&
 std::string RenderToPng(const RenderRequest& a, bool overlay, const std::string& out_png) {
   if (out_png.empty()) throw InputError("--out: expected an output PNG path");
   const io::TargetAsset asset = io::LoadTarget(a.target);
-  const PinholeCamera cam = io::LoadCamera(CameraPath(a));
+  const PinholeCamera cam = io::LoadCamera(CameraPathOf(a));
   PULSEVS_CHECK(a.X_CT.has_value());
   const Pose X_CT = *a.X_CT;
-  renderer::Renderer r(ValidOptions(a));
+  renderer::Renderer r(ValidRendererOptions(a));
   LoadAsset(asset, &r, a.lod_bias, a.print);
   Image8 img;
   r.Render(X_CT, cam, &img);
@@ -98,79 +93,6 @@ std::string RenderToPng(const RenderRequest& a, bool overlay, const std::string&
   j["height"] = img.height;
   j["platform"] = r.info().platform;
   j["gl_renderer"] = r.info().gl_renderer;
-  return j.dump();
-}
-
-namespace {
-
-// Fronto-parallel, at the distance where the plate covers half the frame.
-Pose HalfFrameView(const PlanarTarget& t, const PinholeCamera& cam) {
-  const double area = t.plate_width_m * t.plate_height_m;
-  const double z = std::sqrt(cam.fx * cam.fy * area / (0.5 * cam.width * cam.height));
-  return Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, z));
-}
-
-// Fraction of the frame covered by the plate (its projected quad, unclipped).
-double PlateFraction(const PlanarTarget& t, const Pose& X_CT, const PinholeCamera& cam) {
-  const double hw = 0.5 * t.plate_width_m, hh = 0.5 * t.plate_height_m;
-  const Eigen::Vector3d q[4] = {{-hw, -hh, 0}, {hw, -hh, 0}, {hw, hh, 0}, {-hw, hh, 0}};
-  double area2 = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector2d p = renderer::ProjectToPixel(X_CT, cam, q[k]);
-    const Eigen::Vector2d n = renderer::ProjectToPixel(X_CT, cam, q[(k + 1) % 4]);
-    area2 += p.x() * n.y() - n.x() * p.y();
-  }
-  return std::abs(0.5 * area2) / (static_cast<double>(cam.width) * cam.height);
-}
-
-}  // namespace
-
-std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
-  if (frames < 1) throw InputError("--frames: expected at least 1");
-  if (warmup < 0) throw InputError("--warmup: expected >= 0");
-  const io::TargetAsset asset = io::LoadTarget(a.target);
-  const PinholeCamera cam = io::LoadCamera(CameraPath(a));
-  const Pose X_CT = a.X_CT ? *a.X_CT : HalfFrameView(asset.target, cam);
-  using Clock = std::chrono::steady_clock;
-  auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
-  const auto t0 = Clock::now();
-  renderer::Renderer r(ValidOptions(a));
-  const auto t1 = Clock::now();
-  LoadAsset(asset, &r, a.lod_bias, a.print);
-  const auto t2 = Clock::now();
-  Image8 img;
-  r.Render(X_CT, cam, &img);  // the first frame: llvmpipe compiles the draw's shaders here
-  const auto t3 = Clock::now();
-  for (int i = 0; i < warmup; ++i) r.Render(X_CT, cam, &img);
-  std::vector<double> times;
-  times.reserve(frames);
-  for (int i = 0; i < frames; ++i) {
-    const auto s = Clock::now();
-    r.Render(X_CT, cam, &img);
-    times.push_back(ms(Clock::now() - s));
-  }
-  double sum = 0.0;
-  for (double t : times) sum += t;
-  nlohmann::ordered_json j;
-  j["frames"] = frames;
-  j["median_ms"] = Percentile(times, 0.5);
-  j["p90_ms"] = Percentile(times, 0.9);
-  j["mean_ms"] = sum / times.size();
-  j["min_ms"] = *std::min_element(times.begin(), times.end());
-  j["width"] = cam.width;
-  j["height"] = cam.height;
-  j["target"] = asset.target.name;
-  j["plate_fraction"] = PlateFraction(asset.target, X_CT, cam);
-  j["print"] = NameOf(a.print.value_or(asset.print));
-  j["msaa"] = a.renderer.formation.msaa_samples;
-  j["post_process"] = a.renderer.formation.PostProcess();
-  j["context_ms"] = ms(t1 - t0);
-  j["load_ms"] = ms(t2 - t1);
-  j["first_frame_ms"] = ms(t3 - t2);
-  j["platform"] = r.info().platform;
-  j["gl_vendor"] = r.info().gl_vendor;
-  j["gl_renderer"] = r.info().gl_renderer;
-  j["gl_version"] = r.info().gl_version;
   return j.dump();
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // One rendered frame of a target, for `pulsevs render` (optionally with the analytic
-// projections drawn over it) and `pulsevs bench render` (the per-frame cost).
+// projections drawn over it), and what `pulsevs bench render` (studies/bench.h) renders.
 #include <optional>
 #include <string>
 
@@ -40,10 +40,10 @@ Pose PaperCaseX_CT(double phi_xf_deg, double phi_yf_deg, double phi_z_deg, doubl
 // target, size, platform, gl_renderer). Throws InputError on bad input.
 std::string RenderToPng(const RenderRequest& request, bool overlay, const std::string& out_png);
 
-// Times `frames` renders after the first frame (timed alone: first_frame_ms, where llvmpipe
-// compiles the draw) and `warmup` untimed ones; returns JSON (median_ms, p90_ms, ...,
-// context_ms, load_ms, first_frame_ms).
-std::string BenchRender(const RenderRequest& request, int frames, int warmup);
+// The request's camera file (the default 640x480 camera when it names none).
+std::string CameraPathOf(const RenderRequest& request);
+// The request's renderer options; throws InputError when they are invalid.
+renderer::RendererOptions ValidRendererOptions(const RenderRequest& request);
 
 // The analytic overlay: plate outline (cyan), disc ellipses (green; markers yellow) with
 // their ellipse centres (green +), projected feature points (red x, corners as +).

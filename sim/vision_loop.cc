@@ -12,7 +12,7 @@
 #include "io/png_io.h"
 #include "renderer/projection.h"
 #include "sim/annotate.h"
-#include "sim/render.h"
+#include "sim/still_image.h"
 
 namespace pulsevs::sim {
 

@@ -22,7 +22,6 @@ using sim::RenderRequest;
 
 namespace {
 
-
 // Fronto-parallel, at the distance where the plate covers half the frame.
 Pose HalfFrameView(const PlanarTarget& t, const PinholeCamera& cam) {
   const double area = t.plate_width_m * t.plate_height_m;
@@ -93,7 +92,6 @@ std::string BenchRender(const RenderRequest& a, int frames, int warmup) {
   j["gl_version"] = r.info().gl_version;
   return j.dump();
 }
-
 
 std::string BenchVision(const BenchVisionOptions& o) {
   if (o.frames < 1 || o.warmup < 0) throw InputError("--frames >= 1 and --warmup >= 0");

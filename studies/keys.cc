@@ -1,4 +1,4 @@
-#include "sim/keys.h"
+#include "studies/keys.h"
 
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -10,7 +10,7 @@
 #include "io/text.h"
 #include "sim/scenario.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 namespace {
 
 std::string PoseText(const Pose& X) {
@@ -157,7 +157,7 @@ nlohmann::ordered_json ToJson(const std::vector<KeyInfo>& keys) {
 
 std::vector<KeyInfo> ScenarioKeys() {
   std::vector<KeyInfo> keys;
-  ScenarioFile defaults;
+  sim::ScenarioFile defaults;
   defaults.name = "unnamed";
   ListArchive a(&keys);
   defaults.Serialize(&a);
@@ -217,4 +217,4 @@ std::string KeysJson() {
   return j.dump(2) + "\n";
 }
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

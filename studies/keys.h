@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 
 struct KeyInfo {
   std::string key;            // dotted path from the file's top ("vision.noise_sigma")
@@ -27,4 +27,4 @@ std::vector<KeyInfo> VaryStudyKeys();
 std::string KeysMarkdown();
 std::string KeysJson();
 
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

@@ -23,5 +23,4 @@ PlanarTarget LoadStudyTarget(const std::string& name);
 std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::string& target_name,
                                  const std::string& format);
 
-
 }  // namespace pulsevs::studies

@@ -44,7 +44,7 @@ struct StudyInput {
 struct Study {
   std::string path;       // the study file
   std::string base_path;  // the base scenario, resolved
-  ScenarioFile base;
+  sim::ScenarioFile base;
   std::vector<control::PaperCase> cases;  // empty: the base's initial pose
   std::vector<control::Modulation> modes;
   std::vector<double> noise_sigma, blur_sigma_px, drop_probability;
@@ -77,7 +77,7 @@ std::size_t GridSize(const Study& s);
 // Throws InputError if the grid holds more than kMaxGridPoints runs.
 std::vector<GridPoint> EnumerateGrid(const Study& s);
 // The scenario of one grid point (no image dumps).
-ScenarioFile ScenarioFor(const Study& s, const GridPoint& p);
+sim::ScenarioFile ScenarioFor(const Study& s, const GridPoint& p);
 // "000042": fixed width so that the text order is the numeric order.
 std::string RunId(int index);
 

@@ -6,6 +6,9 @@
 #include "io/text.h"
 
 namespace pulsevs::studies {
+
+using sim::InitialPose;
+using sim::ScenarioFile;
 namespace {
 
 // Published values (paper units: PWM ×1e-3, PFM ×1e-5, table convention), as restated in

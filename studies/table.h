@@ -16,6 +16,6 @@ struct PaperTable {
 // Runs the scenario's experiment (its modes replaced by PWM and PFM) for every paper case.
 // `literal`: the ripple indices of eq. 20-21 as written instead of the table convention
 // (which reproduces the published numbers; only it is compared with them).
-PaperTable MakePaperTable(const ScenarioFile& scenario, bool literal);
+PaperTable MakePaperTable(const sim::ScenarioFile& scenario, bool literal);
 
 }  // namespace pulsevs::studies

@@ -22,6 +22,18 @@
 #include "studies/table.h"
 
 namespace pulsevs::studies {
+
+using sim::InitialPose;
+using sim::LoadScenario;
+using sim::ResolveCameraPath;
+using sim::RunOutcome;
+using sim::RunRequest;
+using sim::RunScenario;
+using sim::ScenarioFile;
+using sim::ValidateVision;
+using sim::VisionLoopCache;
+using sim::VisionLoopOptions;
+using sim::VisionSection;
 namespace {
 
 namespace fs = std::filesystem;

@@ -29,7 +29,7 @@ struct Variant {
   int index = 0;
   std::vector<std::pair<std::string, std::string>> overrides;  // key, YAML text (vary then set)
   std::vector<std::string> values;                             // the varied keys' YAML texts
-  ScenarioFile scenario;
+  sim::ScenarioFile scenario;
 };
 
 struct VaryStudy {

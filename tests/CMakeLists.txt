@@ -22,8 +22,8 @@ pulsevs_add_test(ripple_test ripple_test.cc LIBS pulsevs_control)
 pulsevs_add_test(band_rms_test band_rms_test.cc LIBS pulsevs_control)
 pulsevs_add_test(experiment_test experiment_test.cc LIBS pulsevs_control)
 pulsevs_add_test(scenario_test scenario_test.cc LIBS pulsevs_sim)
-pulsevs_add_test(vary_test vary_test.cc LIBS pulsevs_sim)
-pulsevs_add_test(settings_test settings_test.cc LIBS pulsevs_sim yaml-cpp)
+pulsevs_add_test(vary_test vary_test.cc LIBS pulsevs_studies)
+pulsevs_add_test(settings_test settings_test.cc LIBS pulsevs_studies yaml-cpp)
 pulsevs_add_test(table_vision_test table_vision_test.cc LIBS pulsevs_core)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 pulsevs_add_test(loop_test loop_test.cc LIBS pulsevs_sim opencv_core opencv_imgproc)
@@ -109,7 +109,7 @@ endif()
 # the ideal loop on every scenario of the corpus that loads (no NaN/inf).
 pulsevs_add_test(fuzz_regressions_test fuzz_regressions_test.cc fuzz/fuzz_targets.cc
                  fuzz/fuzz_sim_targets.cc
-                 LIBS pulsevs_sim pulsevs_io)
+                 LIBS pulsevs_studies pulsevs_io)
 
 # pulsevs's renderer next to ViSP's vpImageSimulator (module visp_robot), for
 # scripts/bench-visp.sh. Off by default: ViSP is not a dependency of pulsevs. ViSP 3.5's

@@ -120,7 +120,7 @@ const std::uint8_t* Simulator::image() const { return impl_->I.bitmap; }
 #include "io/png_io.h"
 #include "io/target_io.h"
 #include "renderer/renderer.h"
-#include "sim/render.h"
+#include "sim/still_image.h"
 
 namespace {
 

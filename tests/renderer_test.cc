@@ -17,7 +17,7 @@
 #include "io/png_io.h"
 #include "io/target_io.h"
 #include "renderer/projection.h"
-#include "sim/render.h"
+#include "sim/still_image.h"
 
 namespace pulsevs::renderer {
 namespace {

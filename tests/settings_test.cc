@@ -13,17 +13,17 @@
 #include "control/experiment.h"
 #include "core/enum_names.h"
 #include "io/text.h"
-#include "sim/keys.h"
 #include "sim/scenario.h"
 #include "sim/settings_json.h"
+#include "studies/keys.h"
 #include "test_util.h"
 
 namespace pulsevs {
 namespace {
 
 namespace fs = std::filesystem;
-using sim::KeyInfo;
 using sim::LoadScenario;
+using studies::KeyInfo;
 using test::ErrorOf;
 
 std::string Write(const std::string& name, const std::string& text) {
@@ -56,7 +56,7 @@ TEST(Bounds, OpenAndClosedEndsAndTheirText) {
 TEST(ScenarioSettings, EveryBoundedNumberIsCheckedAtItsEndsByTheLoader) {
   const std::string base = Write("base.yaml", "name: t\nvision: {}\nrobot: {}\n");
   int checked = 0;
-  for (const KeyInfo& k : sim::ScenarioKeys()) {
+  for (const KeyInfo& k : studies::ScenarioKeys()) {
     if (k.type != "number" || k.range.empty() || k.range.find('[') == std::string::npos) {
       continue;
     }
@@ -103,7 +103,7 @@ void CollectKeys(const YAML::Node& n, const std::string& prefix, std::set<std::s
 
 TEST(ScenarioSettings, TheKeyListHoldsEveryKeyOfTheShippedScenarios) {
   std::set<std::string> defined;
-  for (const KeyInfo& k : sim::ScenarioKeys()) defined.insert(k.key);
+  for (const KeyInfo& k : studies::ScenarioKeys()) defined.insert(k.key);
   int files = 0;
   for (const auto& e :
        fs::directory_iterator(std::string(PULSEVS_SOURCE_DIR) + "/assets/scenarios")) {
@@ -159,7 +159,7 @@ TEST(EnumNames, EveryTableRoundTripsAndFrameStatusSharesVisionsNames) {
 TEST(Keys, TheCheckedInKeyPageIsCurrent) {
   const std::string page =
       test::ReadFile(std::string(PULSEVS_SOURCE_DIR) + "/docs/scenario-keys.md");
-  EXPECT_EQ(page, sim::KeysMarkdown())
+  EXPECT_EQ(page, studies::KeysMarkdown())
       << "docs/scenario-keys.md is stale: build/bin/pulsevs keys --format markdown > "
          "docs/scenario-keys.md";
 }

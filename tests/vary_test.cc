@@ -1,6 +1,6 @@
-// sim/vary.h and `pulsevs vary`: overrides applied and validated as the file's own, every
+// studies/vary.h and `pulsevs vary`: overrides applied and validated as the file's own, every
 // variant checked before anything runs, rows per variant and mode, reproducible outputs.
-#include "sim/vary.h"
+#include "studies/vary.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,11 @@
 #include "core/error.h"
 #include "tests/test_util.h"
 
-namespace pulsevs::sim {
+namespace pulsevs::studies {
 namespace {
+
+using sim::LoadScenario;
+using sim::ScenarioFile;
 
 namespace fs = std::filesystem;
 
@@ -129,4 +132,4 @@ TEST(VaryCli, BadStudyExitsTwoAndWritesNothing) {
 }
 
 }  // namespace
-}  // namespace pulsevs::sim
+}  // namespace pulsevs::studies

@@ -11,7 +11,7 @@
 #include "core/target.h"
 #include "io/target_io.h"
 #include "renderer/renderer.h"
-#include "sim/render.h"
+#include "sim/still_image.h"
 #include "vision/detector.h"
 #include "vision/pipeline.h"
 #include "vision/pose_study.h"

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "io/text.h"
+#include "studies/bench.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {

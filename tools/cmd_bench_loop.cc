@@ -14,7 +14,7 @@
 #include "sim/robot_settings.h"
 #include "sim/run_scenario.h"
 #include "sim/scenario.h"
-#include "sim/stats.h"
+#include "studies/stats.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -111,18 +111,18 @@ struct LoopCounts {
 void PrintReport(const Args& a, const sim::ScenarioFile& sc, double tbar, sim::VisionLoop* loop,
                  const TimedSource& timed, const LoopCounts& c) {
   const double per_frame = 1e3 / static_cast<double>(std::max<std::size_t>(1, c.frames));
-  const double median = sim::Percentile(timed.intervals_ms, 0.5);
+  const double median = studies::Percentile(timed.intervals_ms, 0.5);
   nlohmann::ordered_json j;
   j["scenario"] = sc.path;
   j["mode"] = a.mode;
   j["plant"] = sc.robot ? "robot " + sc.robot->model : std::string("free-flying");
   j["frames"] = static_cast<int>(timed.intervals_ms.size());
   j["median_ms_per_frame"] = median;
-  j["p90_ms_per_frame"] = sim::Percentile(timed.intervals_ms, 0.9);
+  j["p90_ms_per_frame"] = studies::Percentile(timed.intervals_ms, 0.9);
   j["real_time_factor"] = median > 0 ? tbar * 1e3 / median : 0.0;
   // The plant's share of each timed frame (its Advance calls: the arm's physics, drives,
   // friction and eq. 22, or the free-flying camera's exponentials).
-  j["plant_median_ms_per_frame"] = sim::Percentile(timed.plant_ms, 0.5);
+  j["plant_median_ms_per_frame"] = studies::Percentile(timed.plant_ms, 0.5);
   // Means over every frame of the runs through the loop (the median above is per frame of
   // the timed mode).
   j["render_ms_per_frame_mean"] = (loop->render_seconds() - c.render0_s) * per_frame;

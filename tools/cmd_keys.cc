@@ -5,7 +5,7 @@
 #include <string>
 
 #include "core/error.h"
-#include "sim/keys.h"
+#include "studies/keys.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -19,7 +19,7 @@ void RegisterKeysCommand(CLI::App& app) {
     if (*format != "markdown" && *format != "json") {
       throw InputError("--format: expected markdown or json, got '" + *format + "'");
     }
-    const std::string text = *format == "json" ? sim::KeysJson() : sim::KeysMarkdown();
+    const std::string text = *format == "json" ? studies::KeysJson() : studies::KeysMarkdown();
     std::fwrite(text.data(), 1, text.size(), stdout);
   });
 }

@@ -9,7 +9,7 @@
 #include "io/camera_io.h"
 #include "io/file.h"
 #include "io/yaml_util.h"
-#include "sim/vision_study.h"
+#include "studies/rendered_pose_study.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -66,7 +66,7 @@ void CheckFormat(const std::string& format) {
 // The study's options from the command line (no poses given: tilted and fronto).
 vision::PoseStudyOptions StudyOptions(Args* args) {
   vision::PoseStudyOptions o;
-  o.target = sim::LoadStudyTarget(args->target);
+  o.target = studies::LoadStudyTarget(args->target);
   if (!args->camera.empty()) o.camera = io::LoadCamera(args->camera);
   if (args->poses.empty()) args->poses = {"tilted", "fronto"};
   for (const auto& p : args->poses) o.poses.push_back(ParsePose(p));
@@ -78,7 +78,7 @@ vision::PoseStudyOptions StudyOptions(Args* args) {
 }
 
 std::string StudyTable(const vision::PoseStudyOptions& o, const Args& args) {
-  if (args.rendered) return sim::RunRenderedPoseStudy(o, args.target, args.format);
+  if (args.rendered) return studies::RunRenderedPoseStudy(o, args.target, args.format);
   const auto rows = vision::RunPoseStudy(o);
   return args.format == "csv" ? vision::PoseStudyCsv(rows) : vision::PoseStudyMarkdown(rows);
 }

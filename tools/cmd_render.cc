@@ -7,8 +7,9 @@
 #include <vector>
 
 #include "core/error.h"
-#include "sim/render.h"
 #include "sim/scenario.h"
+#include "sim/still_image.h"
+#include "studies/bench.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -153,7 +154,7 @@ void RegisterBenchRenderCommand(CLI::App& app) {
                 "Untimed frames after the first (timed alone as first_frame_ms)")
       ->capture_default_str();
   c->callback([a] {
-    std::printf("%s\n", sim::BenchRender(MakeRequest(*a, false), a->frames, a->warmup).c_str());
+    std::printf("%s\n", studies::BenchRender(MakeRequest(*a, false), a->frames, a->warmup).c_str());
   });
 }
 

@@ -14,7 +14,7 @@
 #include "core/error.h"
 #include "io/process.h"
 #include "io/target_io.h"
-#include "sim/sweep.h"
+#include "studies/sweep.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -64,7 +64,7 @@ void ParseShard(const std::string& text, int* k, int* n) {
 }
 
 void RunSweepCommand(const SweepArgs& a) {
-  sim::SweepOptions o;
+  studies::SweepOptions o;
   o.out_dir = a.out_dir;
   o.jobs = a.jobs;
   o.resume = a.resume;
@@ -72,8 +72,9 @@ void RunSweepCommand(const SweepArgs& a) {
   if (!a.shard.empty()) ParseShard(a.shard, &o.shard_k, &o.shard_n);
   const std::string problem = o.Validate();
   if (!problem.empty()) throw InputError(problem);
-  const sim::Study s = sim::LoadStudy(a.study);  // validates everything before anything is created
-  const sim::SweepReport r = sim::RunSweep(s, o);
+  const studies::Study s =
+      studies::LoadStudy(a.study);  // validates everything before anything is created
+  const studies::SweepReport r = studies::RunSweep(s, o);
   nlohmann::ordered_json j;
   j["study"] = a.study;
   j["out"] = a.out_dir;
@@ -123,7 +124,7 @@ void RegisterSweepCommand(CLI::App& app) {
   merge->add_option("parts", margs->inputs, "results.csv files of the shards")->required();
   merge->add_option("--out", margs->out, "Merged CSV file")->required();
   merge->callback([margs] {
-    const int rows = sim::MergeSweepCsv(margs->inputs, margs->out);
+    const int rows = studies::MergeSweepCsv(margs->inputs, margs->out);
     std::printf("%s: %d rows from %zu files\n", margs->out.c_str(), rows, margs->inputs.size());
   });
 }

@@ -8,8 +8,8 @@
 
 #include "io/file.h"
 #include "sim/scenario.h"
-#include "sim/table.h"
-#include "sim/table_vision.h"
+#include "studies/table.h"
+#include "studies/table_vision.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -26,12 +26,12 @@ struct TableArgs {
 };
 
 void RunTableVision(const TableArgs& a) {
-  sim::VisionTableOptions o;
+  studies::VisionTableOptions o;
   o.scenario = a.scenario;
   o.seeds = a.seeds;
   o.jobs = a.jobs;
   o.out_dir = a.out_dir;
-  const sim::VisionTable t = sim::RunVisionTable(o);
+  const studies::VisionTable t = studies::RunVisionTable(o);
   io::WriteFileAtomic(a.out_dir + "/table.csv", t.csv);
   io::WriteFileAtomic(a.out_dir + "/table.md", t.markdown);
   const std::string& text = a.format == "csv" ? t.csv : t.markdown;
@@ -42,7 +42,7 @@ void RunTable(const TableArgs& a) {
   if (a.vision) return RunTableVision(a);
   const sim::ScenarioFile sc =
       a.scenario.empty() ? sim::PaperScenario() : sim::LoadScenario(a.scenario);
-  const sim::PaperTable t = sim::MakePaperTable(sc, a.index == "literal");
+  const studies::PaperTable t = studies::MakePaperTable(sc, a.index == "literal");
   if (!a.out_dir.empty()) {
     std::filesystem::create_directories(a.out_dir);
     io::WriteFileAtomic(a.out_dir + "/table.csv", t.csv);

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "io/file.h"
-#include "sim/vary.h"
+#include "studies/vary.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
@@ -19,16 +19,16 @@ struct VaryArgs {
   bool plot = false;
 };
 
-void Progress(const sim::Variant& v, int total) {
+void Progress(const studies::Variant& v, int total) {
   std::fprintf(stderr, "\rvary: variant %d of %d", v.index + 1, total);
   if (v.index + 1 == total) std::fputc('\n', stderr);
 }
 
 void RunVaryCommand(const VaryArgs& a) {
   if (a.out_dir.empty()) throw InputError("vary: --out: expected a directory name, got ''");
-  const sim::VaryStudy s = sim::LoadVaryStudy(a.study);  // every variant validated first
+  const studies::VaryStudy s = studies::LoadVaryStudy(a.study);  // every variant validated first
   io::CheckOutputDir("vary", a.out_dir);
-  const sim::VaryResults r = sim::RunVary(s, ::isatty(2) ? &Progress : nullptr);
+  const studies::VaryResults r = studies::RunVary(s, ::isatty(2) ? &Progress : nullptr);
   std::filesystem::create_directories(a.out_dir);  // only now: a failed run leaves nothing
   io::WriteFileAtomic(a.out_dir + "/results.csv", r.csv);
   io::WriteFileAtomic(a.out_dir + "/table.md", r.table_md);

@@ -1,6 +1,6 @@
 // The fuzz targets that need the simulation library (scenario and study readers).
 #include "sim/scenario.h"
-#include "sim/sweep.h"
+#include "studies/sweep.h"
 #include "tests/fuzz/fuzz_internal.h"
 #include "tests/fuzz/fuzz_targets.h"
 
@@ -17,7 +17,7 @@ int FuzzScenario(const std::uint8_t* data, std::size_t size) {
 
 int FuzzStudy(const std::uint8_t* data, std::size_t size) {
   WriteBytes(Dirs().study, data, size);
-  return Expect([] { sim::LoadStudy(Dirs().study.string()); });
+  return Expect([] { studies::LoadStudy(Dirs().study.string()); });
 }
 
 }  // namespace pulsevs::fuzz
