@@ -388,4 +388,53 @@ nlohmann::ordered_json VisionJson(const VisionSection& v, const std::string& gl_
   return j;
 }
 
+nlohmann::ordered_json SummaryJson(const ScenarioFile& sc, const RunOutcome& r) {
+  nlohmann::ordered_json j = SummaryInputs(sc, r.X0);
+  if (sc.vision) j["inputs"]["vision"] = VisionJson(*sc.vision, r.gl_renderer);
+  j["tuning"] = TuningJson(r.experiment.tuning);
+  j["modes"] = nlohmann::ordered_json::object();
+  for (const control::ModeRun& m : r.experiment.runs) {
+    j["modes"][NameOf(m.mode)] = ModeJson(m, r.experiment.has_estimates);
+  }
+  if (r.field_of_view_note.size()) j["field_of_view"] = r.field_of_view_note;
+  return j;
+}
+
+namespace {
+
+// Measured now: launch -> every output on disk.
+ProcessTiming MeasureProcessTiming(const RunOutcome& r,
+                                   std::chrono::steady_clock::time_point launch) {
+  const auto since_launch = [launch](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(t - launch).count();
+  };
+  ProcessTiming pt;
+  pt.process_s = since_launch(std::chrono::steady_clock::now());
+  if (r.first_frame) pt.first_frame_s = since_launch(*r.first_frame);
+  pt.real_time_factor = pt.process_s > 0 ? r.simulated_s / pt.process_s : 0.0;
+  return pt;
+}
+
+void AddTimings(const RunOutcome& r, const ProcessTiming& pt, nlohmann::ordered_json* j) {
+  (*j)["wall_time_s"] = r.wall_s;
+  (*j)["real_time_factor"] = r.real_time_factor;
+  (*j)["process_time_s"] = pt.process_s;
+  (*j)["process_real_time_factor"] = pt.real_time_factor;
+  if (pt.first_frame_s) (*j)["first_frame_after_launch_s"] = *pt.first_frame_s;
+}
+
+}  // namespace
+
+ProcessTiming WriteRunOutputs(const ScenarioFile& sc, const RunOutcome& r,
+                              const std::string& out_dir,
+                              std::chrono::steady_clock::time_point launch, bool timings) {
+  nlohmann::ordered_json j = SummaryJson(sc, r);
+  std::filesystem::create_directories(out_dir);
+  r.WriteFiles(out_dir);
+  const ProcessTiming pt = MeasureProcessTiming(r, launch);
+  if (timings) AddTimings(r, pt, &j);
+  io::WriteFileAtomic(out_dir + "/summary.json", j.dump(2) + "\n");
+  return pt;
+}
+
 }  // namespace pulsevs::sim

@@ -70,6 +70,22 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
                            control::ExperimentOptions* options, VisionLoopCache* cache,
                            std::unique_ptr<VisionLoop>* owned);
 
+// summary.json of a run without the timings: the inputs (their echo), the tuning, every mode.
+nlohmann::ordered_json SummaryJson(const ScenarioFile& sc, const RunOutcome& r);
+
+// Whole-process timing, from the launch of the process to the outputs written.
+struct ProcessTiming {
+  double process_s = 0.0;               // launch -> every output on disk
+  std::optional<double> first_frame_s;  // launch -> first rendered frame (vision runs)
+  double real_time_factor = 0.0;
+};
+
+// A run's outputs in out_dir (created): traces and frames, then summary.json, last, with the
+// timings measured from `launch` unless `timings` is false (a reproducible summary).
+ProcessTiming WriteRunOutputs(const ScenarioFile& sc, const RunOutcome& r,
+                              const std::string& out_dir,
+                              std::chrono::steady_clock::time_point launch, bool timings);
+
 nlohmann::ordered_json VisionJson(const VisionSection& v, const std::string& gl_renderer);
 
 }  // namespace pulsevs::sim

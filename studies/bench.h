@@ -1,6 +1,6 @@
 #pragma once
-// The bench back-ends (`pulsevs bench render`, `bench vision`): per-frame costs, each
-// returned as one JSON object.
+// The bench back-ends (`pulsevs bench render`, `bench vision`, `bench loop`): per-frame
+// costs, each returned as one JSON object.
 #include <string>
 
 #include "sim/still_image.h"
@@ -21,5 +21,16 @@ struct BenchVisionOptions {
   int frames = 500, warmup = 20;
 };
 std::string BenchVision(const BenchVisionOptions& o);
+
+// `pulsevs bench loop`: the closed loop per vision frame (render + detect + pose + the 20
+// control ticks of one period) of `scenario` (default assets/scenarios/default.yaml; it needs
+// a vision section, and dumps no images) in `mode`, on one worker; with a robot section the
+// arm carries the camera. Reports the median and p90 interval between captures, the plant's
+// share, and the render and vision means over every frame of the runs through the loop.
+struct BenchLoopOptions {
+  std::string scenario;
+  std::string mode = "pfm";
+};
+std::string BenchLoop(const BenchLoopOptions& o);
 
 }  // namespace pulsevs::studies

@@ -1,7 +1,7 @@
 #pragma once
 // `pulsevs table --vision`: the paper's Tables 1–2 through rendered images. Every case of
 // control::PaperTableCases() that can be observed runs through the vision loop as a sweep
-// (sim/sweep.h: seeds 1..N, gain, PWM and PFM per experiment, out_dir/runs, --jobs,
+// (studies/sweep.h: seeds 1..N, gain, PWM and PFM per experiment, out_dir/runs, --jobs,
 // resumable); per case and modulated mode the table gives ε and Δ (table convention) of the
 // true centre, of the estimated one, and of the true centre against the ideal noise-free
 // gain run, as mean, min and max over the seeds, beside the ideal-pose values. A case that

@@ -1,192 +1,21 @@
-// pulsevs bench loop: the whole loop per vision frame (render + detect + pose + the 20
-// control ticks of one period), on one worker.
-#include <algorithm>
-#include <chrono>
+// pulsevs bench loop: the whole loop per vision frame (studies::BenchLoop).
 #include <cstdio>
-#include <ctime>
-#include <functional>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <vector>
 
-#include "core/error.h"
-#include "io/target_io.h"
-#include "sim/robot_settings.h"
-#include "sim/run_scenario.h"
-#include "sim/scenario.h"
-#include "studies/stats.h"
+#include "studies/bench.h"
 #include "tools/commands.h"
 
 namespace pulsevs::tools {
-namespace {
-
-double MillisecondsSince(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// Times the plant's part of the loop: every Advance, forwarded to the plant that carries the
-// camera (the free-flying camera or the arm).
-class TimedPlant final : public control::Plant {
- public:
-  explicit TimedPlant(control::Plant* plant) : plant_(plant) {}
-  void Reset(const Pose& X_CsC0) override { plant_->Reset(X_CsC0); }
-  control::PlantFault Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& w,
-                              double tau) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    const control::PlantFault f = plant_->Advance(v, w, tau);
-    ms += MillisecondsSince(t0);
-    return f;
-  }
-  const Pose& X_CsC() const override { return plant_->X_CsC(); }
-  std::vector<std::string> TraceColumns() const override { return plant_->TraceColumns(); }
-  void AppendTraceValues(std::vector<double>* values) const override {
-    plant_->AppendTraceValues(values);
-  }
-  std::vector<std::pair<std::string, double>> SummaryFields() const override {
-    return plant_->SummaryFields();
-  }
-  std::string FaultMessage() const override { return plant_->FaultMessage(); }
-  double ms = 0.0;  // in Advance so far
-
- private:
-  control::Plant* plant_;
-};
-
-// Times the interval between successive captures (one frame of the loop) and the plant's
-// share of it.
-class TimedSource final : public control::PoseSource {
- public:
-  TimedSource(sim::VisionLoop* loop, const TimedPlant* plant) : loop_(loop), plant_(plant) {}
-  control::Measurement Measure(double t, const Pose& X) override {
-    if (started_) {
-      intervals_ms.push_back(MillisecondsSince(last_));
-      plant_ms.push_back(plant_->ms - plant_ms_at_last_);
-    }
-    started_ = true;
-    plant_ms_at_last_ = plant_->ms;
-    last_ = std::chrono::steady_clock::now();
-    return loop_->Measure(t, X);
-  }
-  std::vector<double> intervals_ms, plant_ms;
-
- private:
-  sim::VisionLoop* loop_;
-  const TimedPlant* plant_;
-  bool started_ = false;
-  double plant_ms_at_last_ = 0.0;
-  std::chrono::steady_clock::time_point last_;
-};
-
-struct Args {
-  std::string scenario;
-  std::string mode = "pfm";
-};
-
-// The scenario to time (default assets/scenarios/default.yaml): it needs a vision section,
-// and dumps no images.
-sim::ScenarioFile LoadBenchScenario(const Args& a) {
-  sim::ScenarioFile sc = sim::LoadScenario(
-      a.scenario.empty() ? io::AssetsRoot() + "/scenarios/default.yaml" : a.scenario);
-  if (!sc.vision) throw InputError(sc.path + ": vision: bench loop needs a vision section");
-  sc.vision->loop.dump_images_every = 0;
-  return sc;
-}
-
-control::Modulation ParseTimedMode(const std::string& text) {
-  std::vector<control::Modulation> modes;
-  const std::string problem = control::ParseModes({text}, &modes);
-  if (!problem.empty()) throw InputError("--mode: " + problem);
-  return modes.front();
-}
-
-// What the runs through the loop left to report besides the timed frames.
-struct LoopCounts {
-  int runs = 0;            // runs through the loop
-  std::size_t frames = 0;  // frames of those runs
-  double cpu_s = 0.0;      // process CPU time of RunExperiment
-  double render0_s = 0.0;  // the loop's render time before RunExperiment
-  double vision0_s = 0.0;  // the loop's vision time before RunExperiment
-};
-
-void PrintReport(const Args& a, const sim::ScenarioFile& sc, double tbar, sim::VisionLoop* loop,
-                 const TimedSource& timed, const LoopCounts& c) {
-  const double per_frame = 1e3 / static_cast<double>(std::max<std::size_t>(1, c.frames));
-  const double median = studies::Percentile(timed.intervals_ms, 0.5);
-  nlohmann::ordered_json j;
-  j["scenario"] = sc.path;
-  j["mode"] = a.mode;
-  j["plant"] = sc.robot ? "robot " + sc.robot->model : std::string("free-flying");
-  j["frames"] = static_cast<int>(timed.intervals_ms.size());
-  j["median_ms_per_frame"] = median;
-  j["p90_ms_per_frame"] = studies::Percentile(timed.intervals_ms, 0.9);
-  j["real_time_factor"] = median > 0 ? tbar * 1e3 / median : 0.0;
-  // The plant's share of each timed frame (its Advance calls: the arm's physics, drives,
-  // friction and eq. 22, or the free-flying camera's exponentials).
-  j["plant_median_ms_per_frame"] = studies::Percentile(timed.plant_ms, 0.5);
-  // Means over every frame of the runs through the loop (the median above is per frame of
-  // the timed mode).
-  j["render_ms_per_frame_mean"] = (loop->render_seconds() - c.render0_s) * per_frame;
-  j["vision_ms_per_frame_mean"] = (loop->vision_seconds() - c.vision0_s) * per_frame;
-  j["cpu_s_per_run"] = c.cpu_s / std::max(1, c.runs);  // process CPU time per loop run
-  j["gl_renderer"] = loop->gl_info().gl_renderer;
-  std::printf("%s\n", j.dump(2).c_str());
-}
-
-void Run(const Args& a) {
-  sim::ScenarioFile sc = LoadBenchScenario(a);
-  const control::Modulation mode = ParseTimedMode(a.mode);
-  control::ExperimentOptions o = sc.options;
-  std::unique_ptr<sim::VisionLoop> owned;
-  sim::VisionLoop* loop = sim::MakeVisionLoop(sc, "", &o, nullptr, &owned);
-  const Pose X0 = sim::InitialPose(sc);
-  o.modes = {mode};
-  // The timed mode's plant: the arm of the robot section or the free-flying camera.
-  std::function<control::Plant*(control::Modulation)> robot;
-  if (sc.robot) robot = sim::RobotPlantHook(*sc.robot, o.time.ts);
-  control::FreeFlyingCamera free_flying;
-  TimedPlant timed_plant(robot ? robot(mode) : &free_flying);
-  TimedSource timed(loop, &timed_plant);
-  // Runs through the loop: the timed mode and, unless it is gain, the gain-tuning
-  // reference with the same noise (the ideal gain run does not render).
-  LoopCounts counts;
-  control::ExperimentHooks hooks;
-  hooks.source = [&](control::Modulation m) -> control::PoseSource* {
-    counts.frames += loop->frames().size();
-    ++counts.runs;
-    loop->Reset(sc.vision->loop.seed, NameOf(m));
-    return m == mode ? static_cast<control::PoseSource*>(&timed) : loop;
-  };
-  // With a robot section the arm carries the camera, as in `pulsevs run`.
-  // The timed run gets the timed plant (in gain mode the noise-free reference that follows
-  // it gets a plant of its own).
-  bool timed_plant_given = false;
-  hooks.plant = [&](control::Modulation m) -> control::Plant* {
-    if (m == mode && !timed_plant_given) {
-      timed_plant_given = true;
-      return &timed_plant;
-    }
-    return robot ? robot(m) : nullptr;
-  };
-  counts.render0_s = loop->render_seconds();
-  counts.vision0_s = loop->vision_seconds();
-  const std::clock_t cpu0 = std::clock();
-  control::RunExperiment(o, X0, hooks);
-  counts.cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  counts.frames += loop->frames().size();
-  PrintReport(a, sc, o.time.tbar, loop, timed, counts);
-}
-
-}  // namespace
 
 void RegisterBenchLoopCommand(CLI::App& app) {
-  auto args = std::make_shared<Args>();
+  auto args = std::make_shared<studies::BenchLoopOptions>();
   CLI::App* cmd = BenchCommand(app)->add_subcommand(
       "loop", "Time the closed loop per vision frame (render + detect + pose + 20 ticks); JSON");
   cmd->add_option("scenario", args->scenario,
                   "Scenario YAML with a vision section (default assets/scenarios/default.yaml)");
   cmd->add_option("--mode", args->mode, "Mode to time (gain, pwm, pfm, pfm-grid)")
       ->capture_default_str();
-  cmd->callback([args] { Run(*args); });
+  cmd->callback([args] { std::printf("%s\n", studies::BenchLoop(*args).c_str()); });
 }
 
 }  // namespace pulsevs::tools

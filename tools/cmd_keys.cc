@@ -1,5 +1,5 @@
 // pulsevs keys: every scenario and study key with its type, default, range, unit and
-// description, from the settings' definitions (sim/keys.h).
+// description, from the settings' definitions (studies/keys.h).
 #include <cstdio>
 #include <memory>
 #include <string>

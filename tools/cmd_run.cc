@@ -2,20 +2,13 @@
 // through rendered images (the scenario's `vision` section); traces, frames, summary.
 #include <unistd.h>
 
-#include <chrono>
 #include <cstdio>
-#include <filesystem>
-#include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
 #include "core/error.h"
-#include "io/file.h"
 #include "io/text.h"
-#include "io/yaml_util.h"
-#include "sim/run_output.h"
 #include "sim/run_scenario.h"
 #include "sim/scenario.h"
 #include "tools/commands.h"
@@ -33,14 +26,8 @@ struct RunArgs {
   bool no_timing = false;
 };
 
-// Whole-process timing, from the launcher's main() to the outputs written.
-struct ProcessTiming {
-  double process_s = 0.0;               // launch -> every output on disk
-  std::optional<double> first_frame_s;  // launch -> first rendered frame (vision runs)
-  double real_time_factor = 0.0;
-};
-
-void PrintSummary(const sim::RunOutcome& r, const ProcessTiming& pt, const std::string& out_dir) {
+void PrintSummary(const sim::RunOutcome& r, const sim::ProcessTiming& pt,
+                  const std::string& out_dir) {
   const bool vis = r.experiment.has_estimates;
   std::printf("\n%-6s %5s %5s  %-23s %-23s %9s %9s %8s  %s\n", "mode", "d_v", "d_w",
               vis ? "eps_table true/est" : "eps_table",
@@ -128,39 +115,6 @@ void ApplyDumpImages(int dump_images, sim::ScenarioFile* sc) {
   sc->vision->loop.dump_images_every = dump_images;
 }
 
-// summary.json without the timings.
-nlohmann::ordered_json SummaryJson(const sim::ScenarioFile& sc, const sim::RunOutcome& r) {
-  nlohmann::ordered_json j = sim::SummaryInputs(sc, r.X0);
-  if (sc.vision) j["inputs"]["vision"] = sim::VisionJson(*sc.vision, r.gl_renderer);
-  j["tuning"] = sim::TuningJson(r.experiment.tuning);
-  j["modes"] = nlohmann::ordered_json::object();
-  for (const control::ModeRun& m : r.experiment.runs) {
-    j["modes"][NameOf(m.mode)] = sim::ModeJson(m, r.experiment.has_estimates);
-  }
-  if (r.field_of_view_note.size()) j["field_of_view"] = r.field_of_view_note;
-  return j;
-}
-
-// Measured now: launch -> every output on disk.
-ProcessTiming MeasureProcessTiming(const sim::RunOutcome& r) {
-  const auto since_launch = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(t - LaunchTime()).count();
-  };
-  ProcessTiming pt;
-  pt.process_s = since_launch(std::chrono::steady_clock::now());
-  if (r.first_frame) pt.first_frame_s = since_launch(*r.first_frame);
-  pt.real_time_factor = pt.process_s > 0 ? r.simulated_s / pt.process_s : 0.0;
-  return pt;
-}
-
-void AddTimings(const sim::RunOutcome& r, const ProcessTiming& pt, nlohmann::ordered_json* j) {
-  (*j)["wall_time_s"] = r.wall_s;
-  (*j)["real_time_factor"] = r.real_time_factor;
-  (*j)["process_time_s"] = pt.process_s;
-  (*j)["process_real_time_factor"] = pt.real_time_factor;
-  if (pt.first_frame_s) (*j)["first_frame_after_launch_s"] = *pt.first_frame_s;
-}
-
 void RunRun(const RunArgs& a) {
   sim::ScenarioFile sc = LoadRunScenario(a);
   ApplyCase(a.case_text, &sc);
@@ -173,12 +127,7 @@ void RunRun(const RunArgs& a) {
   req.progress = ::isatty(2);
   const sim::RunOutcome r = sim::RunScenario(req);  // validates everything before writing
 
-  nlohmann::ordered_json j = SummaryJson(sc, r);
-  std::filesystem::create_directories(a.out_dir);
-  r.WriteFiles(a.out_dir);
-  const ProcessTiming pt = MeasureProcessTiming(r);
-  if (!a.no_timing) AddTimings(r, pt, &j);
-  io::WriteFileAtomic(a.out_dir + "/summary.json", j.dump(2) + "\n");
+  const sim::ProcessTiming pt = sim::WriteRunOutputs(sc, r, a.out_dir, LaunchTime(), !a.no_timing);
   PrintSummary(r, pt, a.out_dir);
 }
 

@@ -1,6 +1,6 @@
 // pulsevs table: the paper's Tables 1–2 (9 cases × {PWM, PFM}, with (60,10) and (10,60)
 // both printed), computed with the ideal pose in the paper scenario, or with --vision
-// through rendered images (sim/table_vision.h).
+// through rendered images (studies/table_vision.h).
 #include <cstdio>
 #include <filesystem>
 #include <memory>

@@ -1,4 +1,4 @@
-// pulsevs vary: a scenario over variants of its keys (sim/vary.h).
+// pulsevs vary: a scenario over variants of its keys (studies/vary.h).
 #include <unistd.h>
 
 #include <cstdio>
@@ -42,7 +42,7 @@ void RunVaryCommand(const VaryArgs& a) {
 void RegisterVaryCommand(CLI::App& app) {
   CLI::App* c = Subcommand(app, "vary");
   auto args = std::make_shared<VaryArgs>();
-  c->add_option("study", args->study, "Study YAML (base, vary, set, table; see sim/vary.h)")
+  c->add_option("study", args->study, "Study YAML (base, vary, set, table; see studies/vary.h)")
       ->required();
   c->add_option("--out", args->out_dir, "Output directory (results.csv, table.md)")->required();
   c->add_flag("--plot", args->plot, "Plot results.csv with tools/plot_vary.py (matplotlib)");
