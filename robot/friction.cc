@@ -1,5 +1,6 @@
 #include "robot/friction.h"
 
+#include <Eigen/Cholesky>
 #include <cmath>
 
 #include "core/error.h"
@@ -47,37 +48,26 @@ struct Problem {
 };
 
 // The minimiser for a pattern (sign[i] = 0: stuck, ±1: free with that sign) into v: the
-// Cholesky solve of A_FF v_F = g_F − μ_F sign_F. False if A_FF is not positive definite
-// (it always is for a valid mass matrix).
+// Cholesky solve (Eigen's LLT) of A_FF v_F = g_F − μ_F sign_F. False if A_FF is not
+// positive definite (it always is for a valid mass matrix).
 bool SolvePattern(const Problem& p, const int* sign, double* v) {
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
   int free[kMaxJoints], k = 0;
   for (int i = 0; i < p.n; ++i) {
     v[i] = 0.0;
     if (sign[i] != 0) free[k++] = i;
   }
-  double L[kMaxJoints * kMaxJoints], y[kMaxJoints];
+  Matrix A_FF(k, k);
+  Vector rhs(k);
   for (int r = 0; r < k; ++r) {
-    for (int c = 0; c <= r; ++c) {
-      double sum = p.A(free[r], free[c]);
-      for (int j = 0; j < c; ++j) sum -= L[r * k + j] * L[c * k + j];
-      if (r == c) {
-        if (!(sum > 0.0)) return false;
-        L[r * k + r] = std::sqrt(sum);
-      } else {
-        L[r * k + c] = sum / L[c * k + c];
-      }
-    }
+    for (int c = 0; c < k; ++c) A_FF(r, c) = p.A(free[r], free[c]);
+    rhs[r] = p.g[free[r]] - p.mu[free[r]] * sign[free[r]];
   }
-  for (int r = 0; r < k; ++r) {  // L y = rhs
-    double sum = p.g[free[r]] - p.mu[free[r]] * sign[free[r]];
-    for (int j = 0; j < r; ++j) sum -= L[r * k + j] * y[j];
-    y[r] = sum / L[r * k + r];
-  }
-  for (int r = k - 1; r >= 0; --r) {  // Lᵀ x = y
-    double sum = y[r];
-    for (int j = r + 1; j < k; ++j) sum -= L[j * k + r] * v[free[j]];
-    v[free[r]] = sum / L[r * k + r];
-  }
+  const Eigen::LLT<Matrix> llt(A_FF);
+  if (llt.info() != Eigen::Success) return false;
+  const Vector x = llt.solve(rhs);
+  for (int r = 0; r < k; ++r) v[free[r]] = x[r];
   return true;
 }
 
