@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "core/spill_buffer.h"
+
 namespace pulsevs::control {
 
 struct RippleIndices {
@@ -42,23 +44,25 @@ class RippleAccumulator {
 // any length costs bounded memory.
 class CentreLog {
  public:
-  explicit CentreLog(std::size_t memory_entries = std::size_t{1} << 16);
-  ~CentreLog();
-  CentreLog(const CentreLog&) = delete;
-  CentreLog& operator=(const CentreLog&) = delete;
+  explicit CentreLog(std::size_t memory_entries = std::size_t{1} << 16)
+      : bytes_(memory_entries * sizeof(double[2])) {}
 
-  void Append(const Eigen::Vector2d& p);
-  std::size_t size() const { return size_; }
+  void Append(const Eigen::Vector2d& p) {
+    const double xy[2] = {p.x(), p.y()};
+    bytes_.Append(xy, sizeof xy);
+  }
+  std::size_t size() const { return bytes_.size() / sizeof(double[2]); }
   // Read cursor: Rewind() to the first entry; Next() returns false past the last.
-  void Rewind();
-  bool Next(Eigen::Vector2d* p);
+  void Rewind() { bytes_.Rewind(); }
+  bool Next(Eigen::Vector2d* p) {
+    double xy[2];
+    if (!bytes_.Read(xy, sizeof xy)) return false;
+    *p = Eigen::Vector2d(xy[0], xy[1]);
+    return true;
+  }
 
  private:
-  std::size_t memory_entries_;
-  std::vector<Eigen::Vector2d> head_;  // the first memory_entries_ entries
-  std::FILE* spill_ = nullptr;         // the rest, as raw doubles
-  std::size_t size_ = 0, read_ = 0;
-  bool reading_spill_ = false;
+  SpillBuffer bytes_;  // (x, y) pairs as raw doubles
 };
 
 }  // namespace pulsevs::control

@@ -152,38 +152,4 @@ void WriteFileAtomic(const std::string& path, const std::string& contents) {
   f.Commit();
 }
 
-Spool::Spool() {}
-
-Spool::~Spool() {
-  if (f_ != nullptr) std::fclose(f_);
-}
-
-void Spool::Flush() {
-  if (buffer_.empty()) return;
-  if (f_ == nullptr) f_ = std::tmpfile();
-  if (f_ == nullptr || std::fwrite(buffer_.data(), 1, buffer_.size(), f_) != buffer_.size()) {
-    throw std::runtime_error("cannot write a temporary file for an output");
-  }
-  buffer_.clear();
-}
-
-void Spool::Append(const std::string& s) {
-  buffer_ += s;
-  if (buffer_.size() >= (std::size_t{64} << 10)) Flush();
-}
-
-void Spool::CopyTo(AtomicFile* out) {
-  if (f_ == nullptr) {  // everything still in the buffer
-    out->Write(buffer_);
-    return;
-  }
-  Flush();
-  std::fflush(f_);
-  std::rewind(f_);
-  char chunk[1 << 16];
-  std::size_t n = 0;
-  while ((n = std::fread(chunk, 1, sizeof chunk, f_)) > 0) out->Write(chunk, n);
-  std::fseek(f_, 0, SEEK_END);
-}
-
 }  // namespace pulsevs::io

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <string>
 
+#include "core/spill_buffer.h"
+
 namespace pulsevs::io {
 
 // The largest input file read by default (scenarios, studies, cameras, targets, meshes,
@@ -53,18 +55,14 @@ class AtomicFile {
 // length costs bounded memory until it is copied where it belongs.
 class Spool {
  public:
-  Spool();
-  ~Spool();
-  Spool(const Spool&) = delete;
-  Spool& operator=(const Spool&) = delete;
-  void Append(const std::string& s);
+  void Append(const std::string& s) { bytes_.Append(s.data(), s.size()); }
   // Copies everything appended so far to `out` (the spool stays as it is).
-  void CopyTo(AtomicFile* out);
+  void CopyTo(AtomicFile* out) {
+    bytes_.ForEach([out](const char* data, std::size_t n) { out->Write(data, n); });
+  }
 
  private:
-  void Flush();
-  std::FILE* f_ = nullptr;
-  std::string buffer_;  // up to 64 KiB before it goes to the file
+  SpillBuffer bytes_{std::size_t{64} << 10};  // 64 KiB in memory, the rest on disk
 };
 
 }  // namespace pulsevs::io

@@ -12,6 +12,7 @@ function(pulsevs_add_test name)
 endfunction()
 
 pulsevs_add_test(pose_test pose_test.cc LIBS pulsevs_core)
+pulsevs_add_test(spill_buffer_test spill_buffer_test.cc LIBS pulsevs_core)
 pulsevs_add_test(yaml_util_test yaml_util_test.cc LIBS pulsevs_io)
 pulsevs_add_test(file_test file_test.cc LIBS pulsevs_io)
 pulsevs_add_test(process_test process_test.cc LIBS pulsevs_io)
