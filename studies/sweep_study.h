@@ -1,0 +1,83 @@
+#pragma once
+// The study of a sweep (`pulsevs sweep`, studies/sweep.h): its file and its grid.
+//
+// Study files (YAML):
+//
+//   base: ../scenarios/default.yaml   # scenario, relative to the study file
+//   grid:                             # every key optional; absent: the base's value
+//     cases: [[10, 10, 180], [10, 10, 30]]   # paper cases (phi_xf, phi_yf, phi_z) in deg
+//     modes: [gain, pwm, pfm]          # run together in one experiment per grid point
+//     noise_sigma: [0, 1, 2, 4]        # gray levels
+//     blur_sigma_px: [0.5]
+//     latency_frames: [0]
+//     drop_probability: [0]
+//     seeds: [1, 2, 3]                 # or {first: 1, count: 3}
+//   max_time_s: 8                      # optional: overrides the base's run.max_time_s
+//
+// Grid points are enumerated cases × noise × blur × latency × drop × seeds (seeds
+// innermost); the point's index is its run id. A point's result depends on the point only
+// (its seed is explicit), never on --jobs, sharding or the order of execution.
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "control/experiment.h"
+#include "control/schedule.h"
+#include "sim/scenario.h"
+
+namespace pulsevs::studies {
+
+// The most runs a study may hold (run ids have 6 digits). The grid's size is computed from
+// its axes before the grid is built, so a larger study is refused without allocating it.
+inline constexpr std::size_t kMaxGridPoints = 999999;
+
+// A file a study reads, and the FNV-1a hash of its bytes when the study was loaded.
+struct StudyInput {
+  std::string role;  // "study", "base", "target", "mesh", "texture", "camera", "robot"
+  std::string path;
+  std::string fnv1a;  // 16 hex digits
+};
+
+struct Study {
+  std::string path;       // the study file
+  std::string base_path;  // the base scenario, resolved
+  sim::ScenarioFile base;
+  std::vector<control::PaperCase> cases;  // empty: the base's initial pose
+  std::vector<control::Modulation> modes;
+  std::vector<double> noise_sigma, blur_sigma_px, drop_probability;
+  std::vector<int> latency_frames;
+  std::vector<std::uint64_t> seeds;
+  std::optional<double> max_time_s;
+  // Every file the study reads, hashed (the fingerprint covers their contents).
+  std::vector<StudyInput> inputs;
+  // Identifies the study and every file it reads (contents) for --resume.
+  std::string fingerprint;
+};
+
+struct GridPoint {
+  int index = 0;
+  std::optional<control::PaperCase> paper_case;
+  double noise_sigma = 0.0, blur_sigma_px = 0.0, drop_probability = 0.0;
+  int latency_frames = 0;
+  std::uint64_t seed = 1;
+};
+
+// Throws InputError (file, key, value) on any problem; creates nothing. Everything a run
+// would refuse is refused here: each grid point's options and vision settings, the target
+// (its mesh, and its texture decoded once), the camera (no lens distortion: the renderer
+// draws undistorted cameras only), an occluded feature that the target lacks, a grid of
+// more than kMaxGridPoints runs.
+Study LoadStudy(const std::string& path);
+// The number of grid points, from the axes' sizes without building the grid (overflow
+// safe: saturates at kMaxGridPoints + 1).
+std::size_t GridSize(const Study& s);
+// Throws InputError if the grid holds more than kMaxGridPoints runs.
+std::vector<GridPoint> EnumerateGrid(const Study& s);
+// The scenario of one grid point (no image dumps).
+sim::ScenarioFile ScenarioFor(const Study& s, const GridPoint& p);
+// "000042": fixed width so that the text order is the numeric order.
+std::string RunId(int index);
+
+}  // namespace pulsevs::studies
