@@ -23,6 +23,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -147,6 +148,11 @@ class KeyPath {
     prefix_.resize(n);
   }
   std::string Of(const char* key) const { return prefix_ + key; }
+  // Whether `full` is this path's `key`, without building the text.
+  bool Is(std::string_view full, const char* key) const {
+    return full.size() == prefix_.size() + std::char_traits<char>::length(key) &&
+           full.starts_with(prefix_) && full.substr(prefix_.size()) == key;
+  }
 
  private:
   std::string prefix_;
@@ -198,6 +204,66 @@ std::string Problem(const Options& options, std::string* key = nullptr) {
   CheckArchive a;
   const_cast<Options&>(options).Serialize(&a);
   if (key) *key = a.key();
+  return a.problem();
+}
+
+// Reads or sets the number at one dotted key ("vision.noise_sigma") of an options struct: a
+// sweep's grid axis. Setting checks the value against the key's definition (bounds, a whole
+// number for an integer) and leaves the field as it was on a problem. Sections not in use
+// are entered (setting occlude.from_s needs no occluder); an absent optional one is not.
+class NumberArchive {
+ public:
+  NumberArchive(std::string_view key, const double* set) : key_(key), set_(set) {}
+  template <class T>
+  void Visit(const Field<T>& f) {
+    if (!path_.Is(key_, f.key)) return;
+    if constexpr (kIsNumber<T>) {
+      found_ = true;
+      value_ = static_cast<double>(*f.value);
+      if (set_ == nullptr) return;
+      problem_ = BoundsProblem(f, *set_);
+      if (problem_.empty() && kIsInteger<T> && *set_ != std::floor(*set_)) {
+        problem_ = "expected a whole number, got " + NumberText(*set_);
+      }
+      if (problem_.empty()) *f.value = static_cast<T>(*set_);
+    }
+  }
+  template <class Body>
+  void Section(const char* key, const char* /*doc*/, Body&& body, bool /*present*/ = true) {
+    path_.Within(key, [&] { body(this); });
+  }
+  template <class T>
+  void Optional(const char* key, const char* doc, std::optional<T>* section) {
+    if (*section) Section(key, doc, [&](auto* s) { (*section)->Serialize(s); });
+  }
+  bool found() const { return found_; }
+  double value() const { return value_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string_view key_;
+  const double* set_;
+  KeyPath path_;
+  bool found_ = false;
+  double value_ = 0.0;
+  std::string problem_;
+};
+
+// The number at `key` of `options`, if `options` has a numeric setting there.
+template <class Options>
+std::optional<double> GetNumber(const Options& options, std::string_view key) {
+  NumberArchive a(key, nullptr);
+  const_cast<Options&>(options).Serialize(&a);
+  return a.found() ? std::optional<double>(a.value()) : std::nullopt;
+}
+
+// Sets the number at `key`: "" when set, else what was expected (or that `options` has no
+// such numeric setting in use).
+template <class Options>
+std::string SetNumber(Options* options, std::string_view key, double value) {
+  NumberArchive a(key, &value);
+  options->Serialize(&a);
+  if (!a.found()) return "no numeric setting " + std::string(key) + " in use";
   return a.problem();
 }
 

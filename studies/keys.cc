@@ -9,6 +9,7 @@
 #include "core/settings.h"
 #include "io/text.h"
 #include "sim/scenario.h"
+#include "studies/sweep_study.h"
 
 namespace pulsevs::studies {
 namespace {
@@ -166,22 +167,20 @@ std::vector<KeyInfo> ScenarioKeys() {
 
 std::vector<KeyInfo> SweepStudyKeys() {
   const std::vector<KeyInfo> sc = ScenarioKeys();
-  return {
+  std::vector<KeyInfo> keys = {
       {"base", "text", "(required)", "", "", "the base scenario, relative to the study file"},
       {"grid", "section", "", "", "", "the axes; each absent axis keeps the base's value"},
       {"grid.cases", "list of paper cases [phi_xf, phi_yf, phi_z]", "[initial]", "[-360, 360]",
        "deg", "the initial poses (paper cases)"},
       {"grid.modes", "list of " + EnumChoices<control::Modulation>(), "[modes]", "", "",
        "run together in one experiment per grid point"},
-      Axis(sc, "noise_sigma", "vision.noise_sigma"),
-      Axis(sc, "blur_sigma_px", "vision.blur_sigma_px"),
-      Axis(sc, "latency_frames", "control.latency_frames"),
-      Axis(sc, "drop_probability", "vision.drop_probability"),
-      {"grid.seeds", "list of integers, or {first, count}", "[vision.seed]", ">= 0", "",
-       "the noise and drop seeds (innermost axis)"},
-      {"max_time_s", "number", "(the base's run.max_time_s)", "(0, 100000]", "s",
-       "overrides the base's run.max_time_s"},
   };
+  for (const GridAxis& axis : kGridAxes) keys.push_back(Axis(sc, axis.key, axis.scenario_key));
+  keys.push_back({"grid.seeds", "list of integers, or {first, count}", "[vision.seed]", ">= 0", "",
+                  "the noise and drop seeds (innermost axis)"});
+  keys.push_back({"max_time_s", "number", "(the base's run.max_time_s)", "(0, 100000]", "s",
+                  "overrides the base's run.max_time_s"});
+  return keys;
 }
 
 std::vector<KeyInfo> VaryStudyKeys() {

@@ -1,6 +1,7 @@
 #include "studies/sweep_study.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +9,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/settings.h"
 #include "io/camera_io.h"
 #include "io/file.h"
 #include "io/png_io.h"
@@ -55,14 +57,11 @@ std::string CaseFields(const GridPoint& p) {
   return JoinAngles(*p.paper_case, ",");
 }
 std::string ImageFields(const GridPoint& p) {
-  std::string s = io::Num(p.noise_sigma);
-  s += ',';
-  s += io::Num(p.blur_sigma_px);
-  s += ',';
-  s += std::to_string(p.latency_frames);
-  s += ',';
-  s += io::Num(p.drop_probability);
-  s += ',';
+  std::string s;
+  for (double v : p.values) {
+    s += io::Num(v);
+    s += ',';
+  }
   s += std::to_string(p.seed);
   return s;
 }
@@ -203,18 +202,6 @@ std::vector<control::Modulation> ParseGridModes(const io::YamlMap& g, const Scen
   return modes;
 }
 
-// grid.latency_frames: whole numbers of frames in [0, 1000].
-std::vector<int> LatencyAxis(const io::YamlMap& g, int fallback) {
-  std::vector<int> out;
-  for (double x : NumberAxis(g, "latency_frames", fallback)) {
-    if (!IsWholeNumber(x) || x < 0 || x > 1000) {
-      g.Fail("latency_frames", io::Expected("whole numbers of frames in [0, 1000]", x));
-    }
-    out.push_back(static_cast<int>(x));
-  }
-  return out;
-}
-
 // grid.seeds: a list or {first, count}; absent: the base's seed.
 std::vector<std::uint64_t> ParseSeeds(const io::YamlMap& g, std::uint64_t fallback) {
   if (!g.Has("seeds")) {
@@ -241,24 +228,38 @@ std::vector<std::uint64_t> ParseSeeds(const io::YamlMap& g, std::uint64_t fallba
   return seeds;
 }
 
+// A grid key that needs the base's vision section.
+void NeedsVision(const io::YamlMap& g, const char* key, const Study& s) {
+  if (!g.Has(key)) return;
+  g.Fail(key, "the base scenario " + s.base_path +
+                  " has no vision section (image noise, blur, drops and seeds need one)");
+}
+
 // The grid: its axes, each a list of distinct values (absent: the base's value). The vision
 // values are checked per grid point (CheckGridPoints).
 void ParseGrid(const io::YamlMap& g, Study* s) {
   s->cases = ParseCases(g, *s);
   s->modes = ParseGridModes(g, s->base);
   const bool vision = s->base.vision.has_value();
-  for (const char* key : {"noise_sigma", "blur_sigma_px", "drop_probability", "seeds"}) {
-    if (!vision && g.Has(key)) {
-      g.Fail(key, "the base scenario " + s->base_path +
-                      " has no vision section (image noise, blur, drops and seeds need one)");
+  if (!vision) {
+    for (const GridAxis& axis : kGridAxes) {
+      if (axis.needs_vision) NeedsVision(g, axis.key, *s);
+    }
+    NeedsVision(g, "seeds", *s);
+  }
+  // The base with a vision section (the defaults where it has none): every axis's setting.
+  ScenarioFile probe = s->base;
+  if (!probe.vision) probe.vision.emplace();
+  for (std::size_t k = 0; k < kNumGridAxes; ++k) {
+    const GridAxis& axis = kGridAxes[k];
+    s->axes[k] = NumberAxis(g, axis.key, *settings::GetNumber(probe, axis.scenario_key));
+    for (double x : s->axes[k]) {
+      if (const std::string p = settings::SetNumber(&probe, axis.scenario_key, x); !p.empty()) {
+        g.Fail(axis.key, p);
+      }
     }
   }
-  const VisionLoopOptions vdef = vision ? s->base.vision->loop : VisionLoopOptions{};
-  s->noise_sigma = NumberAxis(g, "noise_sigma", vdef.formation.noise_sigma);
-  s->blur_sigma_px = NumberAxis(g, "blur_sigma_px", vdef.formation.blur_sigma_px);
-  s->drop_probability = NumberAxis(g, "drop_probability", vdef.drop_probability);
-  s->latency_frames = LatencyAxis(g, s->base.options.latency_frames);
-  s->seeds = ParseSeeds(g, vdef.seed);
+  s->seeds = ParseSeeds(g, probe.vision->loop.seed);
   g.CheckNoUnknownKeys();
 }
 
@@ -278,8 +279,8 @@ std::optional<double> ParseMaxTime(const io::YamlMap& root) {
 // The study key of a vision setting that the grid varies (ScenarioFor); empty for the others.
 std::string GridKeyOf(const std::string& vision_key) {
   if (vision_key == "seed") return "seeds";
-  for (const char* k : {"noise_sigma", "blur_sigma_px", "drop_probability"}) {
-    if (vision_key == k) return k;
+  for (const GridAxis& axis : kGridAxes) {
+    if ("vision." + vision_key == axis.scenario_key) return axis.key;
   }
   return "";
 }
@@ -307,15 +308,14 @@ void CheckGridPoints(const Study& s, const io::YamlMap& g, const std::vector<Gri
 void CheckGridSize(const Study& s) {
   const std::size_t n = GridSize(s);
   if (n <= kMaxGridPoints) return;
-  std::string axes = std::to_string(std::max<std::size_t>(1, s.cases.size()));
-  for (std::size_t k : {s.noise_sigma.size(), s.blur_sigma_px.size(), s.latency_frames.size(),
-                        s.drop_probability.size(), s.seeds.size()}) {
-    axes += " x ";
-    axes += std::to_string(k);
+  std::string sizes = std::to_string(std::max<std::size_t>(1, s.cases.size()));
+  std::string names = "cases";
+  for (std::size_t k = 0; k < kNumGridAxes; ++k) {
+    sizes += " x " + std::to_string(s.axes[k].size());
+    names += std::string(" x ") + kGridAxes[k].key;
   }
-  throw InputError(s.path + ": grid: " + axes +
-                   " (cases x noise_sigma x blur_sigma_px x latency_frames x "
-                   "drop_probability x seeds) is more than " +
+  sizes += " x " + std::to_string(s.seeds.size());
+  throw InputError(s.path + ": grid: " + sizes + " (" + names + " x seeds) is more than " +
                    std::to_string(kMaxGridPoints) + " runs, the most a study may hold");
 }
 
@@ -415,16 +415,30 @@ Study LoadStudy(const std::string& path) {
 }
 
 std::size_t GridSize(const Study& s) {
+  std::vector<std::size_t> sizes = {std::max<std::size_t>(1, s.cases.size()), s.seeds.size()};
+  for (const std::vector<double>& axis : s.axes) sizes.push_back(axis.size());
   std::size_t n = 1;
-  for (std::size_t k :
-       {std::max<std::size_t>(1, s.cases.size()), s.noise_sigma.size(), s.blur_sigma_px.size(),
-        s.latency_frames.size(), s.drop_probability.size(), s.seeds.size()}) {
+  for (std::size_t k : sizes) {
     if (k == 0) return 0;
     if (k > kMaxGridPoints / n) return kMaxGridPoints + 1;  // n * k > kMaxGridPoints
     n *= k;
   }
   return n;
 }
+
+namespace {
+
+// Advances the odometer `at` over the axes (the last fastest); false once it has wrapped.
+bool NextIndex(const std::array<std::vector<double>, kNumGridAxes>& axes,
+               std::array<std::size_t, kNumGridAxes>* at) {
+  for (std::size_t k = kNumGridAxes; k-- > 0;) {
+    if (++(*at)[k] < axes[k].size()) return true;
+    (*at)[k] = 0;
+  }
+  return false;
+}
+
+}  // namespace
 
 std::vector<GridPoint> EnumerateGrid(const Study& s) {
   CheckGridSize(s);
@@ -436,25 +450,18 @@ std::vector<GridPoint> EnumerateGrid(const Study& s) {
   }
   std::vector<GridPoint> out;
   for (const auto& c : cases) {
-    for (double noise : s.noise_sigma) {
-      for (double blur : s.blur_sigma_px) {
-        for (int lat : s.latency_frames) {
-          for (double drop : s.drop_probability) {
-            for (std::uint64_t seed : s.seeds) {
-              GridPoint p;
-              p.index = static_cast<int>(out.size());
-              p.paper_case = c;
-              p.noise_sigma = noise;
-              p.blur_sigma_px = blur;
-              p.latency_frames = lat;
-              p.drop_probability = drop;
-              p.seed = seed;
-              out.push_back(p);
-            }
-          }
-        }
+    // An odometer over the axes, the last fastest (then the seeds, innermost).
+    std::array<std::size_t, kNumGridAxes> at{};
+    do {
+      for (std::uint64_t seed : s.seeds) {
+        GridPoint p;
+        p.index = static_cast<int>(out.size());
+        p.paper_case = c;
+        for (std::size_t k = 0; k < kNumGridAxes; ++k) p.values[k] = s.axes[k][at[k]];
+        p.seed = seed;
+        out.push_back(p);
       }
-    }
+    } while (NextIndex(s.axes, &at));
   }
   return out;
 }
@@ -466,15 +473,14 @@ ScenarioFile ScenarioFor(const Study& s, const GridPoint& p) {
     sc.initial_pose.reset();
   }
   sc.options.modes = s.modes;
-  sc.options.latency_frames = p.latency_frames;
   if (s.max_time_s) sc.options.max_time_s = *s.max_time_s;
+  for (std::size_t k = 0; k < kNumGridAxes; ++k) {
+    // Checked when the study was loaded; a vision axis of a base without vision sets nothing.
+    settings::SetNumber(&sc, kGridAxes[k].scenario_key, p.values[k]);
+  }
   if (sc.vision) {
-    VisionLoopOptions& v = sc.vision->loop;
-    v.formation.noise_sigma = p.noise_sigma;
-    v.formation.blur_sigma_px = p.blur_sigma_px;
-    v.drop_probability = p.drop_probability;
-    v.seed = p.seed;
-    v.dump_images_every = 0;
+    sc.vision->loop.seed = p.seed;
+    sc.vision->loop.dump_images_every = 0;
   }
   return sc;
 }

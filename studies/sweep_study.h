@@ -14,11 +14,13 @@
 //     seeds: [1, 2, 3]                 # or {first: 1, count: 3}
 //   max_time_s: 8                      # optional: overrides the base's run.max_time_s
 //
-// Grid points are enumerated cases × noise × blur × latency × drop × seeds (seeds
+// Grid points are enumerated cases × the numeric axes of kGridAxes in order × seeds (seeds
 // innermost); the point's index is its run id. A point's result depends on the point only
 // (its seed is explicit), never on --jobs, sharding or the order of execution.
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <string>
 #include <vector>
@@ -40,14 +42,29 @@ struct StudyInput {
   std::string fnv1a;  // 16 hex digits
 };
 
+// A numeric axis of the grid: a list of values of one scenario setting, each checked by that
+// setting's definition (core/settings.h) and set through it (ScenarioFor). `key` is the
+// study's key under grid: and the results.csv column.
+struct GridAxis {
+  const char* key;
+  const char* scenario_key;
+  bool needs_vision;  // the base scenario must have a vision section
+};
+inline constexpr GridAxis kGridAxes[] = {
+    {"noise_sigma", "vision.noise_sigma", true},
+    {"blur_sigma_px", "vision.blur_sigma_px", true},
+    {"latency_frames", "control.latency_frames", false},
+    {"drop_probability", "vision.drop_probability", true},
+};
+inline constexpr std::size_t kNumGridAxes = std::size(kGridAxes);
+
 struct Study {
   std::string path;       // the study file
   std::string base_path;  // the base scenario, resolved
   sim::ScenarioFile base;
   std::vector<control::PaperCase> cases;  // empty: the base's initial pose
   std::vector<control::Modulation> modes;
-  std::vector<double> noise_sigma, blur_sigma_px, drop_probability;
-  std::vector<int> latency_frames;
+  std::array<std::vector<double>, kNumGridAxes> axes;  // the values of each kGridAxes entry
   std::vector<std::uint64_t> seeds;
   std::optional<double> max_time_s;
   // Every file the study reads, hashed (the fingerprint covers their contents).
@@ -59,8 +76,7 @@ struct Study {
 struct GridPoint {
   int index = 0;
   std::optional<control::PaperCase> paper_case;
-  double noise_sigma = 0.0, blur_sigma_px = 0.0, drop_probability = 0.0;
-  int latency_frames = 0;
+  std::array<double, kNumGridAxes> values{};  // one value of each kGridAxes entry
   std::uint64_t seed = 1;
 };
 

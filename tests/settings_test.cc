@@ -132,6 +132,27 @@ TEST(ScenarioSettings, TheJsonEchoReadsBackToTheSameSection) {
   EXPECT_FALSE(sim::SettingsJson(sim::VisionSection{}).contains("occlude"));  // none: not echoed
 }
 
+// A sweep axis sets one dotted key through its definition.
+TEST(ScenarioSettings, NumbersAreReadAndSetByTheirDottedKey) {
+  sim::ScenarioFile sc;
+  sc.vision.emplace();
+  EXPECT_EQ(settings::GetNumber(sc, "vision.noise_sigma"), 0.0);
+  EXPECT_EQ(settings::SetNumber(&sc, "vision.noise_sigma", 2.5), "");
+  EXPECT_EQ(sc.vision->loop.formation.noise_sigma, 2.5);
+  EXPECT_EQ(settings::SetNumber(&sc, "vision.noise_sigma", 300),
+            "expected a number in [0, 255] (gray levels), got 300");
+  EXPECT_EQ(sc.vision->loop.formation.noise_sigma, 2.5);  // unchanged on a problem
+  EXPECT_EQ(settings::SetNumber(&sc, "control.latency_frames", 1.5),
+            "expected a whole number, got 1.5");
+  EXPECT_EQ(settings::SetNumber(&sc, "control.latency_frames", 3), "");
+  EXPECT_EQ(sc.options.latency_frames, 3);
+  EXPECT_EQ(settings::SetNumber(&sc, "vision.occlude.from_s", 1), "");  // a section not in use
+  EXPECT_NE(settings::SetNumber(&sc, "vision.target", 1), "");          // not a number
+  EXPECT_FALSE(settings::GetNumber(sc, "vision.nois_sigma"));
+  sc.vision.reset();
+  EXPECT_NE(settings::SetNumber(&sc, "vision.noise_sigma", 1), "");  // no vision section
+}
+
 TEST(ScenarioSettings, ValidateReadsTheDefinitions) {
   renderer::ImageFormation f;
   EXPECT_EQ(f.Validate(), "");
