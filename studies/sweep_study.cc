@@ -252,7 +252,9 @@ void ParseGrid(const io::YamlMap& g, Study* s) {
   if (!probe.vision) probe.vision.emplace();
   for (std::size_t k = 0; k < kNumGridAxes; ++k) {
     const GridAxis& axis = kGridAxes[k];
-    s->axes[k] = NumberAxis(g, axis.key, *settings::GetNumber(probe, axis.scenario_key));
+    const std::optional<double> base_value = settings::GetNumber(probe, axis.scenario_key);
+    PULSEVS_CHECK(base_value.has_value());  // kGridAxes names numeric scenario keys (tested)
+    s->axes[k] = NumberAxis(g, axis.key, *base_value);
     for (double x : s->axes[k]) {
       if (const std::string p = settings::SetNumber(&probe, axis.scenario_key, x); !p.empty()) {
         g.Fail(axis.key, p);

@@ -16,6 +16,7 @@
 #include "sim/scenario.h"
 #include "sim/settings_json.h"
 #include "studies/keys.h"
+#include "studies/sweep_study.h"
 #include "test_util.h"
 
 namespace pulsevs {
@@ -151,6 +152,14 @@ TEST(ScenarioSettings, NumbersAreReadAndSetByTheirDottedKey) {
   EXPECT_FALSE(settings::GetNumber(sc, "vision.nois_sigma"));
   sc.vision.reset();
   EXPECT_NE(settings::SetNumber(&sc, "vision.noise_sigma", 1), "");  // no vision section
+}
+
+TEST(ScenarioSettings, EverySweepAxisIsANumericScenarioKey) {
+  sim::ScenarioFile sc;
+  sc.vision.emplace();
+  for (const studies::GridAxis& axis : studies::kGridAxes) {
+    EXPECT_TRUE(settings::GetNumber(sc, axis.scenario_key)) << axis.scenario_key;
+  }
 }
 
 TEST(ScenarioSettings, ValidateReadsTheDefinitions) {
