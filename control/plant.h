@@ -65,6 +65,9 @@ class Plant {
   virtual void AppendTraceValues(std::vector<double>* /*values*/) const {}
   // Extra summary fields of the run so far (name, value).
   virtual std::vector<std::pair<std::string, double>> SummaryFields() const { return {}; }
+  // Where the plant's own sensors put the camera now (the arm: forward kinematics of its
+  // encoder readings), for a filter that predicts from the sensed motion; false: no sensing.
+  virtual bool SensedPose(Pose* /*X_CsC*/) const { return false; }
   // A one-line description of the fault returned by Advance (empty if none).
   virtual std::string FaultMessage() const { return {}; }
 };
@@ -79,6 +82,11 @@ class FreeFlyingCamera final : public Plant {
   void Reset(const Pose& X_CsC0) override;
   PlantFault Advance(const Eigen::Vector3d& v, const Eigen::Vector3d& w, double tau) override;
   const Pose& X_CsC() const override { return X_; }
+  // Exact sensing: the free-flying camera knows where it is.
+  bool SensedPose(Pose* X_CsC) const override {
+    *X_CsC = X_;
+    return true;
+  }
 
  private:
   struct Cached {

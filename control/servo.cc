@@ -226,6 +226,11 @@ class ServoLoop {
   bool NeedsOdometry() const {
     return o_.refresh == PoseRefresh::kPredict || o_.lost == LostPolicy::kPredict;
   }
+  // The piece exponentials are needed: for the odometry, or for a filter fed the commands.
+  bool NeedsExponentials() const {
+    return NeedsOdometry() || (filter_ != nullptr && !filter_->UsesSensedMotion());
+  }
+  void FeedFilter(double t_end, const Pose& commanded);
   bool Polynomial() const {
     return o_.refresh == PoseRefresh::kPoly1 || o_.refresh == PoseRefresh::kPoly2;
   }
@@ -259,6 +264,8 @@ class ServoLoop {
   const std::vector<Eigen::Vector3d>& points_Cs_;
   const ServoOptions& o_;
   PoseSource* source_;
+  PoseFilter* filter_ = nullptr;  // the source's, if it filters
+  Pose sensed_;                   // the plant's sensed pose after the last piece (filter_)
   Plant* plant_;
   TickObserver* observer_;
   CentreSink* centres_;
@@ -343,6 +350,7 @@ bool ServoLoop::Receive(double t) {
   while (!pending_.empty() && pending_.front().available <= t + eps) {
     current_ = pending_.front().m;
     have_current_ = true;
+    if (filter_) filter_->Correct(t, current_);
     if (current_.valid) {
       last_valid_ = pending_.front();
       have_valid_ = true;
@@ -381,8 +389,15 @@ Pose ServoLoop::Extrapolated(double t) const {
 }
 
 void ServoLoop::UpdateCommand(bool tick_instant) {
-  if (!have_valid_) return;
-  if (Polynomial()) {
+  if (filter_) {
+    if (!filter_->HasEstimate()) return;
+    if (!tick_instant && o_.refresh == PoseRefresh::kHold && !CurrentInvalidWhilePredicting()) {
+      return;
+    }
+    estimate_ = filter_->Estimate();
+  } else if (!have_valid_) {
+    return;
+  } else if (Polynomial()) {
     estimate_ = Extrapolated(now_);
   } else if (o_.refresh == PoseRefresh::kPredict || CurrentInvalidWhilePredicting()) {
     estimate_ = last_valid_.m.X_CsC * (last_valid_.odometry_at_capture.inverse() * odometry_);
@@ -423,7 +438,7 @@ bool ServoLoop::RunPeriod(long j) {
   UpdateCommand(true);
   // Held command: every piece of a class has the same exponential this period.
   const bool use_cache = o_.refresh == PoseRefresh::kHold && !CurrentInvalidWhilePredicting();
-  if (use_cache && NeedsOdometry()) {
+  if (use_cache && NeedsExponentials()) {
     for (std::size_t c = 0; c < plan_->classes.size(); ++c) {
       const SegmentClass& sc = plan_->classes[c];
       class_exp_[c] = Pose::Exp(sc.gain_v * cmd_.v_hat, sc.gain_w * cmd_.w_hat, sc.dur);
@@ -494,9 +509,15 @@ bool ServoLoop::AdvanceSegment(const Segment& s, double t0, bool use_cache) {
   const PlantFault fault = plant_->Advance(v, w, tau);
   if (band_ && fault == PlantFault::kNone) BandPiece(v, w, tau);
   source_->Moved(t0 + s.end, X());
-  if (NeedsOdometry()) {
-    odometry_ = odometry_ * (use_cache ? class_exp_[s.cls] : Pose::Exp(v, w, tau));
-    LogOdometry(t0 + s.end);
+  if (NeedsExponentials()) {
+    const Pose E = use_cache ? class_exp_[s.cls] : Pose::Exp(v, w, tau);
+    if (NeedsOdometry()) {
+      odometry_ = odometry_ * E;
+      LogOdometry(t0 + s.end);
+    }
+    if (filter_) FeedFilter(t0 + s.end, E);
+  } else if (filter_) {
+    FeedFilter(t0 + s.end, Pose());
   }
   if (fault != PlantFault::kNone) {
     r_.status = fault == PlantFault::kJointLimit ? RunStatus::kJointLimit
@@ -594,9 +615,27 @@ void ServoLoop::Finish() {
   }
 }
 
+// The piece just advanced, to the filter: its commanded motion, or the plant's sensed one.
+void ServoLoop::FeedFilter(double t_end, const Pose& commanded) {
+  if (!filter_->UsesSensedMotion()) {
+    filter_->Predict(t_end, commanded);
+    return;
+  }
+  Pose now;
+  PULSEVS_CHECK(plant_->SensedPose(&now));
+  filter_->Predict(t_end, sensed_.inverse() * now);
+  sensed_ = now;
+}
+
 RunResult ServoLoop::Run(const Pose& X_CsC0) {
   StartBand();
   plant_->Reset(X_CsC0);
+  filter_ = source_->filter();
+  if (filter_ && filter_->UsesSensedMotion() && !plant_->SensedPose(&sensed_)) {
+    throw InputError(
+        "servo: the pose filter predicts from the sensed motion, but the plant senses none; "
+        "expected motion: commanded");
+  }
   X_piece_start_ = X();
   source_->Moved(0.0, X());
   if (o_.keep_centres) r_.p_ticks.reserve(o_.max_ticks);

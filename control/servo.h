@@ -65,6 +65,24 @@ struct Measurement {
   bool valid = false;
   Pose X_CsC;
   int status = 0;  // the source's own status code, logged with the trace
+  int frame = -1;  // the source's index of the frame (−1: none)
+};
+
+// An estimator of X_C*C that runs at the control rate (a source's PoseSource::filter()): the
+// loop reports the camera's motion piece by piece (the commanded twist's exponential, or the
+// plant's sensed motion, Plant::SensedPose, when UsesSensedMotion()) and every measurement as
+// it is received; the controller then takes the filter's estimate where it would take the
+// measurement (kHold: at each period's start; kPredict: every tick).
+class PoseFilter {
+ public:
+  virtual ~PoseFilter() = default;
+  // The camera moved by Δ (body frame: X(t) = X(t − τ) · Δ) over the piece ending at t.
+  virtual void Predict(double t, const Pose& delta) = 0;
+  // A measurement received at t (valid or not; m.t_capture ≤ t).
+  virtual void Correct(double t, const Measurement& m) = 0;
+  virtual bool HasEstimate() const = 0;
+  virtual const Pose& Estimate() const = 0;  // at the end of the last piece
+  virtual bool UsesSensedMotion() const = 0;
 };
 
 // Produces measurements at capture instants. The ideal source returns the true pose; the
@@ -78,6 +96,8 @@ class PoseSource {
   // The true pose at t: at t = 0 when a run starts, then at the end of every piece of motion,
   // in time order. A source whose image integrates over an exposure keeps what it needs.
   virtual void Moved(double /*t*/, const Pose& /*X_CsC_true*/) {}
+  // The filter the loop feeds and takes its estimates from, if the source has one.
+  virtual PoseFilter* filter() { return nullptr; }
 };
 
 class IdealPoseSource final : public PoseSource {

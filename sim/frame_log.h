@@ -4,6 +4,7 @@
 // spooled to disk: a run's memory does not grow with its length (10⁸ ticks are 2.5·10⁶ frames).
 #include <Eigen/Core>
 #include <array>
+#include <deque>
 #include <memory>
 #include <string>
 #include <utility>
@@ -13,6 +14,7 @@
 #include "core/pose.h"
 #include "io/file.h"
 #include "vision/pipeline.h"
+#include "vision/pose_filter.h"
 
 namespace pulsevs::sim {
 
@@ -41,6 +43,12 @@ struct FrameRecord {
   double rms_reprojection_px = 0.0;
   // Every feature (disc included, by its radius) projects inside the image at the true pose.
   bool in_view = true;
+  // With a pose filter: the measurement's covariance (body frame of X_C*C, vision/
+  // pose_filter.h; valid with an estimate) and the filter at the frame's instant, once the
+  // filter has received the frame (latency_frames later).
+  vision::Matrix6d covariance = vision::Matrix6d::Zero();
+  bool filter_received = false;
+  vision::FilterStep filter;
   // Whether the frame has an estimate (ok or ambiguous).
   bool HasEstimate() const {
     return status == FrameStatus::kOk || status == FrameStatus::kAmbiguous;
@@ -49,9 +57,16 @@ struct FrameRecord {
 
 class FrameLog {
  public:
-  // Starts a new run's log; `keep_rows`: spool frames_<mode>.csv's rows.
-  void Reset(bool keep_rows);
+  // Starts a new run's log; `keep_rows`: spool frames_<mode>.csv's rows; `filtered`: the
+  // rows carry the measurement's and the filter's covariances, each written once the filter
+  // has received its frame (Received), or at TakeRows.
+  void Reset(bool keep_rows, bool filtered = false);
   void Add(const FrameRecord& f);
+  // The frame `index` still waiting for the filter (null if it is not).
+  FrameRecord* Waiting(int index);
+  // The filter has received frame `index` (Waiting): its step is recorded and the rows
+  // complete by now are written.
+  void Received(int index, const vision::FilterStep& step);
 
   int size() const { return count_; }
   bool empty() const { return count_ == 0; }
@@ -61,10 +76,17 @@ class FrameLog {
   // R_trueᵀ R_est) and pose_bias_m (|mean of p_est − p_true|), over the frames with an
   // estimate; empty if there is none.
   std::vector<std::pair<std::string, double>> PoseErrorFields() const;
+  // With a filter: pose_nees_mean (the measurements' NEES against their covariance, over the
+  // frames with an estimate), filter_nees_mean and filter_error_rms_m, _rad (the filter at
+  // each received frame's instant against the true pose then, over the frames where it had
+  // an estimate), filter_frames (those frames), filter_corrections, filter_gated (outliers
+  // refused), filter_too_old (captured before the filter's anchor).
+  std::vector<std::pair<std::string, double>> FilterFields() const;
 
-  static const char* CsvHeader();  // frames_<mode>.csv's first line, with its newline
+  // frames_<mode>.csv's first line, with its newline (`filtered`: with the filter's columns).
+  static std::string CsvHeader(bool filtered = false);
   // The rows spooled since Reset (null unless keep_rows), handed over.
-  std::unique_ptr<io::Spool> TakeRows() { return std::move(rows_); }
+  std::unique_ptr<io::Spool> TakeRows();
 
  private:
   int count_ = 0, out_of_view_ = 0, with_estimate_ = 0;
@@ -72,6 +94,12 @@ class FrameLog {
   Eigen::Vector3d sum_dt_ = Eigen::Vector3d::Zero();
   FrameRecord last_;
   std::unique_ptr<io::Spool> rows_;
+  // The filter's share (Reset's `filtered`).
+  void Flush(bool all);
+  bool filtered_ = false;
+  std::deque<FrameRecord> waiting_;
+  int filter_frames_ = 0, corrections_ = 0, gated_ = 0, too_old_ = 0;
+  double pose_nees_ = 0.0, filter_nees_ = 0.0, f2t_ = 0.0, f2r_ = 0.0;
 };
 
 }  // namespace pulsevs::sim

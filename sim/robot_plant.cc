@@ -305,6 +305,16 @@ void RobotPlant::ResetHunting() {
   hunting_.Reset(quanta, o_.hunting_window, theta_);
 }
 
+bool RobotPlant::SensedPose(Pose* X_CsC) const {
+  arm_.SensedAngles(&sensed_theta_);
+  for (int i = 0; i < sensed_theta_.size(); ++i) {
+    const double quantum = o_.arm.encoder.Quantum(model_->joints()[i].dh.type);
+    if (quantum > 0.0) sensed_theta_[i] = robot::QuantizeAngle(sensed_theta_[i], quantum);
+  }
+  *X_CsC = X_CsB_ * model_->chain().Fk(sensed_theta_) * o_.X_EC;
+  return true;
+}
+
 std::vector<std::string> RobotPlant::TraceColumns() const {
   return RobotTraceColumns(model_->dof());
 }

@@ -171,6 +171,9 @@ class RobotPlant final : public control::Plant {
   // hunting detector's fields (HuntingDetector).
   std::vector<std::pair<std::string, double>> SummaryFields() const override;
   std::string FaultMessage() const override { return fault_message_; }
+  // The camera where the encoders put it: X_C*B · X_BE(θ) · X_EC, θ the sensed angles (the
+  // motor side on an elastic joint) as whole counts when the encoder has a resolution.
+  bool SensedPose(Pose* X_CsC) const override;
   // Reports the camera's twist at every physics step: Log(X_k⁻¹ X_{k+1}) / h, the pose at
   // the ends of the step (the joints move at a constant q̇ over it), for h.
   bool SetMotionSink(control::MotionSink* sink) override;
@@ -215,7 +218,8 @@ class RobotPlant final : public control::Plant {
   Eigen::VectorXd tau_sq_dt_;
   StickAccount stick_;
   HuntingDetector hunting_;
-  Eigen::VectorXd theta_;  // scratch: the sensed angles
+  Eigen::VectorXd theta_;                 // scratch: the sensed angles
+  mutable Eigen::VectorXd sensed_theta_;  // scratch of SensedPose
   double time_ = 0.0, speed_saturated_s_ = 0.0, torque_saturated_s_ = 0.0;
   double sigma_min_ = 0.0;
   bool last_speed_saturated_ = false;

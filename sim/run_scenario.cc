@@ -282,6 +282,12 @@ struct FrameKeeper {
     if (!loop || current.empty()) return;
     out->frames_out_of_view[current] = loop->frames().out_of_view();
     if (loop->ReportsPoseErrors()) out->camera_summary[current] = loop->frames().PoseErrorFields();
+    if (loop->Filters()) {
+      auto& fields = out->camera_summary[current];
+      if (!loop->ReportsPoseErrors()) fields = loop->frames().PoseErrorFields();
+      const auto ff = loop->frames().FilterFields();
+      fields.insert(fields.end(), ff.begin(), ff.end());
+    }
     if (traces) out->frames[current] = loop->frames().TakeRows();
   }
   // The same seed for every mode: the modulated runs and the gain-tuning run see the same
@@ -366,6 +372,7 @@ RunOutcome RunScenario(const RunRequest& req) {
   }
   out.real_time_factor = out.wall_s > 0 ? out.simulated_s / out.wall_s : 0.0;
   if (loop) AddLoopFigures(*loop, render0, vision0, &out);
+  out.frames_filtered = loop && loop->Filters();
   return out;
 }
 
@@ -373,7 +380,7 @@ void RunOutcome::WriteFiles(const std::string& dir) const {
   if (traces) traces->WriteAll(dir);
   for (const auto& [mode, rows] : frames) {
     io::AtomicFile f(dir + "/frames_" + mode + ".csv");
-    f.Write(FrameLog::CsvHeader());
+    f.Write(FrameLog::CsvHeader(frames_filtered));
     rows->CopyTo(&f);
     f.Commit();
   }

@@ -44,6 +44,7 @@ struct RunOutcome {
   std::string field_of_view_note;  // set when true features left the image
   // frames_<mode>.csv's rows per mode, spooled (vision runs with traces).
   std::map<std::string, std::shared_ptr<io::Spool>> frames;
+  bool frames_filtered = false;  // frames_<mode>.csv has the filter's columns
   std::map<std::string, int> frames_out_of_view;
   // A real camera's (exposure, rolling shutter, lens or sensor) pose-error fields per mode,
   // added to the mode's summary (PoseErrorFields in run_scenario.cc).

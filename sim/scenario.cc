@@ -80,6 +80,16 @@ void CheckSpeedjModes(const io::YamlMap& root, const ScenarioFile& s) {
             "pfm-grid");
 }
 
+// The filter gives the controller its estimate at each period's start (hold) or every tick
+// (predict); the polynomial holds and every-tick capture have their own.
+void CheckFilter(const io::YamlMap& root, const ScenarioFile& s) {
+  if (!s.vision || s.vision->loop.filter != FilterKind::kEkf) return;
+  const control::PoseRefresh r = s.options.refresh;
+  if (r == control::PoseRefresh::kHold || r == control::PoseRefresh::kPredict) return;
+  root.GetMap("vision").Fail("filter", std::string("ekf with control.pose_refresh ") + NameOf(r) +
+                                           ": expected pose_refresh hold or predict");
+}
+
 }  // namespace
 
 ScenarioFile PaperScenario() { return ScenarioFile{}; }
@@ -138,6 +148,7 @@ ScenarioFile LoadScenario(const std::string& path,
     CheckSpeedjModes(root, s);
   }
   if (s.vision) CheckVisionCamera(root, *s.vision);
+  CheckFilter(root, s);
   return s;
 }
 

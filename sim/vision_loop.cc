@@ -84,6 +84,8 @@ void VisionLoop::Configure(const VisionLoopOptions& options, const Pose& X_CsT) 
   CheckOptions(options);
   options_ = options;
   X_CsT_ = X_CsT;
+  filter_.reset();
+  if (options.filter == FilterKind::kEkf) filter_.emplace(options.ekf, &frames_);
   estimator_camera_ = camera_;
   if (!options.estimate_lens) estimator_camera_.distortion.assign(camera_.distortion.size(), 0.0);
   points_Cs_.clear();
@@ -98,7 +100,8 @@ void VisionLoop::Reset(std::uint64_t seed, const std::string& run_name, bool kee
   rng_.seed(SubSeed(seed, 2));
   have_prior_ = false;
   run_name_ = run_name;
-  frames_.Reset(keep_frame_rows);
+  frames_.Reset(keep_frame_rows, filter_.has_value());
+  if (filter_) filter_->Reset();
   trail_.clear();
   motion_.clear();
 }
@@ -132,6 +135,7 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
   f.X_CsC_true = X_CsC_true;
   control::Measurement m;
   m.t_capture = t;
+  m.frame = f.index;
   // The drop decision is drawn for every frame, so drops do not shift the noise stream.
   const bool dropped =
       std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < options_.drop_probability;
@@ -173,6 +177,7 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
       m.valid = true;
       m.X_CsC = X_CsT_ * vr.X_CT.inverse();
       f.X_CsC_estimate = m.X_CsC;
+      if (filter_) f.covariance = vision::CsCCovarianceFromEstimate(vr.X_CT, vr.covariance);
       prior_X_CT_ = vr.X_CT;
       have_prior_ = true;
       trail_.push_back(control::FeatureCentre(m.X_CsC, points_Cs_));
@@ -182,6 +187,14 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
   if (options_.dump_images_every > 0 && f.index % options_.dump_images_every == 0) Dump(f, vr);
   frames_.Add(f);
   return m;
+}
+
+void VisionLoop::Filter::Correct(double /*t*/, const control::Measurement& m) {
+  const FrameRecord* f = log_->Waiting(m.frame);
+  PULSEVS_CHECK(f != nullptr);
+  const vision::FilterStep step =
+      m.valid ? f_.Correct(m.t_capture, m.X_CsC, f->covariance) : f_.PriorAt(m.t_capture);
+  log_->Received(m.frame, step);
 }
 
 // The image of the frame delivered at t: exposed over the window that ends at

@@ -36,8 +36,17 @@
 #include "renderer/renderer.h"
 #include "sim/frame_log.h"
 #include "vision/pipeline.h"
+#include "vision/pose_filter.h"
 
 namespace pulsevs::sim {
+
+// What the controller is given between and at frames: the last frame's estimate (with the
+// control section's pose_refresh), or a multirate EKF on SE(3) (vision/pose_filter.h).
+enum class FilterKind { kNone, kEkf };
+constexpr auto EnumNames(FilterKind) {
+  return std::to_array<EnumName<FilterKind>>(
+      {{FilterKind::kNone, "none"}, {FilterKind::kEkf, "ekf"}});
+}
 
 struct VisionLoopOptions {
   renderer::ImageFormation formation;  // noise σ, blur, brightness, contrast, shutter, MSAA, seed
@@ -58,6 +67,8 @@ struct VisionLoopOptions {
   bool estimate_lens = true;
   // Add the pose-error fields to each mode's summary (always, for a real camera).
   bool report_pose_errors = false;
+  FilterKind filter = FilterKind::kNone;
+  vision::PoseFilterOptions ekf;  // with filter: ekf
   // "" or "<key>: <what was expected>" (the definitions below).
   std::string Validate() const;
 
@@ -97,6 +108,15 @@ struct VisionLoopOptions {
                       "against the true pose at each measurement's instant) to each mode's "
                       "summary; always on for an exposure, a rolling shutter, a lens or a "
                       "sensor"));
+    a->Visit(Setting("filter", &filter)
+                 .EchoUnless(FilterKind::kNone)
+                 .Doc("none: the controller takes each frame's estimate (control.pose_refresh); "
+                      "ekf: a multirate EKF on SE(3) predicted every piece of motion and corrected "
+                      "with each frame's pose and covariance (pose_refresh hold or predict), "
+                      "its covariances in frames_<mode>.csv and filter_* summary fields"));
+    a->Section(
+        "ekf", "the pose filter (vision.filter: ekf)", [&](auto* s) { ekf.Serialize(s); },
+        filter == FilterKind::kEkf);
     a->Visit(Setting("dump_images_every", &dump_images_every)
                  .Min(0)
                  .Max(2147483647)
@@ -141,6 +161,9 @@ class VisionLoop final : public control::PoseSource {
   void Reset(std::uint64_t seed, const std::string& run_name, bool keep_frame_rows = false);
   control::Measurement Measure(double t, const Pose& X_CsC_true) override;
   void Moved(double t, const Pose& X_CsC_true) override;
+  // The EKF with vision.filter: ekf (reset with each run), else null.
+  control::PoseFilter* filter() override { return filter_ ? &*filter_ : nullptr; }
+  bool Filters() const { return filter_.has_value(); }
   // The true pose at t from the motion recorded since Reset (geodesic between the recorded
   // instants: exact for the free-flying camera, whose pieces have constant body twists).
   Pose TruePoseAt(double t) const;
@@ -174,6 +197,26 @@ class VisionLoop final : public control::PoseSource {
     return options_.formation.Timed(camera_.height) || options_.exposure_offset_s > 0.0;
   }
   void Occlude(const Pose& X_CT);
+
+  // The loop's side of the filter: vision::PoseFilter fed by the servo loop, each received
+  // frame's outcome to the frame log.
+  class Filter final : public control::PoseFilter {
+   public:
+    Filter(const vision::PoseFilterOptions& o, FrameLog* log) : f_(o), log_(log) {}
+    void Reset() { f_.Reset(); }
+    void Predict(double t, const Pose& delta) override { f_.Predict(t, delta); }
+    void Correct(double t, const control::Measurement& m) override;
+    bool HasEstimate() const override { return f_.initialised(); }
+    const Pose& Estimate() const override { return f_.X(); }
+    bool UsesSensedMotion() const override {
+      return f_.options().motion == vision::FilterMotion::kSensed;
+    }
+
+   private:
+    vision::PoseFilter f_;
+    FrameLog* log_;
+  };
+  std::optional<Filter> filter_;
 
   PlanarTarget target_;
   std::vector<Eigen::Vector3d> points_Cs_;  // target features in C*

@@ -45,6 +45,7 @@ if(PULSEVS_BUILD_BENCHMARKS)
                         benchmark::benchmark pulsevs_warnings)
 endif()
 pulsevs_add_test(vision_pose_test vision_pose_test.cc LIBS pulsevs_vision pulsevs_io)
+pulsevs_add_test(pose_filter_test pose_filter_test.cc LIBS pulsevs_vision)
 
 # Renderer (EGL headless; llvmpipe in CI). OpenCV only as an independent corner detector.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc)

@@ -12,6 +12,7 @@
 #include "renderer/renderer.h"
 #include "vision/pipeline.h"
 #include "vision/pose_estimator.h"
+#include "vision/pose_filter.h"
 #include "vision/pose_study.h"
 
 namespace pulsevs::vision {
@@ -87,6 +88,53 @@ BENCHMARK_CAPTURE(BM_Pipeline, checkerboard_cold, "checkerboard", false)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Pipeline, checkerboard_tracking, "checkerboard", true)
     ->Unit(benchmark::kMicrosecond);
+
+// The pose filter (vision/pose_filter.h): one piece of motion predicted (a control tick has
+// one to a few), and one frame's correction after `pieces` pieces since the last (20: a frame
+// period of single-piece ticks, latency 0; 80: latency 3 frames).
+Pose Piece() { return Pose::Exp({0.05, -0.02, 0.1}, {0.3, -0.2, 0.5}, 0.002); }
+
+vision::Matrix6d FilterCovariance() {
+  vision::Matrix6d L = vision::Matrix6d::Identity() * 1e-4;
+  L(3, 0) = 2e-5;
+  return L * L.transpose();
+}
+
+void BM_PoseFilterPredict(benchmark::State& state) {
+  vision::PoseFilter f;
+  f.Predict(0.002, Piece());
+  f.Correct(0.002, Pose(), FilterCovariance());
+  const Pose d = Piece();
+  double t = 0.002;
+  for (auto _ : state) {
+    t += 0.002;
+    f.Predict(t, d);
+    benchmark::DoNotOptimize(f.X());
+  }
+}
+BENCHMARK(BM_PoseFilterPredict);
+
+void BM_PoseFilterCorrect(benchmark::State& state) {
+  const int pieces = static_cast<int>(state.range(0));
+  vision::PoseFilter f;
+  const vision::Matrix6d R = FilterCovariance();
+  const Pose d = Piece();
+  double t = 0.0;
+  Pose X;
+  for (int k = 0; k < pieces; ++k) f.Predict(t += 0.002, d);
+  f.Correct(0.001, Pose(), R);
+  for (auto _ : state) {
+    state.PauseTiming();
+    for (int k = 0; k < 20; ++k) {
+      f.Predict(t += 0.002, d);
+      X = X * d;
+    }
+    state.ResumeTiming();
+    // Captured `pieces` pieces ago, mid-piece.
+    benchmark::DoNotOptimize(f.Correct(t - 0.002 * pieces + 0.001, f.X(), R));
+  }
+}
+BENCHMARK(BM_PoseFilterCorrect)->Arg(20)->Arg(80);
 
 }  // namespace
 }  // namespace pulsevs::vision
