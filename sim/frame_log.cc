@@ -1,6 +1,8 @@
 #include "sim/frame_log.h"
 
+#include <Eigen/Cholesky>
 #include <cmath>
+#include <tuple>
 
 #include "core/error.h"
 #include "io/text.h"
@@ -68,8 +70,13 @@ void AppendCovarianceHeader(const char* prefix, std::string* h) {
 
 }  // namespace
 
-void FrameLog::Reset(bool keep_rows, bool filtered) {
+void FrameLog::Reset(bool keep_rows, bool filtered, bool exact_motion) {
   filtered_ = filtered;
+  exact_motion_ = exact_motion;
+  J_.setZero();
+  X_prev_ = Pose();
+  centre_sq_ = crb_t_ = crb_r_ = pcrb_t_ = pcrb_r_ = 0.0;
+  centres_ = crb_frames_ = pcrb_frames_ = 0;
   waiting_.clear();
   filter_frames_ = corrections_ = gated_ = too_old_ = 0;
   pose_nees_ = filter_nees_ = f2t_ = f2r_ = 0.0;
@@ -94,9 +101,42 @@ void FrameLog::Add(const FrameRecord& f) {
   last_ = f;
   if (filtered_) {
     waiting_.push_back(f);
+    Bound(&waiting_.back());
   } else if (rows_) {
     rows_->Append(CsvRow(f, false));
   }
+}
+
+namespace {
+
+// The translation and rotation traces of a unit-noise information's inverse (0, 0 if singular).
+std::pair<double, double> BoundTraces(const vision::Matrix6d& J) {
+  const Eigen::LDLT<vision::Matrix6d> ldlt(J);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return {0.0, 0.0};
+  const vision::Matrix6d C = ldlt.solve(vision::Matrix6d::Identity());
+  return {C.topLeftCorner<3, 3>().trace(), C.bottomRightCorner<3, 3>().trace()};
+}
+
+}  // namespace
+
+// The bounds at frame f (in frame order): its own CRB and the posterior CRB of the frames so
+// far, both for a unit pixel noise (scaled by σ_c² in FilterFields).
+void FrameLog::Bound(FrameRecord* f) {
+  if (count_ > 1) {  // the information moves with the true camera: ε_k = Ad(Δ⁻¹) ε_{k−1}
+    const vision::Matrix6d A = vision::Adjoint(X_prev_.inverse() * f->X_CsC_true);
+    J_ = A.transpose() * J_ * A;
+  }
+  X_prev_ = f->X_CsC_true;
+  if (f->centres > 0) {
+    centre_sq_ += f->centre_sq_error_px2;
+    centres_ += f->centres;
+    J_ += f->information;
+    std::tie(f->crb_t, f->crb_r) = BoundTraces(f->information);
+    crb_t_ += f->crb_t;
+    crb_r_ += f->crb_r;
+    ++crb_frames_;
+  }
+  std::tie(f->pcrb_t, f->pcrb_r) = BoundTraces(J_);
 }
 
 FrameRecord* FrameLog::Waiting(int index) {
@@ -119,6 +159,11 @@ void FrameLog::Received(int index, const vision::FilterStep& step) {
     filter_nees_ += vision::Nees(step.X, step.P, f->X_CsC_true);
     f2t_ += (step.X.translation() - f->X_CsC_true.translation()).squaredNorm();
     f2r_ += (f->X_CsC_true.inverse() * step.X).ThetaU().squaredNorm();
+    if (f->pcrb_t > 0.0) {
+      pcrb_t_ += f->pcrb_t;
+      pcrb_r_ += f->pcrb_r;
+      ++pcrb_frames_;
+    }
   }
   Flush(false);
 }
@@ -161,6 +206,15 @@ std::vector<std::pair<std::string, double>> FrameLog::FilterFields() const {
   f.emplace_back("filter_corrections", corrections_);
   f.emplace_back("filter_gated", gated_);
   f.emplace_back("filter_too_old", too_old_);
+  if (centres_ == 0 || crb_frames_ == 0) return f;
+  const double s2 = centre_sq_ / (2.0 * centres_);  // σ_c², per axis
+  f.emplace_back("centre_error_px", std::sqrt(s2));
+  f.emplace_back("pose_crb_rms_m", std::sqrt(s2 * crb_t_ / crb_frames_));
+  f.emplace_back("pose_crb_rms_rad", std::sqrt(s2 * crb_r_ / crb_frames_));
+  if (exact_motion_ && pcrb_frames_ > 0) {
+    f.emplace_back("filter_pcrb_rms_m", std::sqrt(s2 * pcrb_t_ / pcrb_frames_));
+    f.emplace_back("filter_pcrb_rms_rad", std::sqrt(s2 * pcrb_r_ / pcrb_frames_));
+  }
   return f;
 }
 

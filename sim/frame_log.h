@@ -49,6 +49,15 @@ struct FrameRecord {
   vision::Matrix6d covariance = vision::Matrix6d::Zero();
   bool filter_received = false;
   vision::FilterStep filter;
+  // For the bounds (with a filter, a pinhole camera and an estimate): the Fisher information
+  // of the frame's centres about X_C*C's body error at the true pose, for a unit pixel noise
+  // (Hᵀ H), and the squared pixel errors of its centres against their true projections.
+  vision::Matrix6d information = vision::Matrix6d::Zero();
+  double centre_sq_error_px2 = 0.0;
+  int centres = 0;
+  // Filled by the log: the unit-noise bounds' translation and rotation traces at this frame
+  // (the posterior CRB of all frames so far, and this frame's own CRB).
+  double pcrb_t = 0.0, pcrb_r = 0.0, crb_t = 0.0, crb_r = 0.0;
   // Whether the frame has an estimate (ok or ambiguous).
   bool HasEstimate() const {
     return status == FrameStatus::kOk || status == FrameStatus::kAmbiguous;
@@ -59,8 +68,9 @@ class FrameLog {
  public:
   // Starts a new run's log; `keep_rows`: spool frames_<mode>.csv's rows; `filtered`: the
   // rows carry the measurement's and the filter's covariances, each written once the filter
-  // has received its frame (Received), or at TakeRows.
-  void Reset(bool keep_rows, bool filtered = false);
+  // has received its frame (Received), or at TakeRows; `exact_motion`: the filter's motion
+  // model has no process noise (the posterior CRB is then computed).
+  void Reset(bool keep_rows, bool filtered = false, bool exact_motion = false);
   void Add(const FrameRecord& f);
   // The frame `index` still waiting for the filter (null if it is not).
   FrameRecord* Waiting(int index);
@@ -80,7 +90,13 @@ class FrameLog {
   // frames with an estimate), filter_nees_mean and filter_error_rms_m, _rad (the filter at
   // each received frame's instant against the true pose then, over the frames where it had
   // an estimate), filter_frames (those frames), filter_corrections, filter_gated (outliers
-  // refused), filter_too_old (captured before the filter's anchor).
+  // refused), filter_too_old (captured before the filter's anchor); with the frames'
+  // information (FrameRecord::information): centre_error_px (σ_c, the RMS per axis of the
+  // centres against their true projections, the run's pixel noise), pose_crb_rms_m, _rad
+  // (each frame's Cramér–Rao bound at σ_c, RMS over the frames with an estimate) and, when the
+  // filter's motion model is exact (no process noise: J_k = Ad(Δ)ᵀ J_{k−1} Ad(Δ) + H_kᵀH_k/σ_c²,
+  // Δ the true motion between frames, Tichavský et al. 1998 with a deterministic motion),
+  // filter_pcrb_rms_m, _rad (the posterior CRB, RMS over the filter's frames).
   std::vector<std::pair<std::string, double>> FilterFields() const;
 
   // frames_<mode>.csv's first line, with its newline (`filtered`: with the filter's columns).
@@ -100,6 +116,12 @@ class FrameLog {
   std::deque<FrameRecord> waiting_;
   int filter_frames_ = 0, corrections_ = 0, gated_ = 0, too_old_ = 0;
   double pose_nees_ = 0.0, filter_nees_ = 0.0, f2t_ = 0.0, f2r_ = 0.0;
+  void Bound(FrameRecord* f);
+  bool exact_motion_ = false;
+  vision::Matrix6d J_ = vision::Matrix6d::Zero();  // unit-noise posterior information
+  Pose X_prev_;                                    // the previous frame's true pose
+  double centre_sq_ = 0.0, crb_t_ = 0.0, crb_r_ = 0.0, pcrb_t_ = 0.0, pcrb_r_ = 0.0;
+  int centres_ = 0, crb_frames_ = 0, pcrb_frames_ = 0;
 };
 
 }  // namespace pulsevs::sim

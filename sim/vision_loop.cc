@@ -100,7 +100,8 @@ void VisionLoop::Reset(std::uint64_t seed, const std::string& run_name, bool kee
   rng_.seed(SubSeed(seed, 2));
   have_prior_ = false;
   run_name_ = run_name;
-  frames_.Reset(keep_frame_rows, filter_.has_value());
+  frames_.Reset(keep_frame_rows, filter_.has_value(),
+                options_.ekf.process_noise_v == 0.0 && options_.ekf.process_noise_w == 0.0);
   if (filter_) filter_->Reset();
   trail_.clear();
   motion_.clear();
@@ -177,7 +178,10 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
       m.valid = true;
       m.X_CsC = X_CsT_ * vr.X_CT.inverse();
       f.X_CsC_estimate = m.X_CsC;
-      if (filter_) f.covariance = vision::CsCCovarianceFromEstimate(vr.X_CT, vr.covariance);
+      if (filter_) {
+        f.covariance = vision::CsCCovarianceFromEstimate(vr.X_CT, vr.covariance);
+        if (!camera_.HasDistortion()) AddBoundInputs(vr, &f);
+      }
       prior_X_CT_ = vr.X_CT;
       have_prior_ = true;
       trail_.push_back(control::FeatureCentre(m.X_CsC, points_Cs_));
@@ -187,6 +191,25 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
   if (options_.dump_images_every > 0 && f.index % options_.dump_images_every == 0) Dump(f, vr);
   frames_.Add(f);
   return m;
+}
+
+// The frame's centres against their true projections, and their unit-noise information about
+// X_C*C's body error at the true pose: H_ε = H_δ (−A⁻¹) (pose_filter.h CsCCovarianceFromEstimate).
+void VisionLoop::AddBoundInputs(const vision::VisionResult& vr, FrameRecord* f) const {
+  const Pose X_CT = f->X_CsC_true.inverse() * X_CsT_;
+  std::vector<Eigen::Vector3d> p_T;
+  for (const vision::Correspondence& c : vr.correspondences) {
+    if (c.feature_index < 0) continue;
+    p_T.push_back(c.p_T);
+    const Eigen::Vector2d uv = camera_.ToPixel(ProjectNormalized(X_CT * c.p_T));
+    f->centre_sq_error_px2 += (c.uv - uv).squaredNorm();
+  }
+  f->centres = static_cast<int>(p_T.size());
+  if (p_T.empty()) return;
+  const Eigen::MatrixXd H = vision::ProjectionJacobian(p_T, camera_, X_CT);
+  vision::Matrix6d A_inv = vision::Matrix6d::Identity();
+  A_inv.topRightCorner<3, 3>() = -Skew(X_CT.translation());
+  f->information = A_inv.transpose() * (H.transpose() * H) * A_inv;
 }
 
 void VisionLoop::Filter::Correct(double /*t*/, const control::Measurement& m) {

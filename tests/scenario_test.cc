@@ -100,6 +100,10 @@ TEST(Scenario, MalformedFilesNameFileKeyAndValue) {
       {"vision: {blur_sigma_px: 25}\n", "vision.blur_sigma_px", "25"},
       {"vision: {msaa: 3}\n", "vision.msaa", "3"},
       {"vision: {occlude: {feature: 1, from_s: -1}}\n", "vision.occlude.from_s", "-1"},
+      {"vision: {filter: kalman}\n", "vision.filter", "kalman"},
+      {"vision: {filter: ekf, ekf: {process_noise_v: -1}}\n", "vision.ekf.process_noise_v", "-1"},
+      {"vision: {filter: ekf, ekf: {motion: imu}}\n", "vision.ekf.motion", "imu"},
+      {"control: {pose_refresh: poly1}\nvision: {filter: ekf}\n", "vision.filter", "poly1"},
   };
   int i = 0;
   for (const BadCase& c : cases) {
