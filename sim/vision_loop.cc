@@ -174,23 +174,27 @@ control::Measurement VisionLoop::Measure(double t, const Pose& X_CsC_true) {
                         (vr.status == vision::Status::kAmbiguous && vr.pose.num_points >= 4 &&
                          vr.pose.status == vision::Status::kAmbiguous);
     if (!usable && vr.status == vision::Status::kAmbiguous) f.status = FrameStatus::kFailed;
-    if (usable) {
-      m.valid = true;
-      m.X_CsC = X_CsT_ * vr.X_CT.inverse();
-      f.X_CsC_estimate = m.X_CsC;
-      if (filter_) {
-        f.covariance = vision::CsCCovarianceFromEstimate(vr.X_CT, vr.covariance);
-        if (!camera_.HasDistortion()) AddBoundInputs(vr, &f);
-      }
-      prior_X_CT_ = vr.X_CT;
-      have_prior_ = true;
-      trail_.push_back(control::FeatureCentre(m.X_CsC, points_Cs_));
-    }
+    if (usable) Accept(vr, &f, &m);
   }
   m.status = static_cast<int>(f.status);
   if (options_.dump_images_every > 0 && f.index % options_.dump_images_every == 0) Dump(f, vr);
   frames_.Add(f);
   return m;
+}
+
+// A frame's estimate becomes the measurement, the next frame's prior and (with a filter) its
+// covariance and bound inputs.
+void VisionLoop::Accept(const vision::VisionResult& vr, FrameRecord* f, control::Measurement* m) {
+  m->valid = true;
+  m->X_CsC = X_CsT_ * vr.X_CT.inverse();
+  f->X_CsC_estimate = m->X_CsC;
+  if (filter_) {
+    f->covariance = vision::CsCCovarianceFromEstimate(vr.X_CT, vr.covariance);
+    if (!camera_.HasDistortion()) AddBoundInputs(vr, f);
+  }
+  prior_X_CT_ = vr.X_CT;
+  have_prior_ = true;
+  trail_.push_back(control::FeatureCentre(m->X_CsC, points_Cs_));
 }
 
 // The frame's centres against their true projections, and their unit-noise information about

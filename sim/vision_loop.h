@@ -197,6 +197,7 @@ class VisionLoop final : public control::PoseSource {
     return options_.formation.Timed(camera_.height) || options_.exposure_offset_s > 0.0;
   }
   void Occlude(const Pose& X_CT);
+  void Accept(const vision::VisionResult& vr, FrameRecord* f, control::Measurement* m);
   void AddBoundInputs(const vision::VisionResult& vr, FrameRecord* f) const;
 
   // The loop's side of the filter: vision::PoseFilter fed by the servo loop, each received
