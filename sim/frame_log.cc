@@ -1,6 +1,7 @@
 #include "sim/frame_log.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 #include <tuple>
 
@@ -78,7 +79,7 @@ void FrameLog::Reset(bool keep_rows, bool filtered, bool exact_motion) {
   centre_sq_ = crb_t_ = crb_r_ = pcrb_t_ = pcrb_r_ = 0.0;
   centres_ = crb_frames_ = pcrb_frames_ = 0;
   waiting_.clear();
-  filter_frames_ = corrections_ = gated_ = too_old_ = 0;
+  filter_frames_ = corrections_ = gated_ = too_old_ = initialised_ = 0;
   pose_nees_ = filter_nees_ = f2t_ = f2r_ = 0.0;
   count_ = out_of_view_ = with_estimate_ = 0;
   s2t_ = s2r_ = 0.0;
@@ -154,6 +155,7 @@ void FrameLog::Received(int index, const vision::FilterStep& step) {
   corrections_ += step.outcome == vision::FilterOutcome::kCorrected ? 1 : 0;
   gated_ += step.outcome == vision::FilterOutcome::kGated ? 1 : 0;
   too_old_ += step.outcome == vision::FilterOutcome::kTooOld ? 1 : 0;
+  initialised_ += step.outcome == vision::FilterOutcome::kInitialised ? 1 : 0;
   if (step.valid) {
     ++filter_frames_;
     filter_nees_ += vision::Nees(step.X, step.P, f->X_CsC_true);
@@ -206,6 +208,7 @@ std::vector<std::pair<std::string, double>> FrameLog::FilterFields() const {
   f.emplace_back("filter_corrections", corrections_);
   f.emplace_back("filter_gated", gated_);
   f.emplace_back("filter_too_old", too_old_);
+  f.emplace_back("filter_reinitialised", std::max(0, initialised_ - 1));
   if (centres_ == 0 || crb_frames_ == 0) return f;
   const double s2 = centre_sq_ / (2.0 * centres_);  // σ_c², per axis
   f.emplace_back("centre_error_px", std::sqrt(s2));

@@ -90,13 +90,14 @@ class FrameLog {
   // frames with an estimate), filter_nees_mean and filter_error_rms_m, _rad (the filter at
   // each received frame's instant against the true pose then, over the frames where it had
   // an estimate), filter_frames (those frames), filter_corrections, filter_gated (outliers
-  // refused), filter_too_old (captured before the filter's anchor); with the frames'
-  // information (FrameRecord::information): centre_error_px (σ_c, the RMS per axis of the
-  // centres against their true projections, the run's pixel noise), pose_crb_rms_m, _rad
-  // (each frame's Cramér–Rao bound at σ_c, RMS over the frames with an estimate) and, when the
-  // filter's motion model is exact (no process noise: J_k = Ad(Δ)ᵀ J_{k−1} Ad(Δ) + H_kᵀH_k/σ_c²,
-  // Δ the true motion between frames, Tichavský et al. 1998 with a deterministic motion),
-  // filter_pcrb_rms_m, _rad (the posterior CRB, RMS over the filter's frames).
+  // refused; the outlier that re-initialises the filter counts), filter_too_old (captured
+  // before the filter's anchor), filter_reinitialised (PoseFilterOptions::reinit_after_gated); with
+  // the frames' information (FrameRecord::information): centre_error_px (σ_c, the RMS per axis of
+  // the centres against their true projections, the run's pixel noise), pose_crb_rms_m, _rad (each
+  // frame's Cramér–Rao bound at σ_c, RMS over the frames with an estimate) and, when the filter's
+  // motion model is exact (no process noise: J_k = Ad(Δ)ᵀ J_{k−1} Ad(Δ) + H_kᵀH_k/σ_c², Δ the true
+  // motion between frames, Tichavský et al. 1998 with a deterministic motion), filter_pcrb_rms_m,
+  // _rad (the posterior CRB, RMS over the filter's frames).
   std::vector<std::pair<std::string, double>> FilterFields() const;
 
   // frames_<mode>.csv's first line, with its newline (`filtered`: with the filter's columns).
@@ -114,7 +115,7 @@ class FrameLog {
   void Flush(bool all);
   bool filtered_ = false;
   std::deque<FrameRecord> waiting_;
-  int filter_frames_ = 0, corrections_ = 0, gated_ = 0, too_old_ = 0;
+  int filter_frames_ = 0, corrections_ = 0, gated_ = 0, too_old_ = 0, initialised_ = 0;
   double pose_nees_ = 0.0, filter_nees_ = 0.0, f2t_ = 0.0, f2r_ = 0.0;
   void Bound(FrameRecord* f);
   bool exact_motion_ = false;

@@ -140,6 +140,29 @@ TEST(PoseFilter, GatesAnOutlierAndRefusesWhatIsTooOld) {
   EXPECT_EQ(f.too_old(), 1);
 }
 
+// A filter whose motion model drifted refuses every frame; reinit_after_gated outliers in a
+// row start it again from the last.
+TEST(PoseFilter, OutliersInARowReinitialiseIt) {
+  PoseFilterOptions o;
+  o.reinit_after_gated = 3;
+  PoseFilter f(o);
+  const Matrix6d R = FrameCovariance();
+  f.Predict(0.04, Pose());
+  f.Correct(0.04, Pose(), R);
+  Vector6d far = Vector6d::Zero();
+  far[2] = 0.1;  // 100 σ in z
+  const Pose Y = Exp6(far);
+  for (int k = 2; k <= 3; ++k) {
+    f.Predict(0.04 * k, Pose());
+    EXPECT_EQ(f.Correct(f.t(), Y, R).outcome, FilterOutcome::kGated);
+  }
+  f.Predict(0.16, Pose());
+  EXPECT_EQ(f.Correct(f.t(), Y, R).outcome, FilterOutcome::kInitialised);
+  EXPECT_EQ(f.reinitialised(), 1);
+  EXPECT_LT(PoseGap(f.X(), Y), 1e-15);
+  EXPECT_LT((f.P() - R).norm(), 1e-18);
+}
+
 // Wilson–Hilferty: the p-quantile of χ²(k), z its normal quantile.
 double Chi2Quantile(double k, double z) {
   const double a = 2.0 / (9.0 * k);

@@ -59,7 +59,7 @@ void PoseFilter::Reset() {
   X_a_ = X_now_ = Pose();
   P_a_.setZero();
   log_.clear();
-  corrections_ = gated_ = too_old_ = 0;
+  corrections_ = gated_ = too_old_ = reinitialised_ = gated_in_row_ = 0;
 }
 
 void PoseFilter::Predict(double t, const Pose& delta) {
@@ -127,17 +127,20 @@ FilterStep PoseFilter::PriorAt(double t_c) const {
   return s;
 }
 
+FilterStep PoseFilter::Initialise(double t_c, const Pose& Y, const Matrix6d& R) {
+  initialised_ = true;
+  gated_in_row_ = 0;
+  t_a_ = t_c;
+  X_a_ = Y;
+  P_a_ = 0.5 * (R + R.transpose());
+  X_now_ = X_a_ * MotionBetween(t_c, t_now_);
+  DropPiecesBefore(t_c);
+  return {FilterOutcome::kInitialised, true, t_c, X_a_, P_a_, 0.0};
+}
+
 FilterStep PoseFilter::Correct(double t_c, const Pose& Y, const Matrix6d& R) {
   t_c = std::min(t_c, t_now_);
-  if (!initialised_) {
-    initialised_ = true;
-    t_a_ = t_c;
-    X_a_ = Y;
-    P_a_ = 0.5 * (R + R.transpose());
-    X_now_ = X_a_ * MotionBetween(t_c, t_now_);
-    DropPiecesBefore(t_c);
-    return {FilterOutcome::kInitialised, true, t_c, X_a_, P_a_, 0.0};
-  }
+  if (!initialised_) return Initialise(t_c, Y, R);
   FilterStep s = PriorAt(t_c);
   if (!s.valid) {
     ++too_old_;
@@ -150,9 +153,14 @@ FilterStep PoseFilter::Correct(double t_c, const Pose& Y, const Matrix6d& R) {
   s.mahalanobis2 = z.dot(ldlt.solve(z));
   if (!(s.mahalanobis2 <= o_.gate_chi2)) {
     ++gated_;
+    if (o_.reinit_after_gated > 0 && ++gated_in_row_ >= o_.reinit_after_gated) {
+      ++reinitialised_;
+      return Initialise(t_c, Y, R);
+    }
     s.outcome = FilterOutcome::kGated;
     return s;
   }
+  gated_in_row_ = 0;
   // K = P S⁻¹ (S and P symmetric): Kᵀ = S⁻¹ P.
   const Matrix6d K = ldlt.solve(s.P).transpose();
   const Vector6d dx = K * z;

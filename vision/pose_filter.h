@@ -25,7 +25,8 @@
 // captured, so this is the filter that would have run had each arrived at its capture, at no
 // re-prediction cost. One captured before the anchor (out of order) is refused (kTooOld).
 // Pieces older than history_s are folded into the anchor, which bounds the memory; the first
-// valid measurement initialises the filter (X̂ = Y, P = R at its capture instant).
+// valid measurement initialises the filter (X̂ = Y, P = R at its capture instant), and so
+// does the last of reinit_after_gated outliers in a row.
 #include <Eigen/Core>
 #include <cstdint>
 #include <deque>
@@ -54,6 +55,9 @@ struct PoseFilterOptions {
   double gate_chi2 = 22.457744484825326;
   double history_s = 1.0;  // pieces kept for delayed measurements, s
   FilterMotion motion = FilterMotion::kCommanded;
+  // This many outliers in a row re-initialise the filter from the last (a motion model that
+  // has drifted would otherwise refuse every frame for good); 0: never.
+  int reinit_after_gated = 10;
 
   std::string Validate() const;
   template <class Archive>
@@ -78,6 +82,12 @@ struct PoseFilterOptions {
                  .Above(0)
                  .Doc("innovations whose squared Mahalanobis distance exceeds this are outliers "
                       "(counted, not applied); default chi-square(6) at 99.9 %"));
+    a->Visit(Setting("reinit_after_gated", &reinit_after_gated)
+                 .Min(0)
+                 .Max(1000000)
+                 .Unit("frames")
+                 .Doc("this many outliers in a row re-initialise the filter from the last one "
+                      "(filter_reinitialised); 0: never"));
     a->Visit(Setting("history_s", &history_s)
                  .Above(0)
                  .Max(60)
@@ -128,6 +138,7 @@ class PoseFilter {
   int corrections() const { return corrections_; }
   int gated() const { return gated_; }
   int too_old() const { return too_old_; }
+  int reinitialised() const { return reinitialised_; }
   const PoseFilterOptions& options() const { return o_; }
 
  private:
@@ -149,7 +160,8 @@ class PoseFilter {
   Pose X_a_, X_now_;
   Matrix6d P_a_ = Matrix6d::Zero();
   std::deque<Piece> log_;
-  int corrections_ = 0, gated_ = 0, too_old_ = 0;
+  int corrections_ = 0, gated_ = 0, too_old_ = 0, reinitialised_ = 0, gated_in_row_ = 0;
+  FilterStep Initialise(double t_c, const Pose& Y, const Matrix6d& R);
 };
 
 // Ad(X), the adjoint on twists (v, ω): X · Exp(ξ) = Exp(Ad(X) ξ) · X.
