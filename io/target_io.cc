@@ -1,5 +1,6 @@
 #include "io/target_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -238,6 +239,46 @@ void ReadMarks(const YamlMap& root, PlanarTarget* t) {
       t->markers.push_back(ReadFeature(f, "markers", &role));
     }
   }
+  if (root.Has("first_square")) {
+    const std::string c = root.GetString("first_square");
+    if (c != "black" && c != "white") {
+      root.Fail("first_square", "expected black or white, got '" + c + "'");
+    }
+    if (t->grid_rows * t->grid_cols == 0 || t->features[0].kind != FeatureKind::kCorner) {
+      root.Fail("first_square",
+                "the colour of a checkerboard's first square: expected a grid of "
+                "corner features");
+    }
+    t->first_square = c == "black" ? 1 : -1;
+  }
+}
+
+// "[0, 180]": the identity and the symmetries' angles, degrees.
+std::string AnglesText(const std::vector<double>& deg) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < deg.size(); ++i) s += (i ? ", " : "") + Num(deg[i]);
+  return s + "]";
+}
+
+// The target's symmetries from its layout; the optional `symmetry` key (degrees, the
+// identity included) must state the same.
+void FindAndCheckSymmetry(const YamlMap& root, PlanarTarget* t) {
+  t->symmetries = FindSymmetries(*t);
+  if (!root.Has("symmetry")) return;
+  std::vector<double> found = {0.0};
+  for (const TargetSymmetry& s : t->symmetries) found.push_back(s.angle_deg);
+  std::vector<double> stated = root.GetDoubles("symmetry");
+  if (stated.size() > 4) {
+    root.Fail("symmetry", "expected at most 4 angles (0, 90, 180, 270 degrees), got " +
+                              std::to_string(stated.size()));
+  }
+  std::sort(stated.begin(), stated.end());
+  if (stated != found) {
+    root.Fail("symmetry",
+              "the plate's rotations about z that map its features and markers onto "
+              "themselves are " +
+                  AnglesText(found) + " degrees, but the file states " + AnglesText(stated));
+  }
 }
 
 // print: discs needs every mark of `list` (under `key`) to be a disc.
@@ -261,6 +302,7 @@ TargetAsset ReadTargetYaml(const fs::path& yaml, std::vector<int>* tex_size) {
   ReadPrintLook(root, &a);
   ReadPlate(root, yaml.parent_path(), &a);
   ReadMarks(root, &t);
+  FindAndCheckSymmetry(root, &t);
   if (root.Has("texture_size")) {
     for (double v : root.GetDoubles("texture_size")) tex_size->push_back(static_cast<int>(v));
   }

@@ -11,6 +11,13 @@
 //     - {kind: corner, p: [...]}       (checkerboard inner corners: no radius)
 //   markers:                           (disambiguation marks, not pose features; optional)
 //     - {kind: disc, p: [0.0, -0.05, 0.0], radius: 0.004, role: orientation}
+//   first_square: black                (checkerboards: the colour of the square diagonally
+//                                       beyond features[0] on its (−,−) side; the squares
+//                                       alternate from it; optional: colours unknown)
+//   symmetry: [0]                      (the plate's rotations about z, degrees, identity
+//                                       included, that map its features and markers onto
+//                                       themselves: 0, 90, 180, 270; optional, checked
+//                                       against the layout, PlanarTarget::symmetries)
 //   texture_size: [4096, 4096]         (checked against the PNG)
 //   lod_bias: 0.5                      (render hint: texture LOD bias, mip levels; default 1)
 //   print: discs                       (render hint: texture (default) samples the texture;

@@ -65,6 +65,12 @@ cp "$src/assets/targets/circle-grid/target.yaml" "$src/assets/targets/circle-gri
 { echo "v 0 0 0"; echo "v 1 0 0"; echo "v 0 1 0"; echo "vt 0 0"; for ((i = 0; i < 250000; ++i)); do echo "f 1/1 2/1 3/1"; done; } > "$dir/target/plate.obj"
 expect mesh-faces "plate.obj:200005: more than 200000 vertices or 200000 triangles" -- render --target "$dir/target" --case 10,10,30 --out "$dir/out"
 
+# A target's stated symmetry: at most 4 angles (the quarter-turns), named with file and key.
+mkdir -p "$dir/symtarget"
+cp "$src/assets/targets/circle-grid/plate.obj" "$src/assets/targets/circle-grid/texture.png" "$dir/symtarget/"
+{ grep -v '^symmetry:' "$src/assets/targets/circle-grid/target.yaml"; printf 'symmetry: ['; for ((i = 0; i < 20000; ++i)); do printf '0, '; done; echo '180]'; } > "$dir/symtarget/target.yaml"
+expect target-symmetry "symtarget/target.yaml: symmetry: expected at most 4 angles \(0, 90, 180, 270 degrees\), got 20001" -- render --target "$dir/symtarget" --case 10,10,30 --out "$dir/out"
+
 # Unbounded work: a physics step that makes a tick 20000 MuJoCo steps.
 printf 'initial: {paper_case: [10, 10, 30]}\nrobot: {physics_step: 1.0e-7}\n' > "$dir/step.yaml"
 expect physics-step "step.yaml: robot.physics_step: a step of 1e-07 s is 20000 MuJoCo steps" -- run "$dir/step.yaml" --out "$dir/out"

@@ -99,12 +99,77 @@ TEST(TargetIo, CommittedAssetsMatchTheGenerator) {
   fs::remove_all(out);
   const std::string cmd = std::string(PULSEVS_GEN_TARGETS) + " " + out.string() + " > /dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
-  for (const char* name : {"paper-dots", "circle-grid", "checkerboard"}) {
+  for (const char* name :
+       {"paper-dots", "circle-grid", "checkerboard", "circle-grid-marked", "checkerboard-9x6"}) {
     const std::string a = kAssets + "/targets/" + name, b = (out / name).string();
     EXPECT_EQ(ReadFile(a + "/target.yaml"), ReadFile(b + "/target.yaml")) << name;
     EXPECT_EQ(ReadFile(a + "/plate.obj"), ReadFile(b + "/plate.obj")) << name;
     EXPECT_EQ(ReadPngGray(a + "/texture.png").data, ReadPngGray(b + "/texture.png").data) << name;
   }
+}
+
+std::vector<int> Angles(const std::vector<TargetSymmetry>& symmetries) {
+  std::vector<int> a;
+  for (const TargetSymmetry& s : symmetries) a.push_back(s.angle_deg);
+  return a;
+}
+std::vector<int> Angles(const PlanarTarget& t) { return Angles(t.symmetries); }
+
+// The symmetry is found from the layout (core/target.h FindSymmetries, by LoadTarget):
+// paper-dots none (the orientation dot breaks the square's), the circle grid and the 9 x 7
+// checkerboard the half-turn, a square 2 x 2 grid the quarter-turns, the new variants none.
+TEST(TargetIo, SymmetryIsFoundFromTheLayout) {
+  using V = std::vector<int>;
+  EXPECT_EQ(Angles(LoadTarget("paper-dots", kAssets).target), V{});
+  EXPECT_EQ(Angles(LoadTarget("checkerboard", kAssets).target), V{180});
+  EXPECT_EQ(Angles(LoadTarget("circle-grid-marked", kAssets).target), V{});
+  const PlanarTarget board = LoadTarget("checkerboard-9x6", kAssets).target;
+  EXPECT_EQ(Angles(board), V{});
+  const PlanarTarget grid = LoadTarget("circle-grid", kAssets).target;
+  ASSERT_EQ(Angles(grid), V{180});
+  // The half-turn: features[map[i]] lies at X_TT' · features[i] = −features[i].
+  const TargetSymmetry& half = grid.symmetries[0];
+  ASSERT_EQ(half.feature_map.size(), grid.features.size());
+  for (std::size_t i = 0; i < grid.features.size(); ++i) {
+    const Eigen::Vector3d p = grid.features[i].p_TF_T;
+    EXPECT_LT((grid.features[half.feature_map[i]].p_TF_T - half.X_TTs * p).norm(), 1e-12) << i;
+    EXPECT_LT((half.X_TTs * p + p).norm(), 1e-12) << i;
+  }
+  EXPECT_EQ(half.feature_map[0], 34);  // (−,−) ↔ (+,+)
+
+  // The 9 x 6 board's corners alone are half-turn symmetric: its colours break it.
+  PlanarTarget uncoloured = board;
+  uncoloured.first_square = 0;
+  uncoloured.symmetries = FindSymmetries(uncoloured);
+  EXPECT_EQ(Angles(uncoloured), V{180});
+
+  // A square 2 x 2 grid on a square plate: the quarter-turns, 90° taking x to y.
+  PlanarTarget square = PlanarTarget::PaperSquare(0.1);
+  square.symmetries = FindSymmetries(square);
+  ASSERT_EQ(Angles(square), (V{90, 180, 270}));
+  EXPECT_LT(
+      (square.symmetries[0].X_TTs * Eigen::Vector3d(1, 0, 0) - Eigen::Vector3d(0, 1, 0)).norm(),
+      1e-15);
+  // (−,−) (+,−) (+,+) (−,+): a quarter-turn takes each corner to the next.
+  EXPECT_EQ(square.symmetries[0].feature_map, (std::vector<int>{1, 2, 3, 0}));
+  // A marker, a rectangular plate, a different radius or a point off by more than the
+  // tolerance break symmetries; a point off by less does not.
+  PlanarTarget t = square;
+  t.plate_width_m = 0.3;
+  EXPECT_EQ(Angles(FindSymmetries(t)), V{180});
+  t = square;
+  t.markers.push_back({Eigen::Vector3d(0.0, -0.05, 0.0), FeatureKind::kDisc, 0.004});
+  EXPECT_TRUE(FindSymmetries(t).empty());
+  t.markers.push_back({Eigen::Vector3d(0.0, 0.05, 0.0), FeatureKind::kDisc, 0.004});
+  EXPECT_EQ(Angles(FindSymmetries(t)), V{180});
+  t = square;
+  t.features[0].radius_m = 0.001;
+  EXPECT_TRUE(FindSymmetries(t).empty());
+  t = square;
+  t.features[0].p_TF_T.x() += 1e-7;
+  EXPECT_EQ(FindSymmetries(t).size(), 3u);
+  t.features[0].p_TF_T.x() += 1e-5;
+  EXPECT_TRUE(FindSymmetries(t).empty());
 }
 
 // A writable copy of paper-dots with edits.
@@ -209,6 +274,26 @@ TEST_F(BadAsset, BadValues) {
   SetUp();
   Replace("target.yaml", "texture_size: [3072, 3072]", "texture_size: [4096, 3072]");
   EXPECT_NE(Error().find("texture_size"), std::string::npos) << Error();
+}
+
+// The stated symmetry must be the layout's; first_square only on a grid of corners.
+TEST_F(BadAsset, StatedSymmetryMustMatchTheLayout) {
+  Replace("target.yaml", "symmetry: [0]", "symmetry: [0, 180]");
+  const std::string e = Error();
+  EXPECT_NE(e.find("target.yaml"), std::string::npos) << e;
+  EXPECT_NE(e.find("symmetry"), std::string::npos) << e;
+  EXPECT_NE(e.find("are [0] degrees, but the file states [0, 180]"), std::string::npos) << e;
+  SetUp();
+  Replace("target.yaml", "symmetry: [0]", "symmetry: [0, 90, 180, 270, 0]");
+  EXPECT_NE(Error().find("at most 4 angles"), std::string::npos) << Error();
+  SetUp();
+  Replace("target.yaml", "symmetry: [0]\n", "");
+  EXPECT_EQ(Error(), "");  // optional
+  SetUp();
+  Replace("target.yaml", "symmetry: [0]", "first_square: black");
+  EXPECT_NE(Error().find("first_square: the colour of a checkerboard's first square"),
+            std::string::npos)
+      << Error();
 }
 
 TEST_F(BadAsset, PrintAndItsGrays) {

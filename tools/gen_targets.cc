@@ -24,6 +24,7 @@
 
 #include "core/error.h"
 #include "core/image.h"
+#include "core/target.h"
 #include "io/file.h"
 #include "io/png_io.h"
 #include "io/text.h"
@@ -49,6 +50,8 @@ struct Spec {
   std::vector<Rect> squares;                       // checkerboard ink
   std::vector<std::pair<double, double>> corners;  // checkerboard inner corners
   int rows = 0, cols = 0;
+  std::string first_square;          // checkerboards: "black" (ink) or "white"
+  std::vector<int> symmetry_deg{0};  // stated; checked against the layout (CheckSymmetry)
 };
 
 // Area fraction of the texel [x0,x1]x[y0,y1] covered by the disc (integrated over 64 rows,
@@ -104,6 +107,34 @@ void CheckAlignment(const Spec& s) {
     throw pulsevs::InputError(s.name + ": a " + bad +
                               " is not aligned to the texel grid of mip level " +
                               std::to_string(kAlignedLevels));
+  }
+}
+
+// Throws unless the stated symmetry is the layout's (pulsevs::FindSymmetries, as the loader
+// finds it).
+void CheckSymmetry(const Spec& s) {
+  pulsevs::PlanarTarget t;
+  t.plate_width_m = s.plate_w;
+  t.plate_height_m = s.plate_h;
+  t.grid_rows = s.rows;
+  t.grid_cols = s.cols;
+  t.first_square = s.first_square == "black" ? 1 : s.first_square == "white" ? -1 : 0;
+  for (const Disc& d : s.features) {
+    t.features.push_back({Eigen::Vector3d(d.x, d.y, 0), pulsevs::FeatureKind::kDisc, d.r});
+  }
+  for (const auto& c : s.corners) {
+    t.features.push_back({Eigen::Vector3d(c.first, c.second, 0), pulsevs::FeatureKind::kCorner, 0});
+  }
+  for (const Disc& d : s.markers) {
+    t.markers.push_back({Eigen::Vector3d(d.x, d.y, 0), pulsevs::FeatureKind::kDisc, d.r});
+  }
+  std::vector<int> found{0};
+  for (const pulsevs::TargetSymmetry& sym : pulsevs::FindSymmetries(t)) {
+    found.push_back(sym.angle_deg);
+  }
+  if (found != s.symmetry_deg) {
+    throw pulsevs::InputError(s.name + ": the stated symmetry does not match the layout's (" +
+                              std::to_string(found.size()) + " rotations)");
   }
 }
 
@@ -177,6 +208,12 @@ std::string Yaml(const Spec& s) {
   if (s.disc_print) y += "print: discs\n";
   y += "plate_size: [" + pulsevs::io::Num(s.plate_w) + ", " + pulsevs::io::Num(s.plate_h) + "]\n";
   y += "grid: {rows: " + std::to_string(s.rows) + ", cols: " + std::to_string(s.cols) + "}\n";
+  if (!s.first_square.empty()) y += "first_square: " + s.first_square + "\n";
+  y += "symmetry: [";
+  for (size_t i = 0; i < s.symmetry_deg.size(); ++i) {
+    y += (i ? ", " : "") + std::to_string(s.symmetry_deg[i]);
+  }
+  y += "]\n";
   y += "features:\n";
   for (const Disc& d : s.features) {
     y += "  - {kind: disc, p: [" + pulsevs::io::Num(d.x) + ", " + pulsevs::io::Num(d.y) +
@@ -235,7 +272,41 @@ Spec CircleGrid() {
   }
   s.lod_bias = 0.5;
   s.disc_print = true;
+  s.symmetry_deg = {0, 180};
   return s;
+}
+
+// The circle grid with an orientation disc (radius 3 mm, half the discs') halfway between
+// the first two discs of the first row, at (−0.0625, −0.05): the 35 pose discs stay the full
+// grid, and the half-turn that maps the grid onto itself moves the marker where there is none.
+Spec CircleGridMarked() {
+  Spec s = CircleGrid();
+  s.name = "circle-grid-marked";
+  s.description =
+      "7 x 5 discs (radius 6 mm) on a 25 mm pitch, row-major from (-,-), plus an orientation "
+      "disc (radius 3 mm) at (-0.0625, -0.05) between the first two";
+  s.markers = {{-0.0625, -0.05, 0.003}};
+  s.symmetry_deg = {0};
+  return s;
+}
+
+// Squares of `sq` (black where column + row is even: black top-left) on (cols + 1) x (rows +
+// 1) and the inner corners, row-major from (−,−).
+void CheckerSquares(double sq, Spec* s) {
+  const int nx = s->cols + 1, ny = s->rows + 1;
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      if ((i + j) % 2 != 0) continue;
+      const double x0 = (i - 0.5 * nx) * sq, y0 = (j - 0.5 * ny) * sq;
+      s->squares.push_back({x0, y0, x0 + sq, y0 + sq});
+    }
+  }
+  for (int j = 0; j < s->rows; ++j) {
+    for (int i = 0; i < s->cols; ++i) {
+      s->corners.push_back({(i - 0.5 * (s->cols - 1)) * sq, (j - 0.5 * (s->rows - 1)) * sq});
+    }
+  }
+  s->first_square = "black";
 }
 
 // 8 x 6 inner corners of 9 x 7 squares of 20 mm, black top-left, row-major from (−,−).
@@ -251,23 +322,33 @@ Spec Checkerboard() {
   s.plate_h = 0.18;
   s.tex_w = 2816;  // square 0.02 m = 256 texels
   s.tex_h = 2304;
-  const int nx = s.cols + 1, ny = s.rows + 1;
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      if ((i + j) % 2 != 0) continue;
-      const double x0 = (i - 0.5 * nx) * sq, y0 = (j - 0.5 * ny) * sq;
-      s.squares.push_back({x0, y0, x0 + sq, y0 + sq});
-    }
-  }
-  for (int j = 0; j < s.rows; ++j) {
-    for (int i = 0; i < s.cols; ++i) {
-      s.corners.push_back({(i - 0.5 * (s.cols - 1)) * sq, (j - 0.5 * (s.rows - 1)) * sq});
-    }
-  }
+  CheckerSquares(sq, &s);
+  s.symmetry_deg = {0, 180};  // 9 x 7: the half-turn keeps every square's colour
   return s;
 }
 
-std::vector<Spec> Specs() { return {PaperDots(), CircleGrid(), Checkerboard()}; }
+// 8 x 5 inner corners of 9 x 6 squares of 20 mm, black top-left: odd x even squares, so the
+// half-turn that maps the corners onto themselves swaps the colours (the bottom-right square
+// is white). The detector reads the colour to order OpenCV's corners.
+Spec Checkerboard9x6() {
+  Spec s;
+  s.name = "checkerboard-9x6";
+  s.description =
+      "8 x 5 inner corners (9 x 6 squares of 20 mm, black top-left, white bottom-right), "
+      "row-major from (-,-)";
+  s.rows = 5;
+  s.cols = 8;
+  s.plate_w = 0.22;
+  s.plate_h = 0.16;
+  s.tex_w = 2816;  // square 0.02 m = 256 texels
+  s.tex_h = 2048;
+  CheckerSquares(0.02, &s);
+  return s;
+}
+
+std::vector<Spec> Specs() {
+  return {PaperDots(), CircleGrid(), Checkerboard(), CircleGridMarked(), Checkerboard9x6()};
+}
 
 }  // namespace
 
@@ -282,6 +363,7 @@ int main(int argc, char** argv) {
     for (const Spec& s : Specs()) {
       if (!only.empty() && std::find(only.begin(), only.end(), s.name) == only.end()) continue;
       CheckAlignment(s);
+      CheckSymmetry(s);
       const auto dir = root / s.name;
       std::filesystem::create_directories(dir);
       pulsevs::io::WriteFileAtomic((dir / "target.yaml").string(), Yaml(s));

@@ -9,6 +9,8 @@ texture_size: [2816, 2304]
 lod_bias: 1
 plate_size: [0.22, 0.18]
 grid: {rows: 6, cols: 8}
+first_square: black
+symmetry: [0, 180]
 features:
   - {kind: corner, p: [-0.07, -0.05, 0]}
   - {kind: corner, p: [-0.05, -0.05, 0]}

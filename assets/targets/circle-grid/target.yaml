@@ -10,6 +10,7 @@ lod_bias: 0.5
 print: discs
 plate_size: [0.2, 0.15]
 grid: {rows: 5, cols: 7}
+symmetry: [0, 180]
 features:
   - {kind: disc, p: [-0.07500000000000001, -0.05, 0], radius: 0.006}
   - {kind: disc, p: [-0.05, -0.05, 0], radius: 0.006}

@@ -10,6 +10,7 @@ lod_bias: 0.5
 print: discs
 plate_size: [0.15, 0.15]
 grid: {rows: 0, cols: 0}
+symmetry: [0]
 features:
   - {kind: disc, p: [-0.05, -0.05, 0], radius: 0.009}
   - {kind: disc, p: [0.05, -0.05, 0], radius: 0.009}
