@@ -263,6 +263,64 @@ TEST_F(Rendered, CircleGridAndCheckerboard) {
   }
 }
 
+// Tracking follows continuity: a symmetric target (circle-grid, checkerboard) turned through a
+// half-turn about its normal in steps, each frame estimated with the previous estimate as its
+// prior, ends at the true pose, not at its twin (the cold estimate of the last image, by
+// convention, is the twin). Steps of 3° track corner by corner; steps of 12° move the corners
+// beyond cornerSubPix's window, and the board is found again in the order nearest the prior.
+TEST_F(Rendered, TrackingFollowsASymmetricTargetThroughAHalfTurn) {
+  NEED_RENDERER();
+  for (const char* name : {"circle-grid", "checkerboard"}) {
+    const PlanarTarget t = Load(name);
+    ASSERT_EQ(t.symmetries.size(), 1u) << name;
+    for (double step : {3.0, 12.0}) {
+      VisionPipeline vp(t);
+      const auto at = [](double roll) {
+        return Pose::FromTranslationThetaU({0.005, -0.005, 0.5}, Eigen::Vector3d(0.1, -0.05, 0)) *
+               Pose::FromTranslationThetaU({0, 0, 0}, Eigen::Vector3d(0, 0, roll) * kDeg);
+      };
+      Pose prior;
+      bool have = false;
+      for (double roll = 0.0; roll <= 180.0 + 1e-9; roll += step) {
+        renderer_->Render(at(roll), cam_, &img_);
+        const VisionResult r = vp.Estimate(img_, cam_, have ? &prior : nullptr);
+        ASSERT_EQ(r.status, Status::kOk) << name << " roll " << roll << ": " << r.message;
+        EXPECT_LT(RotationDistance(r.X_CT, at(roll)), 0.5 * kDeg) << name << " roll " << roll;
+        prior = r.X_CT;
+        have = true;
+      }
+      const VisionResult cold = vp.Estimate(img_, cam_);
+      ASSERT_EQ(cold.status, Status::kOk) << name;
+      EXPECT_TRUE(cold.detection.by_convention) << name;
+      EXPECT_LT(RotationDistance(cold.X_CT, at(0.0)), 0.5 * kDeg) << name;  // the twin
+    }
+  }
+}
+
+// The unambiguous variants, seen cold at any roll: circle-grid-marked by its orientation
+// disc, checkerboard-9x6 by the colour of its corner squares (OpenCV's order reversed where
+// needed); neither is assigned by convention.
+TEST_F(Rendered, UnambiguousVariantsAreAssignedAtAnyRoll) {
+  NEED_RENDERER();
+  for (const char* name : {"circle-grid-marked", "checkerboard-9x6"}) {
+    const PlanarTarget t = Load(name);
+    EXPECT_TRUE(t.symmetries.empty()) << name;
+    VisionPipeline vp(t);
+    for (double roll : {0.0, 180.0, 90.0, -90.0, 150.0, -30.0}) {
+      const Pose X =
+          Pose::FromTranslationThetaU({0.01, -0.005, 0.5}, Eigen::Vector3d(0.15, 0.1, 0)) *
+          Pose::FromTranslationThetaU({0, 0, 0}, Eigen::Vector3d(0, 0, roll) * kDeg);
+      renderer_->Render(X, cam_, &img_);
+      const VisionResult r = vp.Estimate(img_, cam_);
+      ASSERT_EQ(r.status, Status::kOk) << name << " roll " << roll << ": " << r.message;
+      EXPECT_FALSE(r.detection.by_convention) << name << " roll " << roll;
+      EXPECT_EQ(r.detection.features.size(), t.features.size()) << name << " roll " << roll;
+      EXPECT_LT(RotationDistance(r.X_CT, X), 0.5 * kDeg) << name << " roll " << roll;
+      EXPECT_LT((r.X_CT.translation() - X.translation()).norm(), 5e-4) << name << " roll " << roll;
+    }
+  }
+}
+
 // Drawn anti-aliased ellipse: the gray-weighted centroid is the ellipse centre.
 // Strong image noise (issue 12): at σ = 48 and 64 gray levels (blur 0.5 px) every frame of
 // paper-dots and circle-grid is still detected, cold and tracking, and every assignment is

@@ -264,6 +264,10 @@ struct TargetDetector::Impl {
   void AssignFromHypothesis(const std::vector<Blob>& bl, const Hypothesis& h, Detection* d) const;
   std::vector<cv::Point2f> CornerSeeds(const cv::Mat& mat, const PinholeCamera& cam,
                                        const Pose* prior, Detection* d) const;
+  bool OrderByColour(const cv::Mat& mat, std::vector<cv::Point2f>* pts) const;
+  bool TrackedAstray(const std::vector<cv::Point2f>& seeds, const Detection& d) const;
+  bool FindNearPrediction(const cv::Mat& mat, const std::vector<cv::Point2f>& predicted,
+                          std::vector<cv::Point2f>* pts) const;
   void RefineCorners(const cv::Mat& mat, const std::vector<cv::Point2f>& pts, Detection* d) const;
   Detection DetectCorners(const Image8& im, const std::uint8_t* g, const PinholeCamera& cam,
                           const Pose* prior);
@@ -1142,7 +1146,7 @@ std::vector<cv::Point2f> TargetDetector::Impl::CornerSeeds(const cv::Mat& mat,
         cv::findChessboardCorners(mat, cv::Size(target.grid_cols, target.grid_rows), pts,
                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (!found || pts.size() != nf) pts.clear();
-    if (!pts.empty()) {
+    if (!pts.empty() && !OrderByColour(mat, &pts)) {
       // OpenCV's order is row-major from one end; the board is 180° symmetric: choose the
       // order that puts target +x towards image +u (convention), reversed otherwise.
       const cv::Point2f dx = pts[1] - pts[0];
@@ -1152,6 +1156,100 @@ std::vector<cv::Point2f> TargetDetector::Impl::CornerSeeds(const cv::Mat& mat,
     }
   }
   return pts;
+}
+
+namespace {
+
+// Mean gray level of the (2h + 1)² pixels around q; < 0 if they are not all in the image.
+double MeanGrayAround(const cv::Mat& mat, const cv::Point2f& q, int h) {
+  const int u = static_cast<int>(std::lround(q.x)), v = static_cast<int>(std::lround(q.y));
+  if (u - h < 0 || v - h < 0 || u + h >= mat.cols || v + h >= mat.rows) return -1.0;
+  double sum = 0.0;
+  for (int j = v - h; j <= v + h; ++j) {
+    const std::uint8_t* row = mat.ptr<std::uint8_t>(j);
+    for (int i = u - h; i <= u + h; ++i) sum += row[i];
+  }
+  return sum / ((2 * h + 1) * (2 * h + 1));
+}
+
+}  // namespace
+
+// A board whose half-turn changes the colours (odd × even squares, first_square known):
+// OpenCV's corners, row-major from one end, put in the target's order by the colour of the
+// squares beyond the first and the last corner (a mirrored order is first turned the way the
+// printed face is seen: target +x, +y as image +u, +v at the fronto-parallel view). False,
+// *pts unchanged, where the colours cannot decide: a board the half-turn maps onto itself,
+// colours unknown, a corner square out of the image or too little contrast.
+bool TargetDetector::Impl::OrderByColour(const cv::Mat& mat, std::vector<cv::Point2f>* pts) const {
+  const int n = static_cast<int>(pts->size()), cols = target.grid_cols;
+  const int first = target.CornerPolarity(0), last = target.CornerPolarity(n - 1);
+  if (first == 0 || first == last || cols < 2 || n < 2 * cols) return false;
+  std::vector<cv::Point2f> p = *pts;
+  const cv::Point2f x0 = p[1] - p[0], y0 = p[cols] - p[0];
+  if (x0.x * y0.y - x0.y * y0.x < 0) {  // mirrored: reverse each row
+    for (int r = 0; r < n / cols; ++r)
+      std::reverse(p.begin() + r * cols, p.begin() + (r + 1) * cols);
+  }
+  const cv::Point2f dx0 = p[1] - p[0], dy0 = p[cols] - p[0];
+  const cv::Point2f dx1 = p[n - 1] - p[n - 2], dy1 = p[n - 1] - p[n - 1 - cols];
+  const double side = std::min({cv::norm(dx0), cv::norm(dy0), cv::norm(dx1), cv::norm(dy1)});
+  const int h = std::max(1, static_cast<int>(0.2 * side));
+  const double g0 = MeanGrayAround(mat, p[0] - 0.5f * dx0 - 0.5f * dy0, h);
+  const double g1 = MeanGrayAround(mat, p[n - 1] + 0.5f * dx1 + 0.5f * dy1, h);
+  if (g0 < 0.0 || g1 < 0.0 || std::abs(g0 - g1) < options.min_contrast) return false;
+  // Polarity +1: the square beyond the corner on its (−,−) (first) or (+,+) (last) side is dark.
+  if ((g0 < g1) != (first > 0)) std::reverse(p.begin(), p.end());
+  *pts = std::move(p);
+  return true;
+}
+
+// Whether tracking from the prior's predictions `seeds` went astray: a corner refined more
+// than half its window away from its seed, or lost (the camera moved further than the window
+// since the prior).
+bool TargetDetector::Impl::TrackedAstray(const std::vector<cv::Point2f>& seeds,
+                                         const Detection& d) const {
+  if (seeds.size() != target.features.size()) return false;
+  const double reach = 0.5 * options.corner_window_px;
+  for (const Correspondence& c : d.features) {
+    const cv::Point2f& s = seeds[c.feature_index];
+    if (std::hypot(c.uv.x() - s.x, c.uv.y() - s.y) > reach) return true;
+  }
+  return false;
+}
+
+// The whole board found again (cv::findChessboardCorners), its corners in whichever of the
+// grid's four orders (OpenCV's, reversed, each row reversed, each column reversed) lies
+// nearest the predictions: the assignment follows the prior, symmetric boards included.
+bool TargetDetector::Impl::FindNearPrediction(const cv::Mat& mat,
+                                              const std::vector<cv::Point2f>& predicted,
+                                              std::vector<cv::Point2f>* pts) const {
+  const int rows = target.grid_rows, cols = target.grid_cols;
+  const std::size_t nf = target.features.size();
+  if (rows <= 0 || cols <= 0 || static_cast<std::size_t>(rows * cols) != nf) return false;
+  std::vector<cv::Point2f> found;
+  if (!cv::findChessboardCorners(mat, cv::Size(cols, rows), found,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE) ||
+      found.size() != nf) {
+    return false;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (int flip = 0; flip < 4; ++flip) {
+    std::vector<cv::Point2f> order(nf);
+    double ss = 0.0;
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const int rr = flip & 1 ? rows - 1 - r : r, cc = flip & 2 ? cols - 1 - c : c;
+        const cv::Point2f p = found[rr * cols + cc], q = predicted[r * cols + c];
+        order[r * cols + c] = p;
+        ss += (p.x - q.x) * (p.x - q.x) + (p.y - q.y) * (p.y - q.y);
+      }
+    }
+    if (ss < best) {
+      best = ss;
+      *pts = std::move(order);
+    }
+  }
+  return true;
 }
 
 // cornerSubPix on the seeds clear of the border; a corner that moves more than its window
@@ -1196,6 +1294,14 @@ Detection TargetDetector::Impl::DetectCorners(const Image8& im, const std::uint8
   const cv::Mat mat(im.height, im.width, CV_8UC1, const_cast<std::uint8_t*>(g));
   const std::vector<cv::Point2f> pts = CornerSeeds(mat, cam, prior, &d);
   if (pts.size() == target.features.size()) RefineCorners(mat, pts, &d);
+  if (prior != nullptr && TrackedAstray(pts, d)) {
+    std::vector<cv::Point2f> found;
+    if (FindNearPrediction(mat, pts, &found)) {
+      d = Detection();
+      d.used_prior = true;
+      RefineCorners(mat, found, &d);
+    }
+  }
   std::sort(d.missing.begin(), d.missing.end());
   d.partial = !d.missing.empty();
   d.status = d.features.size() >= 4 ? Status::kOk

@@ -29,7 +29,13 @@
 //    shapes (∝ A Aᵀ) match the blobs' second moments; a rival within 3× + 0.2 of the best
 //    is kAmbiguous.
 // Checkerboard corners: cv::findChessboardCorners (no prior) or the prediction (prior),
-// then cv::cornerSubPix.
+// then cv::cornerSubPix. Without a prior, OpenCV's order (row-major from one end) is put in
+// the target's order by the colours of the squares beyond the first and the last corner
+// where they differ (odd × even squares, PlanarTarget::first_square known); otherwise the
+// board is 180° symmetric and assigned by convention, flagged `by_convention`. With a prior,
+// a corner refined more than half its window from its prediction (the camera moved that far
+// since the prior) has the board found again, its corners taken in the grid order nearest
+// the predictions: the assignment follows the prior, through a half-turn too.
 //
 // Status: kOk (all features assigned), kOk with `partial` (some features missing:
 // occluded or out of view, listed in `missing`, ≥ 4 assigned), kTooFewFeatures (< 4
