@@ -58,6 +58,13 @@ Pose ExperimentOptions::X_CsT() const {
   return Pose(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, depth_m));
 }
 
+std::vector<Pose> ExperimentOptions::GoalTwins() const {
+  const Pose X_CsT = this->X_CsT();
+  std::vector<Pose> out;
+  for (const Pose& S : plate_symmetries) out.push_back(X_CsT * S * X_CsT.inverse());
+  return out;
+}
+
 std::string PaperCaseProblem(const PaperCase& c) {
   for (double a : {c.phi_xf_deg, c.phi_yf_deg, c.phi_z_deg}) {
     if (!(std::abs(a) <= 360.0)) {
@@ -219,6 +226,7 @@ class ModeRunner {
     so.record_estimates = with_hooks && hooks_.source;
     so.keep_centres = false;  // measured online: memory independent of the run's length
     so.pulse_phase_seed = o_.pulse_phase_seed;
+    so.goal_twins = o_.GoalTwins();
     // (Not when T̄ = Ts: half the frame rate is then the Nyquist frequency, nothing above.)
     if (o_.measure_camera_band && o_.time.tbar > o_.time.ts) {
       so.camera_band_hz = 0.5 / o_.time.tbar;
@@ -231,6 +239,8 @@ class ModeRunner {
     mr.mode = mode;
     mr.duty_v = g_.duty_v;
     mr.duty_w = g_.duty_w;
+    mr.goal_twins = so.goal_twins;
+    for (const Pose& G : so.goal_twins) mr.initial_twins.push_back(G * X_CsC0_);
     PoseSource* src = with_hooks && hooks_.source ? hooks_.source(mode) : nullptr;
     TickObserver* obs = with_hooks && hooks_.observer ? hooks_.observer(mode) : nullptr;
     Plant* plant = hooks_.plant ? hooks_.plant(mode) : nullptr;

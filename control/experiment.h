@@ -25,6 +25,9 @@ struct ExperimentOptions {
   std::vector<Eigen::Vector3d> points_T;  // feature points in T; empty: the paper square
   double target_side_m = 0.1;             // side of the paper square (when points_T empty)
   double depth_m = 0.5;                   // D
+  // The target's plate symmetries X_TT' (core/target.h TargetSymmetry; not a scenario key):
+  // each run also converges to the goal's twins (GoalTwins).
+  std::vector<Pose> plate_symmetries;
   TimeBase time;
   double lambda = 1.0;
   double e_final = 1e-3;
@@ -133,6 +136,9 @@ struct ExperimentOptions {
   std::vector<Eigen::Vector3d> PointsT() const;
   // X_C*T = (I, (0, 0, D)).
   Pose X_CsT() const;
+  // The goal's twins, X_C*T · S · X_C*T⁻¹ for each plate symmetry S: the camera there sees
+  // the plate turned by S, the same image as at the goal (ServoOptions::goal_twins).
+  std::vector<Pose> GoalTwins() const;
 };
 
 // The paper's initial pose for (φ_XF, φ_YF, φ_Z) in degrees: the camera turns about the
@@ -162,6 +168,10 @@ struct ModeRun {
   //  - the true centres against the ideal, noise-free gain-tuning run (the gain mode
   //    included: its value is the pure estimation-noise effect).
   RippleIndices ripple_table_vs_ideal, ripple_literal_vs_ideal;
+  // A symmetric target (ExperimentOptions::plate_symmetries): the goal's twins, and the
+  // initial pose's (G · X_C*C0 for each goal twin G: the camera there sees the image seen at
+  // X_C*C0), which no image tells from X_C*C0.
+  std::vector<Pose> goal_twins, initial_twins;
 };
 
 struct ExperimentResult {

@@ -249,9 +249,18 @@ class ServoLoop {
   bool EndTick();
   void Finish();
   Eigen::Vector2d EmitCentre(bool tick);
-  bool ErrorsOk(const Pose& X) const {
-    const ErrorNorms e = ErrorNormsOf(X);
-    return e.translation_m <= o_.converge_threshold && e.rotation_rad <= o_.converge_threshold;
+  bool ErrorsOk(const Pose& X) const { return GoalReached(X) >= 0; }
+  // The goal X is within the threshold of: 0 for X_C*C = I, k for goal_twins[k − 1], −1 none.
+  int GoalReached(const Pose& X) const {
+    const auto near = [&](const Pose& E) {
+      const ErrorNorms e = ErrorNormsOf(E);
+      return e.translation_m <= o_.converge_threshold && e.rotation_rad <= o_.converge_threshold;
+    };
+    if (near(X)) return 0;
+    for (std::size_t k = 0; k < o_.goal_twins.size(); ++k) {
+      if (near(o_.goal_twins[k].inverse() * X)) return static_cast<int>(k) + 1;
+    }
+    return -1;
   }
   Eigen::Vector2d EstimatedCentre() const {
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -600,7 +609,9 @@ void ServoLoop::Finish() {
   r_.ticks = tick_;
   r_.X_CsC_final = X();
   if (r_.message.empty()) {
-    r_.status = ErrorsOk(X()) ? RunStatus::kConverged : RunStatus::kTimeLimit;
+    const int goal = GoalReached(X());
+    r_.status = goal >= 0 ? RunStatus::kConverged : RunStatus::kTimeLimit;
+    r_.twin_reached = std::max(goal, 0);
   }
   r_.plant_summary = plant_->SummaryFields();
   if (band_) {

@@ -177,6 +177,10 @@ struct ServoOptions {
   // The first ticks' motion left out of that measure (a carried camera accelerating from rest is a
   // step response, not ripple).
   int camera_band_skip_ticks = 0;
+  // Poses X_C*C whose images are the goal's (a symmetric target: X_C*T · S · X_C*T⁻¹ for each
+  // plate symmetry S, core/target.h): ending within converge_threshold of one is converged
+  // too, RunResult::twin_reached says which.
+  std::vector<Pose> goal_twins;
 
   std::string Validate() const;
 };
@@ -220,6 +224,9 @@ struct RunResult {
   // rad/s, body frame C) above that frequency, over the run after camera_band_skip_ticks
   // (ServoOptions::camera_band_hz says from what motion); else -1.
   double camera_band_rms_v = -1.0, camera_band_rms_w = -1.0;
+  // The goal a converged run reached: 0 the goal X_C*C = I (or not converged), k the twin
+  // ServoOptions::goal_twins[k − 1].
+  int twin_reached = 0;
   // The plant's summary fields at the end of the run (Plant::SummaryFields).
   std::vector<std::pair<std::string, double>> plant_summary;
 };

@@ -1,6 +1,7 @@
 #include "sim/run_output.h"
 
 #include <cmath>
+#include <limits>
 
 #include "control/pbvs.h"
 #include "core/camera.h"
@@ -155,6 +156,35 @@ nlohmann::ordered_json TuningJson(const control::GainTuning& g) {
   return j;
 }
 
+namespace {
+
+nlohmann::ordered_json PoseArray(const Pose& X) {
+  const Eigen::Vector3d t = X.translation(), tu = X.ThetaU();
+  return {t.x(), t.y(), t.z(), tu.x(), tu.y(), tu.z()};
+}
+
+// A symmetric target: how many twins the initial pose has and each (X_C*C as [tx, ty, tz,
+// rx, ry, rz]), the goal reached (0: the goal or none, k: the k-th twin) and the final errors
+// from the nearest twin of the goal.
+void AddTwinFields(const control::ModeRun& m, nlohmann::ordered_json* j) {
+  (*j)["symmetric_twin"] = m.initial_twins.size();
+  nlohmann::ordered_json twins = nlohmann::ordered_json::array();
+  for (const Pose& X : m.initial_twins) twins.push_back(PoseArray(X));
+  (*j)["twin_initial_poses_X_CsC"] = twins;
+  (*j)["converged_to_twin"] = m.result.twin_reached;
+  control::ErrorNorms nearest{std::numeric_limits<double>::infinity(), 0.0};
+  for (const Pose& G : m.goal_twins) {
+    const control::ErrorNorms e = control::ErrorNormsOf(G.inverse() * m.result.X_CsC_final);
+    if (e.rotation_rad + e.translation_m < nearest.rotation_rad + nearest.translation_m) {
+      nearest = e;
+    }
+  }
+  (*j)["twin_final_translation_error_m"] = nearest.translation_m;
+  (*j)["twin_final_rotation_error_rad"] = nearest.rotation_rad;
+}
+
+}  // namespace
+
 nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
   nlohmann::ordered_json j;
   j["duty_v"] = m.duty_v;
@@ -174,6 +204,7 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
   j["frames"] = m.result.frames;
   j["frames_invalid"] = m.result.frames_invalid;
   j["first_turn"] = m.result.first_turn;
+  if (!m.goal_twins.empty()) AddTwinFields(m, &j);
   if (m.result.camera_band_rms_v >= 0.0) {
     j["camera_band_rms_v"] = m.result.camera_band_rms_v;
     j["camera_band_rms_w"] = m.result.camera_band_rms_w;

@@ -220,6 +220,7 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
   const std::string camera_path = ResolveCameraPath(vs.camera);
   const PinholeCamera cam = io::LoadCamera(camera_path);
   o->points_T = ta.target.Points();
+  o->plate_symmetries = ta.target.SymmetryPoses();  // the goal's twins (symmetric targets)
   VisionLoopOptions lo = vs.loop;
   lo.dump_dir = out_dir + "/images";
   renderer::RendererOptions ro;

@@ -6,6 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include "control/pbvs.h"
+#include "core/camera.h"
+#include "core/target.h"
+
 namespace pulsevs::control {
 namespace {
 
@@ -173,6 +177,96 @@ TEST(Experiment, CameraBandRmsSeesThePulses) {
   const double v0 = X0.translation().norm() * o.lambda;
   EXPECT_GT(pwm.camera_band_rms_v, 0.01 * v0);
   EXPECT_LT(pwm.camera_band_rms_v, v0);
+}
+
+// A 3 x 2 grid of points on a 0.2 x 0.1 plate: half-turn symmetric.
+PlanarTarget HalfTurnGrid() {
+  PlanarTarget t;
+  for (double y : {-0.025, 0.025}) {
+    for (double x : {-0.05, 0.0, 0.05}) {
+      t.features.push_back({Eigen::Vector3d(x, y, 0.0), FeatureKind::kDisc, 0.005});
+    }
+  }
+  t.plate_width_m = 0.2;
+  t.plate_height_m = 0.1;
+  t.symmetries = FindSymmetries(t);
+  return t;
+}
+
+// The goal's twin X_C*T · S · X_C*T⁻¹ sees the plate turned by S: every feature's image is
+// another's image at the goal (features[map[i]] = S · features[i], and S⁻¹ = S for the
+// half-turn); the initial pose's twin G · X_C*C0 (ModeRun::initial_twins) sees what X_C*C0
+// sees. At X_C*T = (I, (0, 0, D)) the goal's twin is the half-turn about the optical axis.
+TEST(Experiment, GoalAndInitialTwinsSeeTheSameImages) {
+  const PlanarTarget t = HalfTurnGrid();
+  ASSERT_EQ(t.symmetries.size(), 1u);
+  ExperimentOptions o;
+  o.points_T = t.Points();
+  o.plate_symmetries = t.SymmetryPoses();
+  o.modes = {Modulation::kGain};
+  const std::vector<Pose> twins = o.GoalTwins();
+  ASSERT_EQ(twins.size(), 1u);
+  EXPECT_LT(twins[0].translation().norm(), 1e-15);
+  EXPECT_NEAR(std::abs(twins[0].ThetaU().z()), M_PI, 1e-12);
+  const Pose X_CsT = o.X_CsT();
+  const auto image = [&](const Pose& X_CsC, int i) {
+    return ProjectNormalized(X_CsC.inverse() * X_CsT * t.features[i].p_TF_T);
+  };
+  const Pose X0 = PaperInitialPose({10, 10, 180}, o.depth_m);
+  const ExperimentResult r = RunExperiment(o, X0);
+  ASSERT_EQ(r.runs[0].initial_twins.size(), 1u);
+  ASSERT_EQ(r.runs[0].goal_twins.size(), 1u);
+  const Pose X0_twin = r.runs[0].initial_twins[0];
+  EXPECT_GT(ErrorNormsOf(X0_twin.inverse() * X0).rotation_rad, 3.0);  // a different pose
+  // (10, 10, 0)'s neighbourhood:
+  EXPECT_LT(ErrorNormsOf(X0_twin).rotation_rad, 0.3);
+  const std::vector<int>& map = t.symmetries[0].feature_map;
+  for (int i = 0; i < static_cast<int>(map.size()); ++i) {
+    EXPECT_LT((image(twins[0], i) - image(Pose(), map[i])).norm(), 1e-12) << i;
+    EXPECT_LT((image(X0_twin, i) - image(X0, map[i])).norm(), 1e-12) << i;
+  }
+}
+
+// The estimate a symmetric target gives when assigned the other way round: G · X (the same
+// image, features swapped).
+class TwinSource final : public PoseSource {
+ public:
+  explicit TwinSource(const Pose& G) : G_(G) {}
+  Measurement Measure(double t, const Pose& X) override { return {t, true, G_ * X, 0}; }
+
+ private:
+  Pose G_;
+};
+
+// Servoed on the twin's estimate the camera ends at the goal's twin: time_limit with the true
+// error at π, unless the twin is a goal (ServoOptions::goal_twins): then converged, and
+// RunResult::twin_reached says it was the twin.
+TEST(Experiment, AServoOnTheTwinEstimateConvergesToTheGoalsTwin) {
+  ExperimentOptions eo;
+  eo.plate_symmetries = HalfTurnGrid().SymmetryPoses();
+  const Pose G = eo.GoalTwins().at(0);
+  const std::vector<Eigen::Vector3d> points_Cs = {
+      {-0.05, -0.05, 0.5}, {0.05, -0.05, 0.5}, {0.05, 0.05, 0.5}, {-0.05, 0.05, 0.5}};
+  const ChannelSchedule s(Modulation::kGain, 1.0, 20, 20, 0.002);
+  ServoOptions so;
+  so.max_ticks = 4000;
+  so.converge_threshold = 2e-3;
+  const Pose X0 = PaperInitialPose({10, 10, 180}, 0.5);
+  TwinSource twin(G);
+  const RunResult plain = RunServo(X0, s, s, points_Cs, so, &twin);
+  EXPECT_EQ(plain.status, RunStatus::kTimeLimit);
+  EXPECT_NEAR(ErrorNormsOf(plain.X_CsC_final).rotation_rad, M_PI, 2e-3);
+  EXPECT_EQ(plain.twin_reached, 0);
+  so.goal_twins = {G};
+  const RunResult with = RunServo(X0, s, s, points_Cs, so, &twin);
+  EXPECT_EQ(with.status, RunStatus::kConverged);
+  EXPECT_EQ(with.twin_reached, 1);
+  EXPECT_GT(with.convergence_time_s, 0.0);
+  EXPECT_LT(ErrorNormsOf(G.inverse() * with.X_CsC_final).rotation_rad, 2e-3);
+  IdealPoseSource ideal;  // the true estimate: the goal itself
+  const RunResult goal = RunServo(X0, s, s, points_Cs, so, &ideal);
+  EXPECT_EQ(goal.status, RunStatus::kConverged);
+  EXPECT_EQ(goal.twin_reached, 0);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "io/file.h"
 #include "io/png_io.h"
 #include "io/target_io.h"
+#include "sim/run_output.h"
 #include "sim/run_scenario.h"
 #include "tests/test_util.h"
 
@@ -357,6 +358,42 @@ TEST(Loop, OneOccludedDiscStillConverges) {
     EXPECT_LT(e.tail<3>().norm() * 180.0 / M_PI, 0.5) << "frame " << f.index;
   }
   ExpectFiniteOutputs(r);
+}
+
+// Every shipped target through default.yaml's case (10, 10, 180) (the gain run only): each
+// converges. A half-turn symmetric one (circle-grid, checkerboard: no image tells the initial
+// pose from its twin, and the first frame is assigned by convention) reaches the goal's twin,
+// true rotation error π, and its summary says so; the others reach the goal itself.
+TEST(Loop, EveryShippedTargetConvergesThroughTheDefaultScenario) {
+  const std::string assets = std::string(PULSEVS_SOURCE_DIR) + "/assets";
+  int targets = 0, twins = 0;
+  for (const auto& e : fs::directory_iterator(assets + "/targets")) {
+    const std::string name = e.path().filename().string();
+    const bool symmetric = !io::LoadTarget(name, assets).target.symmetries.empty();
+    ScenarioFile sc = LoadScenario(assets + "/scenarios/default.yaml");
+    sc.options.modes = {control::Modulation::kGain};
+    sc.vision->target = name;
+    const RunOutcome r = RunQuiet(sc);
+    ASSERT_EQ(r.experiment.runs.size(), 1u);
+    const control::ModeRun& m = r.experiment.runs[0];
+    EXPECT_EQ(m.result.status, control::RunStatus::kConverged) << name;
+    EXPECT_EQ(m.result.twin_reached, symmetric ? 1 : 0) << name;
+    const control::ErrorNorms err = control::ErrorNormsOf(m.result.X_CsC_final);
+    EXPECT_NEAR(err.rotation_rad, symmetric ? M_PI : 0.0, 2e-3) << name;
+    EXPECT_LT(err.translation_m, 2e-3) << name;
+    const nlohmann::ordered_json j = ModeJson(m, true);
+    EXPECT_EQ(j.contains("converged_to_twin"), symmetric) << name;
+    if (symmetric) {
+      EXPECT_EQ(j["symmetric_twin"], 1) << name;
+      EXPECT_EQ(j["converged_to_twin"], 1) << name;
+      EXPECT_EQ(j["twin_initial_poses_X_CsC"].size(), 1u) << name;
+      EXPECT_LT(j["twin_final_rotation_error_rad"].get<double>(), 2e-3) << name;
+    }
+    ++targets;
+    twins += symmetric;
+  }
+  EXPECT_GE(targets, 5);
+  EXPECT_EQ(twins, 2);  // circle-grid, checkerboard
 }
 
 }  // namespace
