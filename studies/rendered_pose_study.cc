@@ -63,6 +63,18 @@ TrialEstimate EstimateTrial(const std::string& estimator, const PinholeCamera& c
   return t;
 }
 
+// Adds the squared errors of the centres used (against their true projections) and their
+// predicted variances, per axis, to *err2 and *pred2; *n counts the axes.
+void AddCentres(const std::vector<vision::Correspondence>& used, const PinholeCamera& camera,
+                const Pose& X_CT, double* err2, double* pred2, int* n) {
+  for (const auto& c : used) {
+    const Eigen::Vector2d p = camera.ToPixel(ProjectNormalized(X_CT * c.p_T));
+    *err2 += (c.uv - p).squaredNorm();
+    *pred2 += 2.0 * c.sigma_px * c.sigma_px;
+    *n += 2;
+  }
+}
+
 }  // namespace
 
 std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::string& target_name,
@@ -90,7 +102,7 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
       row.estimator = o.estimator;
       row.trials = trials;
       vision::PoseStudyAccumulator acc;
-      double centre_ss = 0.0;
+      double centre_ss = 0.0, pred_ss = 0.0;
       int centre_n = 0;
       for (int t = 0; t < trials; ++t) {
         f.seed = o.seed * 1000003ULL + ip * 10007ULL + is * 101ULL + static_cast<std::uint64_t>(t);
@@ -104,17 +116,16 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
           ++row.failures;
           continue;
         }
-        for (const auto& c : est.used) {
-          const Eigen::Vector2d p = o.camera.ToPixel(ProjectNormalized(pc.X_CT * c.p_T));
-          centre_ss += (c.uv - p).squaredNorm();
-          centre_n += 2;
-        }
+        AddCentres(est.used, o.camera, pc.X_CT, &centre_ss, &pred_ss, &centre_n);
         acc.AddPose(vision::PoseError(est.X, pc.X_CT), est.cov, o.flip_deg, &row);
       }
       // The bound at the detector's empirical centre noise (none on noise-free renders).
       const double centre_sigma = centre_n > 0 ? std::sqrt(centre_ss / centre_n) : 0.0;
       row.centre_sigma_px = centre_sigma;
+      row.pred_centre_sigma_px = centre_n > 0 ? std::sqrt(pred_ss / centre_n) : 0.0;
       acc.Finish(pts, o.camera, pc.X_CT, sig[is] > 0.0 ? centre_sigma : 0.0, &row);
+      // The noise-free row's RMS is the bias: no ratio to a covariance.
+      if (sig[is] == 0.0) row.pred_ratio_rot = row.pred_ratio_trans = 0.0;
       rows.push_back(row);
     }
   }

@@ -126,6 +126,8 @@ void PoseStudyAccumulator::Finish(const std::vector<Eigen::Vector3d>& pts,
     row->mean_pred_cov = pred_sum_ / npred_;
     row->pred_rot_deg = pred_rot_ / npred_ / kDeg;
     row->pred_trans_mm = pred_trans_ / npred_ * 1e3;
+    if (row->rms_rot_deg > 0.0) row->pred_ratio_rot = row->pred_rot_deg / row->rms_rot_deg;
+    if (row->rms_trans_mm > 0.0) row->pred_ratio_trans = row->pred_trans_mm / row->rms_trans_mm;
   }
   if (!times_.empty()) {
     std::nth_element(times_.begin(), times_.begin() + times_.size() / 2, times_.end());
@@ -157,6 +159,7 @@ std::vector<PoseStudyRow> RunPoseStudy(const PoseStudyOptions& options) {
       row.pose = pc.name;
       row.sigma_px = sigma;
       row.centre_sigma_px = sigma;
+      row.pred_centre_sigma_px = sigma;
       row.estimator = options.estimator;
       row.trials = options.trials;
       PoseStudyAccumulator acc;
@@ -193,9 +196,11 @@ std::vector<PoseStudyRow> RunPoseStudy(const PoseStudyOptions& options) {
 std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
   std::string s =
       "pose,sigma_px,estimator,rms_rot_deg,rms_trans_mm,crb_rot_deg,crb_trans_mm,ratio_rot,"
-      "ratio_trans,flips,median_us,failures,status,centre_sigma_px\n";
+      "ratio_trans,flips,median_us,failures,status,centre_sigma_px,pred_rot_deg,pred_trans_mm,"
+      "pred_ratio_rot,pred_ratio_trans,pred_centre_sigma_px\n";
   for (const auto& r : rows) {
     const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
+    const bool has_pred = r.pred_rot_deg > 0.0;
     s += CsvField(r.pose) + "," + Fmt("%.17g", r.sigma_px) + "," + r.estimator + "," +
          Cell(pose, "%.17g", r.rms_rot_deg, "") + "," + Cell(pose, "%.17g", r.rms_trans_mm, "") +
          "," + Cell(crb, "%.17g", r.crb_rot_deg, "") + "," +
@@ -203,7 +208,11 @@ std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
          Cell(pose && crb, "%.17g", r.ratio_rot, "") + "," +
          Cell(pose && crb, "%.17g", r.ratio_trans, "") + "," + std::to_string(r.flips) + "," +
          Fmt("%.3f", r.median_us) + "," + std::to_string(r.failures) + "," + r.status + "," +
-         Fmt("%.17g", r.centre_sigma_px) + "\n";
+         Fmt("%.17g", r.centre_sigma_px) + "," + Cell(has_pred, "%.17g", r.pred_rot_deg, "") + "," +
+         Cell(has_pred, "%.17g", r.pred_trans_mm, "") + "," +
+         Cell(r.pred_ratio_rot > 0.0, "%.17g", r.pred_ratio_rot, "") + "," +
+         Cell(r.pred_ratio_trans > 0.0, "%.17g", r.pred_ratio_trans, "") + "," +
+         Fmt("%.17g", r.pred_centre_sigma_px) + "\n";
   }
   return s;
 }
@@ -211,9 +220,9 @@ std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
 std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
   std::string s =
       "| pose | σ px | estimator | RMS rot ° | RMS trans mm | CRB rot ° | CRB trans mm | "
-      "ratio rot | ratio trans | flips | pred σ rot ° | pred σ trans mm | median µs | "
-      "centre σ px |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "ratio rot | ratio trans | flips | pred σ rot ° | pred σ trans mm | pred/RMS rot | "
+      "pred/RMS trans | median µs | centre σ px | pred centre σ px |\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool has_pred = r.pred_rot_deg > 0.0;
     const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
@@ -225,8 +234,11 @@ std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
          Cell(pose && crb, "%.3f", r.ratio_trans, "–") + " | " + std::to_string(r.flips) +
          (r.failures ? " (+" + std::to_string(r.failures) + " failed)" : "") + " | " +
          Cell(has_pred, "%.4f", r.pred_rot_deg, "–") + " | " +
-         Cell(has_pred, "%.4f", r.pred_trans_mm, "–") + " | " + Fmt("%.1f", r.median_us) + " | " +
-         Fmt("%.3f", r.centre_sigma_px) + " |\n";
+         Cell(has_pred, "%.4f", r.pred_trans_mm, "–") + " | " +
+         Cell(r.pred_ratio_rot > 0.0, "%.2f", r.pred_ratio_rot, "–") + " | " +
+         Cell(r.pred_ratio_trans > 0.0, "%.2f", r.pred_ratio_trans, "–") + " | " +
+         Fmt("%.1f", r.median_us) + " | " + Fmt("%.4f", r.centre_sigma_px) + " | " +
+         Fmt("%.4f", r.pred_centre_sigma_px) + " |\n";
   }
   return s;
 }

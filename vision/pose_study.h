@@ -63,9 +63,14 @@ struct PoseStudyRow {
   // The σ of the image points the estimator saw (px): the study's σ for synthetic points,
   // the detector's empirical centre error for rendered images (0: none measured).
   double centre_sigma_px = 0.0;
+  // The σ the estimator was told for its image points (px, RMS over trials and points): the
+  // study's σ for synthetic points, the detector's predicted centre σ for rendered images.
+  double pred_centre_sigma_px = 0.0;
   // Mean over trials of the covariance-predicted σ (sqrt of the block trace); 0 if the
   // estimator gives no covariance.
   double pred_rot_deg = 0.0, pred_trans_mm = 0.0;
+  // pred_* / rms_* (0 where either is missing): 1 for an honest covariance.
+  double pred_ratio_rot = 0.0, pred_ratio_trans = 0.0;
   // Empirical covariance of δ over the trials with a pose (about the true pose) and mean
   // predicted covariance, for consistency checks.
   Eigen::Matrix<double, 6, 6> empirical_cov = Eigen::Matrix<double, 6, 6>::Zero();
