@@ -407,5 +407,36 @@ TEST(Detector, OffsetMatchesFiniteDifferenceOfEllipse) {
   EXPECT_NEAR(o2 / o1, 4.0, 0.1);  // grows with the radius squared
 }
 
+// The single-frame covariance against the empirical spread (issue 22): paper-dots at the
+// desired pose, 300 seeded frames per σ, two σ below the smoothing switch (the clipped-noise
+// model) and two above (the smoothed frame): predicted σ / RMS within ±15 % in rotation and
+// translation (the ratio's relative standard error is about 1/√600 = 4 %). The old floor
+// (0.005 px) gave 2.6 at σ = 2, the old rim noise 0.75 at σ = 8.
+TEST_F(Rendered, PoseCovarianceMatchesTheSpreadAcrossTheSmoothingSwitch) {
+  NEED_RENDERER();
+  const PlanarTarget t = Load("paper-dots");
+  VisionPipeline vp(t);
+  const Pose X = NamedStudyPose("desired").X_CT;
+  for (double sigma : {2.0, 8.0, 32.0, 96.0}) {
+    PoseStudyAccumulator acc;
+    PoseStudyRow row;
+    for (int k = 0; k < 300; ++k) {
+      renderer::ImageFormation f;
+      f.noise_sigma = sigma;
+      f.seed = 7000 + k;
+      renderer_->SetFormation(f);
+      renderer_->Render(X, cam_, &img_);
+      const VisionResult r = vp.Estimate(img_, cam_);
+      ASSERT_EQ(r.status, Status::kOk) << "sigma " << sigma << " frame " << k << ": " << r.message;
+      acc.AddPose(PoseError(r.X_CT, X), r.covariance, 5.0, &row);
+    }
+    acc.Finish(t.Points(), cam_, X, 0.0, &row);
+    EXPECT_EQ(row.flips, 0) << "sigma " << sigma;
+    EXPECT_NEAR(row.pred_ratio_rot, 1.0, 0.15) << "sigma " << sigma;
+    EXPECT_NEAR(row.pred_ratio_trans, 1.0, 0.15) << "sigma " << sigma;
+  }
+  renderer_->SetFormation(renderer::ImageFormation{});
+}
+
 }  // namespace
 }  // namespace pulsevs::vision

@@ -116,15 +116,18 @@ struct BinaryBlob {
   Eigen::Matrix2d S = Eigen::Matrix2d::Zero();
 };
 
-// Refine's gray-weighted window: inside iff dᵀ M d <= 1 (window Mw, rim Mr).
+// Refine's gray-weighted window: inside iff dᵀ M d <= 1 (window Mw, rim Mr; Me the binary
+// ellipse itself, for the centre's noise model).
 struct GrayWindow {
   Eigen::Matrix2d Mw = Eigen::Matrix2d::Zero(), Mr = Eigen::Matrix2d::Zero();
+  Eigen::Matrix2d Me = Eigen::Matrix2d::Zero();
   double hx = 0.0, hy = 0.0;  // half extent of the rim, px
 };
 
-// Plate level and noise on the rim, and the darkest window pixel.
+// Plate level and noise on the rim, and the darkest window pixel. sigma: the gray noise
+// before the 8-bit clip at 255 (CensoredSigma); noise: the rim's own standard deviation.
 struct Rim {
-  double paper = 0.0, noise = 0.0;
+  double paper = 0.0, noise = 0.0, sigma = 0.0;
   int ink = 255;
 };
 
@@ -234,6 +237,9 @@ struct TargetDetector::Impl {
                     BinaryBlob* bin) const;
   bool GrayPass(const std::uint8_t* g, int w, int h, int thr, const GrayWindow& win,
                 Eigen::Vector2d* c, Blob* b, double* moved) const;
+  double CentreSigma(const std::uint8_t* g, int w, const GrayWindow& win, const Eigen::Vector2d& c,
+                     int y_lo, int y_hi, const Rim& rim, const WindowSums& s, double mx,
+                     double my) const;
   bool PlausibleShape(const BinaryBlob& bin, const Blob& b) const;
   void TrackBlobs(const std::uint8_t* g, int w, int h, const PinholeCamera& cam, const Pose& prior);
   std::vector<PredictedDisc> PredictDiscs(const PinholeCamera& cam, const Pose& prior,
@@ -448,6 +454,8 @@ GrayWindow WindowFor(const Eigen::Matrix2d& S) {
   win.hy = std::sqrt(Ar * Ar * e1.y() * e1.y() + Br * Br * e2.y() * e2.y()) + 1.0;
   win.Mw = e1 * e1.transpose() / (A * A) + e2 * e2.transpose() / (B * B);
   win.Mr = e1 * e1.transpose() / (Ar * Ar) + e2 * e2.transpose() / (Br * Br);
+  const double Ae = A - 3.0, Be = B - 3.0;
+  win.Me = e1 * e1.transpose() / (Ae * Ae) + e2 * e2.transpose() / (Be * Be);
   return win;
 }
 
@@ -464,12 +472,136 @@ void RowSpan(const Eigen::Matrix2d& M, double cx, double dy, int* x0, int* x1) {
   *x1 = static_cast<int>(std::floor(cx + (m + r) / M(0, 0)));
 }
 
+// The centre's noise model (below the smoothing switch). The frame is taken as
+// I = clip(round(μ + n), 0, 255), n ~ N(0, σ²) (the renderer's additive noise; the paper at
+// 255 and the ink at 0 are clipped). The weighted centroid is linear in the weights
+// w = clamp((paper − I)/contrast, 0, 1), so Var(c) = Σ (x − c)² Var(w) / (Σw)² with each
+// pixel's Var(w) the variance of a normal clamped to [ink, paper] (+ 1/12 for the rounding
+// where it is not clamped) at that pixel's noise-free level μ. μ is read from the blob's
+// own radial profile: the window's pixels in bins of signed distance to the binary ellipse,
+// each bin's mean gray inverted through the clip.
+
+double NormalPdf(double z) { return 0.3989422804014327 * std::exp(-0.5 * z * z); }
+double NormalCdf(double z) { return 0.5 * std::erfc(-z * M_SQRT1_2); }
+
+// Φ⁻¹(p) for p in (0, 1): Abramowitz–Stegun 26.2.23, then two Newton steps.
+double NormalQuantile(double p) {
+  const double q = std::min(p, 1.0 - p), t = std::sqrt(-2.0 * std::log(q));
+  double z = t - (2.515517 + t * (0.802853 + t * 0.010328)) /
+                     (1.0 + t * (1.432788 + t * (0.189269 + t * 0.001308)));
+  if (p < 0.5) z = -z;
+  for (int i = 0; i < 2; ++i) z -= (NormalCdf(z) - p) / std::max(NormalPdf(z), 1e-300);
+  return z;
+}
+
+// The gray noise σ before the clip at 255, from the rim's histogram (n pixels; `noise` their
+// standard deviation). Unclipped: the standard deviation less the rounding's 1/12. Clipped:
+// the upper tail's cumulative fractions G_k = P(I >= k) are those of the unclipped normal,
+// Φ((μ + 0.5 − k)/σ), for every k <= 255 (the clip and the rounding are exact there), so
+// k − 0.5 = μ − σ Φ⁻¹(G_k): a weighted straight-line fit over the levels with
+// 0.02 <= G_k <= 0.98. With one such level (σ below ~0.8), the paper is taken at 255 itself.
+double CensoredSigma(const std::array<int, 256>& hist, int n, double noise) {
+  const double unclipped = std::sqrt(std::max(0.0, noise * noise - 1.0 / 12.0));
+  const double g255 = static_cast<double>(hist[255]) / n;
+  if (g255 < 0.02) return unclipped;
+  double sw = 0, sz = 0, sk = 0, szz = 0, szk = 0;
+  int points = 0, acc = 0;
+  for (int k = 255; k > 0; --k) {
+    acc += hist[k];
+    const double G = static_cast<double>(acc) / n;
+    if (G > 0.98) break;
+    const double z = NormalQuantile(1.0 - G), pz = NormalPdf(z);
+    const double wt = pz * pz / (G * (1.0 - G));  // 1 / Var(z) × n
+    sw += wt;
+    sz += wt * z;
+    sk += wt * (k - 0.5);
+    szz += wt * z * z;
+    szk += wt * z * (k - 0.5);
+    ++points;
+  }
+  if (points >= 2) {
+    const double den = sw * szz - sz * sz;
+    if (den > 0.0) return std::max(0.0, (sw * szk - sz * sk) / den);
+  }
+  if (points == 1 && g255 > 0.5) return -0.5 / NormalQuantile(1.0 - g255);
+  return unclipped;
+}
+
+// Mean and variance of clamp(X, a, b), X ~ N(mu, s²), and P(a < X < b).
+struct Clamped {
+  double mean = 0.0, var = 0.0, inside = 0.0;
+};
+Clamped ClampedNormal(double mu, double s, double a, double b) {
+  const double al = (a - mu) / s, be = (b - mu) / s;
+  const double Fa = NormalCdf(al), Fb = NormalCdf(be), fa = NormalPdf(al), fb = NormalPdf(be);
+  Clamped r;
+  r.inside = Fb - Fa;
+  // Moments of the unclamped part about mu: ∫ σz φ and ∫ σ²z² φ over [al, be].
+  const double m1 = s * (fa - fb), m2 = s * s * (r.inside + al * fa - be * fb);
+  const double da = a - mu, db = b - mu;  // the clamped masses, about mu
+  const double e1 = da * Fa + db * (1.0 - Fb) + m1;
+  const double e2 = da * da * Fa + db * db * (1.0 - Fb) + m2;
+  r.mean = mu + e1;
+  r.var = std::max(0.0, e2 - e1 * e1);
+  return r;
+}
+
+// The noise-free level μ whose clipped mean E[clamp(X, 0, 255)] is m (Newton from m, kept
+// within 4σ beyond the clip levels).
+double UnclippedLevel(double m, double s) {
+  if (m > 6.0 * s && m < 255.0 - 6.0 * s) return m;  // the clip is out of reach
+  const double lo = -4.0 * s, hi = 255.0 + 4.0 * s;
+  double mu = std::clamp(m, lo, hi);
+  for (int i = 0; i < 8; ++i) {
+    const Clamped c = ClampedNormal(mu, s, 0.0, 255.0);
+    const double next = std::clamp(mu + (m - c.mean) / std::max(c.inside, 0.05), lo, hi);
+    if (std::abs(next - mu) < 1e-3 * s) return next;
+    mu = next;
+  }
+  return mu;
+}
+
+// Σ (x − c)² Var(w) over the window at c (mean of the two axes), per the model above; s the
+// noise σ, [ink, paper] the weight's linear range.
+double WindowWeightVariance(const std::uint8_t* g, int w, const GrayWindow& win,
+                            const Eigen::Vector2d& c, int y_lo, int y_hi, double ink, double paper,
+                            double s) {
+  constexpr int kBins = 32;       // signed distance to the binary ellipse, 0.25 px bins
+  constexpr double kReach = 4.0;  // px; beyond ±kReach, the first and last bin
+  std::array<double, kBins> cnt{}, sum{}, dd{};
+  for (int y = y_lo; y <= y_hi; ++y) {
+    const std::uint8_t* row = g + y * w;
+    const double dy = y - c.y();
+    int x0, x1;
+    RowSpan(win.Mw, c.x(), dy, &x0, &x1);
+    for (int x = x0; x <= x1; ++x) {
+      const Eigen::Vector2d d(x - c.x(), dy);
+      const Eigen::Vector2d md = win.Me * d;
+      const double rho = std::sqrt(std::max(0.0, d.dot(md))), grad = md.norm();
+      const double dist = grad > 0.0 ? (rho - 1.0) * rho / grad : -kReach;
+      const int k = std::clamp(static_cast<int>(std::floor((dist + kReach) * 4.0)), 0, kBins - 1);
+      cnt[k] += 1.0;
+      sum[k] += row[x];
+      dd[k] += 0.5 * d.squaredNorm();
+    }
+  }
+  double total = 0.0;
+  for (int k = 0; k < kBins; ++k) {
+    if (cnt[k] == 0.0) continue;
+    const double mu = UnclippedLevel(sum[k] / cnt[k], s);
+    const Clamped cl = ClampedNormal(mu, s, ink, paper);
+    total += dd[k] * (cl.var + cl.inside / 12.0);
+  }
+  return total;
+}
+
 // The rim of the window at c over rows [y_lo, y_hi]; false if a rim pixel is dark (the blob
 // is not isolated) or the rim has too few pixels.
 bool MeasureRim(const std::uint8_t* g, int w, int thr, const GrayWindow& win,
                 const Eigen::Vector2d& c, int y_lo, int y_hi, Rim* rim) {
   double s = 0.0, s2 = 0.0;
   int n = 0, ink = 255;
+  std::array<int, 256> hist{};
   for (int y = y_lo; y <= y_hi; ++y) {
     const std::uint8_t* row = g + y * w;
     const double dy = y - c.y();
@@ -487,12 +619,14 @@ bool MeasureRim(const std::uint8_t* g, int w, int thr, const GrayWindow& win,
       if (v < thr) return false;
       s += v;
       s2 += static_cast<double>(v) * v;
+      ++hist[v];
       ++n;
     }
   }
   if (n < 8) return false;
   rim->paper = s / n;
   rim->noise = std::sqrt(std::max(0.0, s2 / n - rim->paper * rim->paper));
+  rim->sigma = CensoredSigma(hist, n, rim->noise);
   rim->ink = ink;
   return true;
 }
@@ -629,13 +763,30 @@ bool TargetDetector::Impl::GrayPass(const std::uint8_t* g, int w, int h, int thr
       s.syy / s.sw - my * my;
   b->ink = rim.ink;
   b->paper = rim.paper;
-  // Centre σ from the rim noise through the linear part of the weights:
-  // σ_x² = σ_g² Σ_lin (x − c)² / (contrast · Σw)².
+  b->sigma_px = CentreSigma(g, w, win, *c, y_lo, y_hi, rim, s, mx, my);
+  return true;
+}
+
+// The centre's σ (px, per axis). As rendered (below the smoothing switch): the clipped-noise
+// model of WindowWeightVariance with the rim's σ before the clip. Smoothed: the frame's
+// noise (the rim's, × noise_scale) through the linear part of the weights,
+// σ_x² = σ_g² Σ_lin (x − c)² / (contrast · Σw)². Either way with sigma_floor_px added in
+// quadrature (the rendering's own error).
+double TargetDetector::Impl::CentreSigma(const std::uint8_t* g, int w, const GrayWindow& win,
+                                         const Eigen::Vector2d& c, int y_lo, int y_hi,
+                                         const Rim& rim, const WindowSums& s, double mx,
+                                         double my) const {
+  const double contrast = rim.paper - rim.ink,
+               floor2 = options.sigma_floor_px * options.sigma_floor_px;
+  if (noise_scale == 1.0) {
+    if (!(rim.sigma > 1e-3)) return options.sigma_floor_px;
+    const double v = WindowWeightVariance(g, w, win, c, y_lo, y_hi, rim.ink, rim.paper, rim.sigma);
+    return std::sqrt(v / (contrast * contrast * s.sw * s.sw) + floor2);
+  }
   const double ex = std::max(0.0, s.lxx - 2.0 * mx * s.lx + mx * mx * s.ln);
   const double ey = std::max(0.0, s.lyy - 2.0 * my * s.ly + my * my * s.ln);
-  const double sc = rim.noise * noise_scale * inv / s.sw;
-  b->sigma_px = std::max(options.sigma_floor_px, sc * std::sqrt(0.5 * (ex + ey)));
-  return true;
+  const double sc = rim.noise * noise_scale / (contrast * s.sw);
+  return std::sqrt(sc * sc * 0.5 * (ex + ey) + floor2);
 }
 
 // Shape: the filled pixels against the ellipse of their own second moments (binary, so

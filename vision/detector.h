@@ -7,8 +7,11 @@
 // gray-level-weighted centroid w = clamp((paper − I)/(paper − ink), 0, 1), i.e. the area
 // centroid of the anti-aliased ellipse. Blobs that touch the window or image border, are
 // not elliptical (shape test on the second moments) or are too small/large are rejected.
-// The per-centre σ is propagated from the gray noise measured on the window's rim, with a
-// floor (sigma_floor_px) for rendering/quantisation error.
+// The per-centre σ is propagated from the gray noise through the weights: as rendered, each
+// window pixel's weight variance from a normal clipped at 0/255 and clamped to [ink, paper]
+// (+ 1/12 rounding) at its noise-free level (the blob's radial profile), with the noise σ
+// before the clip from the rim's upper tail; on a smoothed frame, the frame's noise through
+// the weights' linear part. sigma_floor_px is added in quadrature (the render's own error).
 // The measured centre is the ellipse centre, not the projected disc centre: the pipeline
 // (pipeline.h) corrects it at the current pose estimate (ImagedDiscCentreOffset).
 //
@@ -65,7 +68,7 @@ struct DetectorOptions {
   double size_tolerance = 0.5;    // |log(area / predicted area)| allowed when assigning
   double gate_fraction = 0.3;     // assignment gate, fraction of the nearest-neighbour spacing
   double track_margin_px = 8.0;   // search margin around predicted blobs when tracking
-  double sigma_floor_px = 0.005;  // floor of each centre's σ (gray-centroid accuracy)
+  double sigma_floor_px = 4e-4;   // px, added in quadrature to each centre's σ (render error)
   int corner_window_px = 5;       // cornerSubPix half window
   // Strong image noise: when the noise estimated from the frame (median absolute difference
   // of horizontal neighbours, as a Gaussian σ) exceeds smooth_above_sigma gray levels, the
