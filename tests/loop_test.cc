@@ -225,6 +225,98 @@ TEST(Loop, SameSeedSameResultsDifferentSeedDifferentNoise) {
   EXPECT_NE(pa.translation(), pc.translation());
 }
 
+double Field(const RunOutcome& r, const std::string& mode, const std::string& key) {
+  for (const auto& [k, v] : r.camera_summary.at(mode)) {
+    if (k == key) return v;
+  }
+  ADD_FAILURE() << "no summary field " << key;
+  return std::nan("");
+}
+
+// vision.filter: ekf through images, frames two frames late and some dropped: the filter's
+// error is a fraction of the single frame's (400 frames averaged through the known motion) and
+// close to its posterior CRB; the frames log carries both covariances on every row.
+TEST(Loop, TheFilterAveragesFramesThroughTheKnownMotion) {
+  ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
+  sc.options.max_time_s = 4.0;
+  sc.options.latency_frames = 2;
+  sc.vision->loop.formation.noise_sigma = 8.0;
+  sc.vision->loop.drop_probability = 0.1;
+  sc.vision->loop.filter = FilterKind::kEkf;
+  const RunOutcome r = RunCase(sc, true, "ekf");
+  const control::ModeRun& m = r.experiment.runs[0];
+  EXPECT_EQ(m.result.frames, 100);
+  EXPECT_GT(m.result.frames_invalid, 0);
+  EXPECT_EQ(Field(r, "gain", "filter_too_old"), 0.0);
+  EXPECT_EQ(Field(r, "gain", "filter_gated"), 0.0);
+  // Every valid frame corrects (the first initialises) but the last two, still in flight.
+  const int valid = m.result.frames - m.result.frames_invalid;
+  EXPECT_LE(Field(r, "gain", "filter_corrections") + 1, valid);
+  EXPECT_GE(Field(r, "gain", "filter_corrections") + 1, valid - 2);
+  EXPECT_LT(Field(r, "gain", "filter_error_rms_m"), 0.4 * Field(r, "gain", "pose_error_rms_m"));
+  EXPECT_LT(Field(r, "gain", "filter_error_rms_rad"), 0.4 * Field(r, "gain", "pose_error_rms_rad"));
+  // One run's errors are strongly correlated over its frames: a loose band about the bound.
+  for (const char* axis : {"_m", "_rad"}) {
+    const double ratio = Field(r, "gain", std::string("filter_error_rms") + axis) /
+                         Field(r, "gain", std::string("filter_pcrb_rms") + axis);
+    EXPECT_GT(ratio, 0.5) << axis;
+    EXPECT_LT(ratio, 2.0) << axis;
+  }
+  const std::string dir = (TempDir() / "ekf_written").string();
+  fs::create_directories(dir);
+  r.WriteFiles(dir);
+  std::istringstream csv(test::ReadFile(dir + "/frames_gain.csv"));
+  std::string line;
+  std::getline(csv, line);
+  const auto cells = [](const std::string& l) { return std::count(l.begin(), l.end(), ',') + 1; };
+  EXPECT_EQ(cells(line), 18 + 21 + 7 + 21);
+  // The NEES read from the rows (first order in the pose columns' parametrisation) is the
+  // summary's (exact, in the body frame).
+  int rows = 0, filtered = 0;
+  double nees = 0.0;
+  while (std::getline(csv, line)) {
+    EXPECT_EQ(cells(line), 18 + 21 + 7 + 21) << line;
+    ++rows;
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    if (c.size() < 67 || c[40].empty()) continue;  // no filter estimate
+    const auto num = [&](int i) { return std::stod(c[i]); };
+    const Eigen::Vector3d t(num(6), num(7), num(8)), u(num(9), num(10), num(11));
+    const Eigen::Vector3d ft(num(40), num(41), num(42)), fu(num(43), num(44), num(45));
+    vision::Matrix6d P;
+    for (int i = 0, k = 46; i < 6; ++i) {
+      for (int j = i; j < 6; ++j, ++k) P(i, j) = P(j, i) = num(k);
+    }
+    Vector6d e;
+    e << t - ft, ThetaUFromRotation(RotationFromThetaU(u) * RotationFromThetaU(fu).transpose());
+    nees += e.dot(P.ldlt().solve(e));
+    ++filtered;
+  }
+  EXPECT_EQ(rows, 100);
+  EXPECT_EQ(filtered, Field(r, "gain", "filter_frames"));
+  EXPECT_NEAR(nees / filtered, Field(r, "gain", "filter_nees_mean"),
+              0.01 * Field(r, "gain", "filter_nees_mean"));
+  ExpectFiniteOutputs(r);
+}
+
+// The free-flying camera senses its pose exactly: predicting from it is predicting from the
+// commands, to round-off.
+TEST(Loop, TheFilterPredictsAlikeFromCommandsAndFromTheFreeFlyingCamerasSensing) {
+  ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kPwm});
+  sc.options.max_time_s = 1.0;
+  sc.options.refresh = control::PoseRefresh::kPredict;
+  sc.vision->loop.filter = FilterKind::kEkf;
+  const RunOutcome a = RunQuiet(sc);
+  sc.vision->loop.ekf.motion = vision::FilterMotion::kSensed;
+  const RunOutcome b = RunQuiet(sc);
+  for (std::size_t i = 0; i < a.experiment.runs.size(); ++i) {
+    const Pose& pa = a.experiment.runs[i].result.X_CsC_final;
+    const Pose& pb = b.experiment.runs[i].result.X_CsC_final;
+    EXPECT_LT((pa.inverse() * pb).Log().norm(), 1e-9);
+  }
+}
+
 TEST(Loop, DroppedFramesAreRecordedAndTheRunEndsWithAStatus) {
   ScenarioFile sc = VisionScenario({10, 10, 30}, {control::Modulation::kGain});
   sc.vision->loop.drop_probability = 0.3;
