@@ -71,9 +71,8 @@ void AppendCovarianceHeader(const char* prefix, std::string* h) {
 
 }  // namespace
 
-void FrameLog::Reset(bool keep_rows, bool filtered, bool exact_motion) {
+void FrameLog::Reset(bool keep_rows, bool filtered) {
   filtered_ = filtered;
-  exact_motion_ = exact_motion;
   J_.setZero();
   X_prev_ = Pose();
   centre_sq_ = crb_t_ = crb_r_ = pcrb_t_ = pcrb_r_ = 0.0;
@@ -214,7 +213,7 @@ std::vector<std::pair<std::string, double>> FrameLog::FilterFields() const {
   f.emplace_back("centre_error_px", std::sqrt(s2));
   f.emplace_back("pose_crb_rms_m", std::sqrt(s2 * crb_t_ / crb_frames_));
   f.emplace_back("pose_crb_rms_rad", std::sqrt(s2 * crb_r_ / crb_frames_));
-  if (exact_motion_ && pcrb_frames_ > 0) {
+  if (pcrb_frames_ > 0) {
     f.emplace_back("filter_pcrb_rms_m", std::sqrt(s2 * pcrb_t_ / pcrb_frames_));
     f.emplace_back("filter_pcrb_rms_rad", std::sqrt(s2 * pcrb_r_ / pcrb_frames_));
   }

@@ -68,9 +68,8 @@ class FrameLog {
  public:
   // Starts a new run's log; `keep_rows`: spool frames_<mode>.csv's rows; `filtered`: the
   // rows carry the measurement's and the filter's covariances, each written once the filter
-  // has received its frame (Received), or at TakeRows; `exact_motion`: the filter's motion
-  // model has no process noise (the posterior CRB is then computed).
-  void Reset(bool keep_rows, bool filtered = false, bool exact_motion = false);
+  // has received its frame (Received), or at TakeRows.
+  void Reset(bool keep_rows, bool filtered = false);
   void Add(const FrameRecord& f);
   // The frame `index` still waiting for the filter (null if it is not).
   FrameRecord* Waiting(int index);
@@ -94,10 +93,12 @@ class FrameLog {
   // before the filter's anchor), filter_reinitialised (PoseFilterOptions::reinit_after_gated); with
   // the frames' information (FrameRecord::information): centre_error_px (σ_c, the RMS per axis of
   // the centres against their true projections, the run's pixel noise), pose_crb_rms_m, _rad (each
-  // frame's Cramér–Rao bound at σ_c, RMS over the frames with an estimate) and, when the filter's
-  // motion model is exact (no process noise: J_k = Ad(Δ)ᵀ J_{k−1} Ad(Δ) + H_kᵀH_k/σ_c², Δ the true
-  // motion between frames, Tichavský et al. 1998 with a deterministic motion), filter_pcrb_rms_m,
-  // _rad (the posterior CRB, RMS over the filter's frames).
+  // frame's Cramér–Rao bound at σ_c, RMS over the frames with an estimate) and
+  // filter_pcrb_rms_m, _rad (the posterior CRB of all frames so far with the camera's motion
+  // known exactly, J_k = Ad(Δ)ᵀ J_{k−1} Ad(Δ) + H_kᵀH_k/σ_c², Δ the true motion between frames:
+  // Tichavský et al. 1998 with a deterministic motion; RMS over the filter's frames). It is
+  // the free-flying camera's bound, and a lower bound wherever the motion is less known (a
+  // filter with process noise, a carried camera): knowing the motion cannot hurt.
   std::vector<std::pair<std::string, double>> FilterFields() const;
 
   // frames_<mode>.csv's first line, with its newline (`filtered`: with the filter's columns).
@@ -118,7 +119,6 @@ class FrameLog {
   int filter_frames_ = 0, corrections_ = 0, gated_ = 0, too_old_ = 0, initialised_ = 0;
   double pose_nees_ = 0.0, filter_nees_ = 0.0, f2t_ = 0.0, f2r_ = 0.0;
   void Bound(FrameRecord* f);
-  bool exact_motion_ = false;
   vision::Matrix6d J_ = vision::Matrix6d::Zero();  // unit-noise posterior information
   Pose X_prev_;                                    // the previous frame's true pose
   double centre_sq_ = 0.0, crb_t_ = 0.0, crb_r_ = 0.0, pcrb_t_ = 0.0, pcrb_r_ = 0.0;

@@ -100,8 +100,7 @@ void VisionLoop::Reset(std::uint64_t seed, const std::string& run_name, bool kee
   rng_.seed(SubSeed(seed, 2));
   have_prior_ = false;
   run_name_ = run_name;
-  frames_.Reset(keep_frame_rows, filter_.has_value(),
-                options_.ekf.process_noise_v == 0.0 && options_.ekf.process_noise_w == 0.0);
+  frames_.Reset(keep_frame_rows, filter_.has_value());
   if (filter_) filter_->Reset();
   trail_.clear();
   motion_.clear();
