@@ -125,7 +125,10 @@ std::string RunRenderedPoseStudy(const vision::PoseStudyOptions& o, const std::s
       row.pred_centre_sigma_px = centre_n > 0 ? std::sqrt(pred_ss / centre_n) : 0.0;
       acc.Finish(pts, o.camera, pc.X_CT, sig[is] > 0.0 ? centre_sigma : 0.0, &row);
       // The noise-free row's RMS is the bias: no ratio to a covariance.
-      if (sig[is] == 0.0) row.pred_ratio_rot = row.pred_ratio_trans = 0.0;
+      if (sig[is] == 0.0) {
+        row.pred_ratio_rot = row.pred_ratio_trans = 0.0;
+        row.pred_ratio_sd_rot = row.pred_ratio_sd_trans = 0.0;
+      }
       rows.push_back(row);
     }
   }

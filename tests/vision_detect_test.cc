@@ -1,6 +1,7 @@
 // Detection + pipeline on rendered images (EGL renderer) and on images drawn here.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
@@ -434,6 +435,45 @@ TEST_F(Rendered, PoseCovarianceMatchesTheSpreadAcrossTheSmoothingSwitch) {
     EXPECT_EQ(row.flips, 0) << "sigma " << sigma;
     EXPECT_NEAR(row.pred_ratio_rot, 1.0, 0.15) << "sigma " << sigma;
     EXPECT_NEAR(row.pred_ratio_trans, 1.0, 0.15) << "sigma " << sigma;
+  }
+  renderer_->SetFormation(renderer::ImageFormation{});
+}
+
+// The same at `tilted`, where each centre's noise is anisotropic (1.4× the variance along the
+// imaged ellipse's major axis) and the estimator whitens by each centre's 2 × 2 covariance:
+// predicted σ over the spread about the mean (below the switch the clipped noise also biases
+// the depth, by about 0.002 mm per gray level, half the spread: that is no spread).
+TEST_F(Rendered, AnisotropicCentreCovarianceMatchesTheSpreadWhenTilted) {
+  NEED_RENDERER();
+  const PlanarTarget t = Load("paper-dots");
+  VisionPipeline vp(t);
+  const Pose X = NamedStudyPose("tilted").X_CT;
+  for (double sigma : {2.0, 8.0, 32.0}) {
+    PoseStudyAccumulator acc;
+    PoseStudyRow row;
+    for (int k = 0; k < 300; ++k) {
+      renderer::ImageFormation f;
+      f.noise_sigma = sigma;
+      f.seed = 9000 + k;
+      renderer_->SetFormation(f);
+      renderer_->Render(X, cam_, &img_);
+      const VisionResult r = vp.Estimate(img_, cam_);
+      ASSERT_EQ(r.status, Status::kOk) << "sigma " << sigma << " frame " << k << ": " << r.message;
+      if (k == 0) {  // the largest ratio of the two axes' variances
+        double most = 0.0;
+        for (const Correspondence& c : r.correspondences) {
+          const Eigen::Vector2d lam = c.cov_px.selfadjointView<Eigen::Lower>().eigenvalues();
+          ASSERT_GT(lam(0), 0.0);
+          most = std::max(most, lam(1) / lam(0));
+        }
+        EXPECT_GT(most, 1.3) << "sigma " << sigma;
+      }
+      acc.AddPose(PoseError(r.X_CT, X), r.covariance, 5.0, &row);
+    }
+    acc.Finish(t.Points(), cam_, X, 0.0, &row);
+    EXPECT_EQ(row.flips, 0) << "sigma " << sigma;
+    EXPECT_NEAR(row.pred_ratio_sd_rot, 1.0, 0.15) << "sigma " << sigma;
+    EXPECT_NEAR(row.pred_ratio_sd_trans, 1.0, 0.15) << "sigma " << sigma;
   }
   renderer_->SetFormation(renderer::ImageFormation{});
 }

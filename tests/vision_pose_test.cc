@@ -107,8 +107,8 @@ TEST(PoseStudyTest, RowsWithoutValuesPrintStatusNotNan) {
   nocrb.crb_rot_deg = 0.0;
   nocrb.ratio_rot = std::numeric_limits<double>::infinity();
   const std::string csv = PoseStudyCsv({none, nocrb});
-  EXPECT_NE(csv.find("p,1,ours,,,0,0,,,0,0.000,20,no_pose,0,,,,,0\n"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("p,1,ours,1,0,,,,,0,0.000,0,no_crb,0,,,,,0\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("p,1,ours,,,0,0,,,0,0.000,20,no_pose,0,,,,,0,,\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("p,1,ours,1,0,,,,,0,0.000,0,no_crb,0,,,,,0,,\n"), std::string::npos) << csv;
   const std::string md = PoseStudyMarkdown({none, nocrb});
   for (const std::string& out : {csv, md}) {
     EXPECT_EQ(out.find("nan"), std::string::npos) << out;

@@ -135,7 +135,7 @@ struct Rim {
 // indicator of their linear range (l*).
 struct WindowSums {
   double sw = 0, sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
-  double ln = 0, lx = 0, lxx = 0, ly = 0, lyy = 0;
+  double ln = 0, lx = 0, lxx = 0, ly = 0, lyy = 0, lxy = 0;
 };
 
 // A disc or marker where the prior puts it: centre and radius, px.
@@ -237,9 +237,9 @@ struct TargetDetector::Impl {
                     BinaryBlob* bin) const;
   bool GrayPass(const std::uint8_t* g, int w, int h, int thr, const GrayWindow& win,
                 Eigen::Vector2d* c, Blob* b, double* moved) const;
-  double CentreSigma(const std::uint8_t* g, int w, const GrayWindow& win, const Eigen::Vector2d& c,
-                     int y_lo, int y_hi, const Rim& rim, const WindowSums& s, double mx,
-                     double my) const;
+  Eigen::Matrix2d CentreCovariance(const std::uint8_t* g, int w, const GrayWindow& win,
+                                   const Eigen::Vector2d& c, int y_lo, int y_hi, const Rim& rim,
+                                   const WindowSums& s, double mx, double my) const;
   bool PlausibleShape(const BinaryBlob& bin, const Blob& b) const;
   void TrackBlobs(const std::uint8_t* g, int w, int h, const PinholeCamera& cam, const Pose& prior);
   std::vector<PredictedDisc> PredictDiscs(const PinholeCamera& cam, const Pose& prior,
@@ -561,14 +561,14 @@ double UnclippedLevel(double m, double s) {
   return mu;
 }
 
-// Σ (x − c)² Var(w) over the window at c (mean of the two axes), per the model above; s the
+// Σ (x − c)(x − c)ᵀ Var(w) over the window at c (px², a 2 × 2), per the model above; s the
 // noise σ, [ink, paper] the weight's linear range.
-double WindowWeightVariance(const std::uint8_t* g, int w, const GrayWindow& win,
-                            const Eigen::Vector2d& c, int y_lo, int y_hi, double ink, double paper,
-                            double s) {
+Eigen::Matrix2d WindowWeightVariance(const std::uint8_t* g, int w, const GrayWindow& win,
+                                     const Eigen::Vector2d& c, int y_lo, int y_hi, double ink,
+                                     double paper, double s) {
   constexpr int kBins = 32;       // signed distance to the binary ellipse, 0.25 px bins
   constexpr double kReach = 4.0;  // px; beyond ±kReach, the first and last bin
-  std::array<double, kBins> cnt{}, sum{}, dd{};
+  std::array<double, kBins> cnt{}, sum{}, dxx{}, dxy{}, dyy{};
   for (int y = y_lo; y <= y_hi; ++y) {
     const std::uint8_t* row = g + y * w;
     const double dy = y - c.y();
@@ -582,16 +582,22 @@ double WindowWeightVariance(const std::uint8_t* g, int w, const GrayWindow& win,
       const int k = std::clamp(static_cast<int>(std::floor((dist + kReach) * 4.0)), 0, kBins - 1);
       cnt[k] += 1.0;
       sum[k] += row[x];
-      dd[k] += 0.5 * d.squaredNorm();
+      dxx[k] += d.x() * d.x();
+      dxy[k] += d.x() * d.y();
+      dyy[k] += d.y() * d.y();
     }
   }
-  double total = 0.0;
+  Eigen::Matrix2d total = Eigen::Matrix2d::Zero();
   for (int k = 0; k < kBins; ++k) {
     if (cnt[k] == 0.0) continue;
     const double mu = UnclippedLevel(sum[k] / cnt[k], s);
     const Clamped cl = ClampedNormal(mu, s, ink, paper);
-    total += dd[k] * (cl.var + cl.inside / 12.0);
+    const double v = cl.var + cl.inside / 12.0;
+    total(0, 0) += dxx[k] * v;
+    total(0, 1) += dxy[k] * v;
+    total(1, 1) += dyy[k] * v;
   }
+  total(1, 0) = total(0, 1);
   return total;
 }
 
@@ -671,6 +677,7 @@ WindowSums SumWindow(const std::uint8_t* g, int w, const Eigen::Matrix2d& Mw,
     s.lxx += qxx;
     s.ly += qn * dy;
     s.lyy += qn * dy * dy;
+    s.lxy += qx * dy;
   }
   return s;
 }
@@ -763,30 +770,38 @@ bool TargetDetector::Impl::GrayPass(const std::uint8_t* g, int w, int h, int thr
       s.syy / s.sw - my * my;
   b->ink = rim.ink;
   b->paper = rim.paper;
-  b->sigma_px = CentreSigma(g, w, win, *c, y_lo, y_hi, rim, s, mx, my);
+  b->cov_px = CentreCovariance(g, w, win, *c, y_lo, y_hi, rim, s, mx, my);
+  b->sigma_px = std::sqrt(0.5 * b->cov_px.trace());
   return true;
 }
 
-// The centre's σ (px, per axis). As rendered (below the smoothing switch): the clipped-noise
+// The centre's covariance (px², 2 × 2: the centre noise is anisotropic, larger along the
+// imaged ellipse's major axis). As rendered (below the smoothing switch): the clipped-noise
 // model of WindowWeightVariance with the rim's σ before the clip. Smoothed: the frame's
 // noise (the rim's, × noise_scale) through the linear part of the weights,
-// σ_x² = σ_g² Σ_lin (x − c)² / (contrast · Σw)². Either way with sigma_floor_px added in
-// quadrature (the rendering's own error).
-double TargetDetector::Impl::CentreSigma(const std::uint8_t* g, int w, const GrayWindow& win,
-                                         const Eigen::Vector2d& c, int y_lo, int y_hi,
-                                         const Rim& rim, const WindowSums& s, double mx,
-                                         double my) const {
+// Σ = σ_g² Σ_lin (x − c)(x − c)ᵀ / (contrast · Σw)². Either way with sigma_floor_px² I added
+// (the rendering's own error).
+Eigen::Matrix2d TargetDetector::Impl::CentreCovariance(const std::uint8_t* g, int w,
+                                                       const GrayWindow& win,
+                                                       const Eigen::Vector2d& c, int y_lo, int y_hi,
+                                                       const Rim& rim, const WindowSums& s,
+                                                       double mx, double my) const {
   const double contrast = rim.paper - rim.ink,
                floor2 = options.sigma_floor_px * options.sigma_floor_px;
+  const Eigen::Matrix2d floor = floor2 * Eigen::Matrix2d::Identity();
   if (noise_scale == 1.0) {
-    if (!(rim.sigma > 1e-3)) return options.sigma_floor_px;
-    const double v = WindowWeightVariance(g, w, win, c, y_lo, y_hi, rim.ink, rim.paper, rim.sigma);
-    return std::sqrt(v / (contrast * contrast * s.sw * s.sw) + floor2);
+    if (!(rim.sigma > 1e-3)) return floor;
+    const Eigen::Matrix2d v =
+        WindowWeightVariance(g, w, win, c, y_lo, y_hi, rim.ink, rim.paper, rim.sigma);
+    return v / (contrast * contrast * s.sw * s.sw) + floor;
   }
-  const double ex = std::max(0.0, s.lxx - 2.0 * mx * s.lx + mx * mx * s.ln);
-  const double ey = std::max(0.0, s.lyy - 2.0 * my * s.ly + my * my * s.ln);
+  // About the centre (mx, my) from the sums about the pixel (cx, cy).
+  Eigen::Matrix2d e;
+  e(0, 0) = std::max(0.0, s.lxx - 2.0 * mx * s.lx + mx * mx * s.ln);
+  e(1, 1) = std::max(0.0, s.lyy - 2.0 * my * s.ly + my * my * s.ln);
+  e(0, 1) = e(1, 0) = s.lxy - mx * s.ly - my * s.lx + mx * my * s.ln;
   const double sc = rim.noise * noise_scale / (contrast * s.sw);
-  return std::sqrt(sc * sc * 0.5 * (ex + ey) + floor2);
+  return sc * sc * e + floor;
 }
 
 // Shape: the filled pixels against the ellipse of their own second moments (binary, so
@@ -1253,6 +1268,7 @@ void TargetDetector::Impl::AssignFromHypothesis(const std::vector<Blob>& bl, con
     c.p_T = target.features[i].p_TF_T;
     c.uv = bl[h.f[i]].centre;
     c.sigma_px = bl[h.f[i]].sigma_px;
+    c.cov_px = bl[h.f[i]].cov_px;
     c.moments = bl[h.f[i]].cov;
     c.feature_index = static_cast<int>(i);
     d->features.push_back(c);
@@ -1264,6 +1280,7 @@ void TargetDetector::Impl::AssignFromHypothesis(const std::vector<Blob>& bl, con
     c.p_T = target.markers[i].p_TF_T;
     c.uv = bl[h.mk[i]].centre;
     c.sigma_px = bl[h.mk[i]].sigma_px;
+    c.cov_px = bl[h.mk[i]].cov_px;
     if (target.markers[i].radius_m > 0.0) c.moments = bl[h.mk[i]].cov;
     c.feature_index = -1 - static_cast<int>(i);
     d->markers.push_back(c);
@@ -1275,6 +1292,22 @@ void TargetDetector::Impl::AssignFromHypothesis(const std::vector<Blob>& bl, con
 
 // The corners' first guesses: the prior's projections, else OpenCV's chessboard search put
 // in the target's order by convention; empty if there are none.
+namespace {
+
+// cv::findChessboardCorners on the frame smoothed by a Gaussian of 1 px (the corners it
+// gives are only seeds: cornerSubPix refines them on the frame itself). On the frame as it
+// is, gray noise of one or two levels already breaks the binarised squares of a tilted board
+// into pieces (paper-dots' `tilted` pose: 38 of 50 frames not found at σ = 1); smoothed,
+// none is lost up to σ = 32.
+bool FindBoard(const cv::Mat& mat, const cv::Size& size, std::vector<cv::Point2f>* pts) {
+  cv::Mat smooth;
+  cv::GaussianBlur(mat, smooth, cv::Size(0, 0), 1.0);
+  return cv::findChessboardCorners(smooth, size, *pts,
+                                   cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+}
+
+}  // namespace
+
 std::vector<cv::Point2f> TargetDetector::Impl::CornerSeeds(const cv::Mat& mat,
                                                            const PinholeCamera& cam,
                                                            const Pose* prior, Detection* d) const {
@@ -1293,9 +1326,7 @@ std::vector<cv::Point2f> TargetDetector::Impl::CornerSeeds(const cv::Mat& mat,
     }
   } else if (target.grid_rows > 0 && target.grid_cols > 0 &&
              static_cast<std::size_t>(target.grid_rows * target.grid_cols) == nf) {
-    const bool found =
-        cv::findChessboardCorners(mat, cv::Size(target.grid_cols, target.grid_rows), pts,
-                                  cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    const bool found = FindBoard(mat, cv::Size(target.grid_cols, target.grid_rows), &pts);
     if (!found || pts.size() != nf) pts.clear();
     if (!pts.empty() && !OrderByColour(mat, &pts)) {
       // OpenCV's order is row-major from one end; the board is 180° symmetric: choose the
@@ -1378,9 +1409,7 @@ bool TargetDetector::Impl::FindNearPrediction(const cv::Mat& mat,
   const std::size_t nf = target.features.size();
   if (rows <= 0 || cols <= 0 || static_cast<std::size_t>(rows * cols) != nf) return false;
   std::vector<cv::Point2f> found;
-  if (!cv::findChessboardCorners(mat, cv::Size(cols, rows), found,
-                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE) ||
-      found.size() != nf) {
+  if (!FindBoard(mat, cv::Size(cols, rows), &found) || found.size() != nf) {
     return false;
   }
   double best = std::numeric_limits<double>::infinity();

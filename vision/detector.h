@@ -7,11 +7,12 @@
 // gray-level-weighted centroid w = clamp((paper − I)/(paper − ink), 0, 1), i.e. the area
 // centroid of the anti-aliased ellipse. Blobs that touch the window or image border, are
 // not elliptical (shape test on the second moments) or are too small/large are rejected.
-// The per-centre σ is propagated from the gray noise through the weights: as rendered, each
-// window pixel's weight variance from a normal clipped at 0/255 and clamped to [ink, paper]
-// (+ 1/12 rounding) at its noise-free level (the blob's radial profile), with the noise σ
-// before the clip from the rim's upper tail; on a smoothed frame, the frame's noise through
-// the weights' linear part. sigma_floor_px is added in quadrature (the render's own error).
+// The per-centre covariance (2 × 2, Correspondence::cov_px) is propagated from the gray noise
+// through the weights: as rendered, each window pixel's weight variance from a normal clipped
+// at 0/255 and clamped to [ink, paper] (+ 1/12 rounding) at its noise-free level (the blob's
+// radial profile), with the noise σ before the clip from the rim's upper tail; on a smoothed
+// frame, the frame's noise through the weights' linear part. sigma_floor_px² I is added (the
+// render's own error).
 // The measured centre is the ellipse centre, not the projected disc centre: the pipeline
 // (pipeline.h) corrects it at the current pose estimate (ImagedDiscCentreOffset).
 //
@@ -83,9 +84,10 @@ struct DetectorOptions {
 struct Blob {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // gray-weighted centroid, pixels
   double area_px = 0.0;
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();  // second central moments
-  double ink = 0.0, paper = 0.0;                  // gray levels
-  double sigma_px = 0.0;                          // centre uncertainty
+  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();     // second central moments
+  double ink = 0.0, paper = 0.0;                     // gray levels
+  double sigma_px = 0.0;                             // centre σ, √(mean of cov_px's diagonal)
+  Eigen::Matrix2d cov_px = Eigen::Matrix2d::Zero();  // centre covariance, px²
 };
 
 struct Detection {

@@ -141,12 +141,23 @@ double ShapeSigma(double sigma_px, double radius_px) {
   return std::max(kShapeSigmaFloor, 5.0 * sigma_px / std::max(radius_px, 1.0));
 }
 
-// Whitened pinhole reprojection residual of one point, analytic tangent Jacobian.
+// The whitening of a pixel residual with covariance Σ: W = L⁻¹ (Σ = L Lᵀ), so that
+// |W r|² = rᵀ Σ⁻¹ r. Zero where Σ is not positive definite.
+Eigen::Matrix2d Whitening(const Eigen::Matrix2d& cov) {
+  const Eigen::LLT<Eigen::Matrix2d> llt(cov);
+  if (llt.info() != Eigen::Success) return Eigen::Matrix2d::Zero();
+  return llt.matrixL().solve(Eigen::Matrix2d::Identity());
+}
+
+// Whitened pinhole reprojection residual of one point, analytic tangent Jacobian. With a full
+// pixel covariance (full) the rows are whitened by W, else by the scalar inv_sigma.
 class PointCost final : public ceres::SizedCostFunction<2, 7> {
  public:
   Eigen::Vector3d p_T = Eigen::Vector3d::Zero();
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();
   double inv_sigma = 1.0;
+  bool full = false;
+  Eigen::Matrix2d W = Eigen::Matrix2d::Identity();
   double fx = 1, fy = 1, cx = 0, cy = 0;
 
   bool Evaluate(double const* const* parameters, double* residuals,
@@ -158,13 +169,24 @@ class PointCost final : public ceres::SizedCostFunction<2, 7> {
     const Eigen::Vector3d pc = a + p;
     if (!(pc.z() > kMinDepth)) return false;
     const double iz = 1.0 / pc.z();
-    residuals[0] = (fx * pc.x() * iz + cx - uv.x()) * inv_sigma;
-    residuals[1] = (fy * pc.y() * iz + cy - uv.y()) * inv_sigma;
+    if (full) {
+      const Eigen::Vector2d r =
+          W * Eigen::Vector2d(fx * pc.x() * iz + cx - uv.x(), fy * pc.y() * iz + cy - uv.y());
+      residuals[0] = r.x();
+      residuals[1] = r.y();
+    } else {
+      residuals[0] = (fx * pc.x() * iz + cx - uv.x()) * inv_sigma;
+      residuals[1] = (fy * pc.y() * iz + cy - uv.y()) * inv_sigma;
+    }
     if (jacobians != nullptr && jacobians[0] != nullptr) {
       Eigen::Map<Eigen::Matrix<double, 2, 7, Eigen::RowMajor>> J(jacobians[0]);
       Eigen::Matrix<double, 2, 3> d;
       d << fx * iz, 0.0, -fx * pc.x() * iz * iz, 0.0, fy * iz, -fy * pc.y() * iz * iz;
-      d *= inv_sigma;
+      if (full) {
+        d = (W * d).eval();
+      } else {
+        d *= inv_sigma;
+      }
       J.leftCols<3>() = d;
       J.block<2, 3>(0, 3) = -d * Skew(a);
       J.col(6).setZero();
@@ -213,6 +235,10 @@ bool AllFinite(const std::vector<Correspondence>& corr) {
   for (const auto& c : corr) {
     if (!c.p_T.allFinite() || !c.uv.allFinite() || !std::isfinite(c.sigma_px) ||
         !(c.sigma_px > 0.0)) {
+      return false;
+    }
+    if (HasPixelCovariance(c) && (!c.cov_px.allFinite() || c.cov_px(0, 1) != c.cov_px(1, 0) ||
+                                  Whitening(c.cov_px).isZero(0.0))) {
       return false;
     }
   }
@@ -593,7 +619,8 @@ double PoseEstimator::Impl::Chi2(const std::vector<Correspondence>& corr, const 
                                               costs[i]->fy * pc.y() / pc.z() + costs[i]->cy) -
                               ideal[i];
     ss += r.squaredNorm();
-    chi2 += r.squaredNorm() / (corr[i].sigma_px * corr[i].sigma_px);
+    chi2 += HasPixelCovariance(corr[i]) ? (costs[i]->W * r).squaredNorm()
+                                        : r.squaredNorm() / (corr[i].sigma_px * corr[i].sigma_px);
   }
   if (sum_sq_px != nullptr) *sum_sq_px = ss;
   if (nshape > 0) {
@@ -620,7 +647,11 @@ Matrix6d PoseEstimator::Impl::Information(const std::vector<Correspondence>& cor
     Eigen::Matrix<double, 2, 3> d;
     d << camera.fx * iz, 0.0, -camera.fx * pc.x() * iz * iz, 0.0, camera.fy * iz,
         -camera.fy * pc.y() * iz * iz;
-    d /= c.sigma_px;
+    if (HasPixelCovariance(c)) {
+      d = (Whitening(c.cov_px) * d).eval();
+    } else {
+      d /= c.sigma_px;
+    }
     J.leftCols<3>() = d;
     J.rightCols<3>() = -d * Skew(a);
     info.noalias() += J.transpose() * J;
@@ -750,7 +781,7 @@ bool PoseEstimator::Impl::CheckInputs(const std::vector<Correspondence>& corr,
     return false;
   }
   if (!AllFinite(corr)) {
-    out->message = "non-finite coordinates or non-positive sigma";
+    out->message = "non-finite coordinates, non-positive sigma or covariance";
     return false;
   }
   flat.resize(n);
@@ -793,6 +824,8 @@ void PoseEstimator::Impl::SetUpPointCosts(const std::vector<Correspondence>& cor
     c.p_T = corr[i].p_T;
     c.uv = ideal[i];
     c.inv_sigma = 1.0 / corr[i].sigma_px;
+    c.full = HasPixelCovariance(corr[i]);
+    c.W = c.full ? Whitening(corr[i].cov_px) : Eigen::Matrix2d::Identity();
     c.fx = camera.fx;
     c.fy = camera.fy;
     c.cx = camera.cx;
@@ -997,7 +1030,8 @@ void SetReprojection(const std::vector<Correspondence>& corr, const PinholeCamer
                                                        : camera.ToPixel(ProjectNormalized(pc))) -
                                c.uv;
     ss += r2.squaredNorm();
-    out->chi2 += r2.squaredNorm() / (c.sigma_px * c.sigma_px);
+    out->chi2 += HasPixelCovariance(c) ? (Whitening(c.cov_px) * r2).squaredNorm()
+                                       : r2.squaredNorm() / (c.sigma_px * c.sigma_px);
   }
   out->rms_reprojection_px = std::sqrt(ss / static_cast<double>(corr.size()));
 }

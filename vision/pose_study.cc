@@ -128,6 +128,11 @@ void PoseStudyAccumulator::Finish(const std::vector<Eigen::Vector3d>& pts,
     row->pred_trans_mm = pred_trans_ / npred_ * 1e3;
     if (row->rms_rot_deg > 0.0) row->pred_ratio_rot = row->pred_rot_deg / row->rms_rot_deg;
     if (row->rms_trans_mm > 0.0) row->pred_ratio_trans = row->pred_trans_mm / row->rms_trans_mm;
+    const Matrix6d spread = emp - mean * mean.transpose();
+    const double sd_rot = std::sqrt(std::max(0.0, spread.bottomRightCorner<3, 3>().trace()));
+    const double sd_trans = std::sqrt(std::max(0.0, spread.topLeftCorner<3, 3>().trace()));
+    if (sd_rot > 0.0) row->pred_ratio_sd_rot = row->pred_rot_deg * kDeg / sd_rot;
+    if (sd_trans > 0.0) row->pred_ratio_sd_trans = row->pred_trans_mm * 1e-3 / sd_trans;
   }
   if (!times_.empty()) {
     std::nth_element(times_.begin(), times_.begin() + times_.size() / 2, times_.end());
@@ -197,7 +202,8 @@ std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
   std::string s =
       "pose,sigma_px,estimator,rms_rot_deg,rms_trans_mm,crb_rot_deg,crb_trans_mm,ratio_rot,"
       "ratio_trans,flips,median_us,failures,status,centre_sigma_px,pred_rot_deg,pred_trans_mm,"
-      "pred_ratio_rot,pred_ratio_trans,pred_centre_sigma_px\n";
+      "pred_ratio_rot,pred_ratio_trans,pred_centre_sigma_px,pred_ratio_sd_rot,pred_ratio_sd_"
+      "trans\n";
   for (const auto& r : rows) {
     const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
     const bool has_pred = r.pred_rot_deg > 0.0;
@@ -212,7 +218,9 @@ std::string PoseStudyCsv(const std::vector<PoseStudyRow>& rows) {
          Cell(has_pred, "%.17g", r.pred_trans_mm, "") + "," +
          Cell(r.pred_ratio_rot > 0.0, "%.17g", r.pred_ratio_rot, "") + "," +
          Cell(r.pred_ratio_trans > 0.0, "%.17g", r.pred_ratio_trans, "") + "," +
-         Fmt("%.17g", r.pred_centre_sigma_px) + "\n";
+         Fmt("%.17g", r.pred_centre_sigma_px) + "," +
+         Cell(r.pred_ratio_sd_rot > 0.0, "%.17g", r.pred_ratio_sd_rot, "") + "," +
+         Cell(r.pred_ratio_sd_trans > 0.0, "%.17g", r.pred_ratio_sd_trans, "") + "\n";
   }
   return s;
 }
@@ -221,8 +229,9 @@ std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
   std::string s =
       "| pose | σ px | estimator | RMS rot ° | RMS trans mm | CRB rot ° | CRB trans mm | "
       "ratio rot | ratio trans | flips | pred σ rot ° | pred σ trans mm | pred/RMS rot | "
-      "pred/RMS trans | median µs | centre σ px | pred centre σ px |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+      "pred/RMS trans | median µs | centre σ px | pred centre σ px | pred/SD rot | pred/SD trans "
+      "|\n"
+      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
     const bool has_pred = r.pred_rot_deg > 0.0;
     const bool pose = r.status != "no_pose", crb = r.status != "no_crb";
@@ -238,7 +247,9 @@ std::string PoseStudyMarkdown(const std::vector<PoseStudyRow>& rows) {
          Cell(r.pred_ratio_rot > 0.0, "%.2f", r.pred_ratio_rot, "–") + " | " +
          Cell(r.pred_ratio_trans > 0.0, "%.2f", r.pred_ratio_trans, "–") + " | " +
          Fmt("%.1f", r.median_us) + " | " + Fmt("%.4f", r.centre_sigma_px) + " | " +
-         Fmt("%.4f", r.pred_centre_sigma_px) + " |\n";
+         Fmt("%.4f", r.pred_centre_sigma_px) + " | " +
+         Cell(r.pred_ratio_sd_rot > 0.0, "%.2f", r.pred_ratio_sd_rot, "–") + " | " +
+         Cell(r.pred_ratio_sd_trans > 0.0, "%.2f", r.pred_ratio_sd_trans, "–") + " |\n";
   }
   return s;
 }

@@ -71,6 +71,9 @@ struct PoseStudyRow {
   double pred_rot_deg = 0.0, pred_trans_mm = 0.0;
   // pred_* / rms_* (0 where either is missing): 1 for an honest covariance.
   double pred_ratio_rot = 0.0, pred_ratio_trans = 0.0;
+  // pred_* over the spread about the mean error (the RMS less the mean: a bias that grows with
+  // the noise, such as the clip's, is not spread); 0 where either is missing.
+  double pred_ratio_sd_rot = 0.0, pred_ratio_sd_trans = 0.0;
   // Empirical covariance of δ over the trials with a pose (about the true pose) and mean
   // predicted covariance, for consistency checks.
   Eigen::Matrix<double, 6, 6> empirical_cov = Eigen::Matrix<double, 6, 6>::Zero();
