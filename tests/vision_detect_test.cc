@@ -408,6 +408,36 @@ TEST(Detector, OffsetMatchesFiniteDifferenceOfEllipse) {
   EXPECT_NEAR(o2 / o1, 4.0, 0.1);  // grows with the radius squared
 }
 
+// Pose-study row of `frames` seeded renders at X and noise σ through vp (every frame must
+// give a pose).
+PoseStudyRow SpreadRow(renderer::Renderer* rend, const PinholeCamera& cam, const PlanarTarget& t,
+                       VisionPipeline* vp, const Pose& X, double sigma, int seed0, int frames,
+                       double* most_anisotropic = nullptr) {
+  PoseStudyAccumulator acc;
+  PoseStudyRow row;
+  Image8 img;
+  for (int k = 0; k < frames; ++k) {
+    renderer::ImageFormation f;
+    f.noise_sigma = sigma;
+    f.seed = seed0 + k;
+    rend->SetFormation(f);
+    rend->Render(X, cam, &img);
+    const VisionResult r = vp->Estimate(img, cam);
+    EXPECT_EQ(r.status, Status::kOk) << "sigma " << sigma << " frame " << k << ": " << r.message;
+    if (r.status != Status::kOk) continue;
+    for (const Correspondence& c : r.correspondences) {  // the largest ratio of the two axes
+      if (most_anisotropic == nullptr || !HasPixelCovariance(c)) continue;
+      const Eigen::Vector2d lam = c.cov_px.selfadjointView<Eigen::Lower>().eigenvalues();
+      EXPECT_GT(lam(0), 0.0);
+      *most_anisotropic = std::max(*most_anisotropic, lam(1) / lam(0));
+    }
+    acc.AddPose(PoseError(r.X_CT, X), r.covariance, 5.0, &row);
+  }
+  acc.Finish(t.Points(), cam, X, 0.0, &row);
+  rend->SetFormation(renderer::ImageFormation{});
+  return row;
+}
+
 // The single-frame covariance against the empirical spread (issue 22): paper-dots at the
 // desired pose, 300 seeded frames per σ, two σ below the smoothing switch (the clipped-noise
 // model) and two above (the smoothed frame): predicted σ / RMS within ±15 % in rotation and
@@ -419,24 +449,11 @@ TEST_F(Rendered, PoseCovarianceMatchesTheSpreadAcrossTheSmoothingSwitch) {
   VisionPipeline vp(t);
   const Pose X = NamedStudyPose("desired").X_CT;
   for (double sigma : {2.0, 8.0, 32.0, 96.0}) {
-    PoseStudyAccumulator acc;
-    PoseStudyRow row;
-    for (int k = 0; k < 300; ++k) {
-      renderer::ImageFormation f;
-      f.noise_sigma = sigma;
-      f.seed = 7000 + k;
-      renderer_->SetFormation(f);
-      renderer_->Render(X, cam_, &img_);
-      const VisionResult r = vp.Estimate(img_, cam_);
-      ASSERT_EQ(r.status, Status::kOk) << "sigma " << sigma << " frame " << k << ": " << r.message;
-      acc.AddPose(PoseError(r.X_CT, X), r.covariance, 5.0, &row);
-    }
-    acc.Finish(t.Points(), cam_, X, 0.0, &row);
+    const PoseStudyRow row = SpreadRow(renderer_, cam_, t, &vp, X, sigma, 7000, 300);
     EXPECT_EQ(row.flips, 0) << "sigma " << sigma;
     EXPECT_NEAR(row.pred_ratio_rot, 1.0, 0.15) << "sigma " << sigma;
     EXPECT_NEAR(row.pred_ratio_trans, 1.0, 0.15) << "sigma " << sigma;
   }
-  renderer_->SetFormation(renderer::ImageFormation{});
 }
 
 // The same at `tilted`, where each centre's noise is anisotropic (1.4× the variance along the
@@ -449,33 +466,33 @@ TEST_F(Rendered, AnisotropicCentreCovarianceMatchesTheSpreadWhenTilted) {
   VisionPipeline vp(t);
   const Pose X = NamedStudyPose("tilted").X_CT;
   for (double sigma : {2.0, 8.0, 32.0}) {
-    PoseStudyAccumulator acc;
-    PoseStudyRow row;
-    for (int k = 0; k < 300; ++k) {
-      renderer::ImageFormation f;
-      f.noise_sigma = sigma;
-      f.seed = 9000 + k;
-      renderer_->SetFormation(f);
-      renderer_->Render(X, cam_, &img_);
-      const VisionResult r = vp.Estimate(img_, cam_);
-      ASSERT_EQ(r.status, Status::kOk) << "sigma " << sigma << " frame " << k << ": " << r.message;
-      if (k == 0) {  // the largest ratio of the two axes' variances
-        double most = 0.0;
-        for (const Correspondence& c : r.correspondences) {
-          const Eigen::Vector2d lam = c.cov_px.selfadjointView<Eigen::Lower>().eigenvalues();
-          ASSERT_GT(lam(0), 0.0);
-          most = std::max(most, lam(1) / lam(0));
-        }
-        EXPECT_GT(most, 1.3) << "sigma " << sigma;
-      }
-      acc.AddPose(PoseError(r.X_CT, X), r.covariance, 5.0, &row);
-    }
-    acc.Finish(t.Points(), cam_, X, 0.0, &row);
+    double most = 0.0;
+    const PoseStudyRow row = SpreadRow(renderer_, cam_, t, &vp, X, sigma, 9000, 300, &most);
+    EXPECT_GT(most, 1.3) << "sigma " << sigma;
     EXPECT_EQ(row.flips, 0) << "sigma " << sigma;
     EXPECT_NEAR(row.pred_ratio_sd_rot, 1.0, 0.15) << "sigma " << sigma;
     EXPECT_NEAR(row.pred_ratio_sd_trans, 1.0, 0.15) << "sigma " << sigma;
   }
-  renderer_->SetFormation(renderer::ImageFormation{});
+}
+
+// The checkerboard's corners: cornerSubPix's covariance to first order in the gray noise
+// (detector.cc CornerCovariance). Predicted σ over the spread, at `desired` (σ 8, 32) and at
+// `tilted` (σ 2, 32; its noise-free render is already 0.026 px off, the same every frame, so
+// the RMS is no spread there), within ±20 %: at `desired` the translation is over-predicted,
+// 1.07–1.19 over seeds (docs/studies.md). The old fixed 0.05 px gave 1.5 and 0.35 at desired,
+// 5.4 and 0.33 at tilted.
+TEST_F(Rendered, CornerCovarianceMatchesTheSpread) {
+  NEED_RENDERER();
+  const PlanarTarget t = Load("checkerboard");
+  VisionPipeline vp(t);
+  for (const auto& [pose, sigma] : {std::pair{"desired", 8.0}, std::pair{"desired", 32.0},
+                                    std::pair{"tilted", 2.0}, std::pair{"tilted", 32.0}}) {
+    const Pose X = NamedStudyPose(pose).X_CT;
+    const PoseStudyRow row = SpreadRow(renderer_, cam_, t, &vp, X, sigma, 11000, 200);
+    EXPECT_EQ(row.flips, 0) << pose << " sigma " << sigma;
+    EXPECT_NEAR(row.pred_ratio_sd_rot, 1.0, 0.2) << pose << " sigma " << sigma;
+    EXPECT_NEAR(row.pred_ratio_sd_trans, 1.0, 0.2) << pose << " sigma " << sigma;
+  }
 }
 
 }  // namespace

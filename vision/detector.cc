@@ -1354,6 +1354,168 @@ double MeanGrayAround(const cv::Mat& mat, const cv::Point2f& q, int h) {
   return sum / ((2 * h + 1) * (2 * h + 1));
 }
 
+// The 3 × 3 mean of the source around (x, y) (in the image: callers check).
+double Mean3(const cv::Mat& mat, int x, int y) {
+  double sum = 0.0;
+  for (int j = y - 1; j <= y + 1; ++j) {
+    const std::uint8_t* row = mat.ptr<std::uint8_t>(j);
+    sum += row[x - 1] + row[x] + row[x + 1];
+  }
+  return sum / 9.0;
+}
+
+// Whether a pixel of the 7 × 7 around (x, y), in the image, is below 128 (a dark square within
+// 3 px: the edge's ramp, which is no noise).
+bool NearDark(const cv::Mat& mat, int x, int y) {
+  for (int j = std::max(0, y - 3); j <= std::min(mat.rows - 1, y + 3); ++j) {
+    const std::uint8_t* row = mat.ptr<std::uint8_t>(j);
+    for (int i = std::max(0, x - 3); i <= std::min(mat.cols - 1, x + 3); ++i) {
+      if (row[i] < 128) return true;
+    }
+  }
+  return false;
+}
+
+// Whether no pixel of the 3 × 3 around (x, y) is at 0 or 255 (the clip).
+bool Unclipped3(const cv::Mat& mat, int x, int y) {
+  for (int j = y - 1; j <= y + 1; ++j) {
+    const std::uint8_t* row = mat.ptr<std::uint8_t>(j);
+    for (int i = x - 1; i <= x + 1; ++i) {
+      if (row[i] == 0 || row[i] == 255) return false;
+    }
+  }
+  return true;
+}
+
+// cornerSubPix's patch (side 2 win + 3) at q: its first source pixel (ix, iy) and the
+// bilinear fractions (a, b), as cv::getRectSubPix samples it; false near the border.
+struct CornerPatch {
+  int win = 0, side = 0, ix = 0, iy = 0;
+  double a = 0.0, b = 0.0;
+};
+bool PatchAt(const cv::Mat& mat, const cv::Point2f& q, int win, CornerPatch* p) {
+  p->win = win;
+  p->side = 2 * win + 3;
+  const double x0 = q.x - 0.5 * (p->side - 1), y0 = q.y - 0.5 * (p->side - 1);
+  p->ix = static_cast<int>(std::floor(x0));
+  p->iy = static_cast<int>(std::floor(y0));
+  p->a = x0 - p->ix;
+  p->b = y0 - p->iy;
+  return p->ix >= 1 && p->iy >= 1 && p->ix + p->side + 1 < mat.cols &&
+         p->iy + p->side + 1 < mat.rows;
+}
+
+// The gray noise σ before the clip near the corners, from the bright plateau pixels of their
+// patches (3 × 3 mean >= 192, no dark pixel within 3 px): where most of them are clear of the clip
+// (a tilted board's white is sampled below 255, and not flat), the σ of each pixel's difference to
+// its 3 × 3 mean (× 9/8, less the rounding), so a slope is no noise; else CensoredSigma over their
+// histogram, as the discs' rim. 0 where too few.
+double CornerNoiseSigma(const cv::Mat& mat, const std::vector<cv::Point2f>& pts, int win) {
+  std::array<int, 256> hist{};
+  int n = 0, n_free = 0;
+  double sum2 = 0.0;
+  for (const cv::Point2f& q : pts) {
+    CornerPatch p;
+    if (!PatchAt(mat, q, win, &p)) continue;
+    for (int y = p.iy; y <= p.iy + p.side; ++y) {
+      for (int x = p.ix; x <= p.ix + p.side; ++x) {
+        const double m3 = Mean3(mat, x, y);
+        if (m3 < 192.0 || NearDark(mat, x, y)) continue;
+        const int v = mat.ptr<std::uint8_t>(y)[x];
+        ++hist[v];
+        ++n;
+        if (Unclipped3(mat, x, y)) {
+          sum2 += (v - m3) * (v - m3);
+          ++n_free;
+        }
+      }
+    }
+  }
+  if (n_free >= 32 && n_free * 2 >= n) {
+    return std::sqrt(std::max(0.0, sum2 / n_free * 9.0 / 8.0 - 1.0 / 12.0));
+  }
+  if (n < 32) return 0.0;
+  return CensoredSigma(hist, n, std::sqrt(sum2 / std::max(n_free, 1) * 9.0 / 8.0));
+}
+
+// Σ_k Var(n_k) S_k S_kᵀ over the source pixels k of patch p, S_k = Σ_m ∂F/∂J_m ∂J_m/∂I_k
+// (D the ∂F/∂J of the patch pixels, through the bilinear sampling), Var(n_k) the clipped
+// normal's (+ 1/12 rounding) at the pixel's noise-free level.
+Eigen::Matrix2d SourceNoise(const cv::Mat& mat, const CornerPatch& p,
+                            const std::vector<Eigen::Vector2d>& D, double s) {
+  const int n = p.side;
+  const int ns = n + 1;
+  std::vector<Eigen::Vector2d> S(ns * ns, Eigen::Vector2d::Zero());
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector2d& d = D[i * n + j];
+      S[i * ns + j] += (1 - p.a) * (1 - p.b) * d;
+      S[i * ns + j + 1] += p.a * (1 - p.b) * d;
+      S[(i + 1) * ns + j] += (1 - p.a) * p.b * d;
+      S[(i + 1) * ns + j + 1] += p.a * p.b * d;
+    }
+  }
+  Eigen::Matrix2d B = Eigen::Matrix2d::Zero();
+  for (int i = 0; i < ns; ++i) {
+    for (int j = 0; j < ns; ++j) {
+      const Eigen::Vector2d& d = S[i * ns + j];
+      if (d.squaredNorm() == 0.0) continue;
+      const double mu = UnclippedLevel(Mean3(mat, p.ix + j, p.iy + i), s);
+      const Clamped cl = ClampedNormal(mu, s, 0.0, 255.0);
+      B += (cl.var + cl.inside / 12.0) * d * d.transpose();
+    }
+  }
+  return B;
+}
+
+// The covariance (px²) of cornerSubPix's corner q, to first order in the gray noise. At
+// convergence F = Σ m g gᵀ r = 0 over the window (m OpenCV's Gaussian mask, g the central
+// difference of the patch sampled bilinearly at q, r the pixel's offset from q), so
+// δq = A⁻¹ Σ_k (∂F/∂I_k) n_k with A = Σ m g gᵀ: the standard σ² A⁻¹ in the sandwich form,
+// with the central differences' correlations and the interpolation followed exactly. Each
+// source pixel's noise variance is the clipped normal's (+ 1/12 rounding) at its noise-free
+// level (its 3 × 3 mean inverted through the clip), s the σ before the clip. Zero if A is
+// singular or q is near the border.
+Eigen::Matrix2d CornerCovariance(const cv::Mat& mat, const cv::Point2f& q, int win, double s) {
+  CornerPatch p;
+  if (!PatchAt(mat, q, win, &p) || !(s > 0.0)) return Eigen::Matrix2d::Zero();
+  const int n = p.side;
+  std::vector<double> J(n * n);
+  for (int i = 0; i < n; ++i) {
+    const std::uint8_t* r0 = mat.ptr<std::uint8_t>(p.iy + i);
+    const std::uint8_t* r1 = mat.ptr<std::uint8_t>(p.iy + i + 1);
+    for (int j = 0; j < n; ++j) {
+      const int x = p.ix + j;
+      J[i * n + j] = (1 - p.a) * (1 - p.b) * r0[x] + p.a * (1 - p.b) * r0[x + 1] +
+                     (1 - p.a) * p.b * r1[x] + p.a * p.b * r1[x + 1];
+    }
+  }
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  std::vector<Eigen::Vector2d> D(n * n, Eigen::Vector2d::Zero());  // ∂F/∂J per patch pixel
+  for (int i = 0; i <= 2 * win; ++i) {
+    const double yy = static_cast<double>(i - win) / win;
+    for (int j = 0; j <= 2 * win; ++j) {
+      const double xx = static_cast<double>(j - win) / win;
+      const double m = std::exp(-yy * yy) * std::exp(-xx * xx);
+      const int c = (i + 1) * n + j + 1;
+      const Eigen::Vector2d g(J[c + 1] - J[c - 1], J[c + n] - J[c - n]);
+      const Eigen::Vector2d r(j - win, i - win);
+      A += m * g * g.transpose();
+      const double gr = g.dot(r);
+      const Eigen::Vector2d dx = m * (Eigen::Vector2d(gr, 0.0) + g * r.x());
+      const Eigen::Vector2d dy = m * (Eigen::Vector2d(0.0, gr) + g * r.y());
+      D[c + 1] += dx;
+      D[c - 1] -= dx;
+      D[c + n] += dy;
+      D[c - n] -= dy;
+    }
+  }
+  if (!(A.determinant() > 1e-12 * A.trace() * A.trace())) return Eigen::Matrix2d::Zero();
+  const Eigen::Matrix2d Ai = A.inverse();
+  const Eigen::Matrix2d cov = Ai * SourceNoise(mat, p, D, s) * Ai.transpose();
+  return 0.5 * (cov + cov.transpose());
+}
+
 }  // namespace
 
 // A board whose half-turn changes the colours (odd × even squares, first_square known):
@@ -1453,6 +1615,9 @@ void TargetDetector::Impl::RefineCorners(const cv::Mat& mat, const std::vector<c
   cv::cornerSubPix(mat, in, cv::Size(options.corner_window_px, options.corner_window_px),
                    cv::Size(-1, -1),
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
+  const double s = CornerNoiseSigma(mat, in, options.corner_window_px);
+  const Eigen::Matrix2d floor =
+      options.sigma_floor_px * options.sigma_floor_px * Eigen::Matrix2d::Identity();
   for (std::size_t k = 0; k < in.size(); ++k) {
     const double moved = std::hypot(in[k].x - before[k].x, in[k].y - before[k].y);
     if (moved > options.corner_window_px) {
@@ -1462,7 +1627,13 @@ void TargetDetector::Impl::RefineCorners(const cv::Mat& mat, const std::vector<c
     Correspondence c;
     c.p_T = target.features[idx[k]].p_TF_T;
     c.uv = Eigen::Vector2d(in[k].x, in[k].y);
-    c.sigma_px = std::max(options.sigma_floor_px, 0.05);
+    const Eigen::Matrix2d cov = CornerCovariance(mat, in[k], options.corner_window_px, s);
+    if (cov.trace() > 0.0 && cov.determinant() > 0.0) {
+      c.cov_px = cov + floor;
+      c.sigma_px = std::sqrt(0.5 * c.cov_px.trace());
+    } else {
+      c.sigma_px = std::max(options.sigma_floor_px, 0.05);  // no model: the old fixed σ
+    }
     c.feature_index = idx[k];
     d->features.push_back(c);
   }
