@@ -197,7 +197,7 @@ void VisionLoop::Accept(const vision::VisionResult& vr, FrameRecord* f, control:
 }
 
 // The frame's centres against their true projections, and their unit-noise information about
-// X_C*C's body error at the true pose: H_ε = H_δ (−A⁻¹) (pose_filter.h CsCCovarianceFromEstimate).
+// X_C*C's body error at the true pose: H_ε = H_δ (−A⁻¹) (pose_filter.h CsCErrorJacobian).
 void VisionLoop::AddBoundInputs(const vision::VisionResult& vr, FrameRecord* f) const {
   const Pose X_CT = f->X_CsC_true.inverse() * X_CsT_;
   std::vector<Eigen::Vector3d> p_T;
@@ -210,8 +210,8 @@ void VisionLoop::AddBoundInputs(const vision::VisionResult& vr, FrameRecord* f) 
   f->centres = static_cast<int>(p_T.size());
   if (p_T.empty()) return;
   const Eigen::MatrixXd H = vision::ProjectionJacobian(p_T, camera_, X_CT);
-  vision::Matrix6d A_inv = vision::Matrix6d::Identity();
-  A_inv.topRightCorner<3, 3>() = -Skew(X_CT.translation());
+  const vision::Matrix6d A_inv =
+      2.0 * vision::Matrix6d::Identity() - vision::CsCErrorJacobian(X_CT);
   f->information = A_inv.transpose() * (H.transpose() * H) * A_inv;
 }
 

@@ -119,13 +119,19 @@ TEST(PoseFilter, DelayedMeasurementEqualsAnOnTimeOne) {
   EXPECT_LT((on_time.P() - late.P()).norm() / on_time.P().norm(), 1e-8);
 }
 
+// A filter initialised with X = I at t = 0.04 s (covariance FrameCovariance()).
+PoseFilter Started(const PoseFilterOptions& o) {
+  PoseFilter f(o);
+  f.Predict(0.04, Pose());
+  f.Correct(0.04, Pose(), FrameCovariance());
+  return f;
+}
+
 TEST(PoseFilter, GatesAnOutlierAndRefusesWhatIsTooOld) {
   PoseFilterOptions o;
   o.history_s = 0.1;
-  PoseFilter f(o);
+  PoseFilter f = Started(o);
   const Matrix6d R = FrameCovariance();
-  f.Predict(0.04, Pose());
-  f.Correct(0.04, Pose(), R);
   const Pose before = f.X();
   f.Predict(0.08, Pose());
   Vector6d far = Vector6d::Zero();
@@ -145,10 +151,8 @@ TEST(PoseFilter, GatesAnOutlierAndRefusesWhatIsTooOld) {
 TEST(PoseFilter, OutliersInARowReinitialiseIt) {
   PoseFilterOptions o;
   o.reinit_after_gated = 3;
-  PoseFilter f(o);
+  PoseFilter f = Started(o);
   const Matrix6d R = FrameCovariance();
-  f.Predict(0.04, Pose());
-  f.Correct(0.04, Pose(), R);
   Vector6d far = Vector6d::Zero();
   far[2] = 0.1;  // 100 σ in z
   const Pose Y = Exp6(far);

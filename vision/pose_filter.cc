@@ -23,9 +23,14 @@ Matrix6d Adjoint(const Pose& X) {
   return A;
 }
 
-Matrix6d CsCCovarianceFromEstimate(const Pose& X_CT, const Matrix6d& cov_delta) {
+Matrix6d CsCErrorJacobian(const Pose& X_CT) {
   Matrix6d A = Matrix6d::Identity();
   A.topRightCorner<3, 3>() = Skew(X_CT.translation());
+  return A;
+}
+
+Matrix6d CsCCovarianceFromEstimate(const Pose& X_CT, const Matrix6d& cov_delta) {
+  const Matrix6d A = CsCErrorJacobian(X_CT);
   const Matrix6d R = A * cov_delta * A.transpose();
   return 0.5 * (R + R.transpose());
 }

@@ -166,8 +166,10 @@ class PoseFilter {
 
 // Ad(X), the adjoint on twists (v, ω): X · Exp(ξ) = Exp(Ad(X) ξ) · X.
 Matrix6d Adjoint(const Pose& X);
-// The body-frame covariance of X_C*C = X_C*T · X_CT⁻¹ from the covariance of the estimate
-// X_CT's δ = (δp, δθ) (pose_estimator.h): Aᵀ-sandwich with A = [[I, [p_CT]×], [0, I]].
+// The estimate X_CT's error δ = (δp, δθ) (pose_estimator.h) as the body-frame error of
+// X_C*C = X_C*T · X_CT⁻¹: ε = −A δ, A = [[I, [p_CT]×], [0, I]] (returned: A; A⁻¹ = 2I − A).
+Matrix6d CsCErrorJacobian(const Pose& X_CT);
+// The body-frame covariance of X_C*C from the covariance of δ: A Σ Aᵀ.
 Matrix6d CsCCovarianceFromEstimate(const Pose& X_CT, const Matrix6d& cov_delta);
 // The covariance of X in the (δt, δθ) of its translation and left rotation in the parent
 // frame (t = t̂ + δt, R = exp([δθ]×) R̂, the pose columns' order), from a body-frame one:
