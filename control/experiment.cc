@@ -44,6 +44,8 @@ std::string ExperimentOptions::Validate() const {
     os << "converge_threshold must be 0 (2 e_final) or positive, got " << converge_threshold;
   } else if (modes.empty()) {
     os << "at least one mode is needed";
+  } else if (!visibility.Validate().empty()) {
+    os << visibility.Validate();
   }
   return os.str();
 }
@@ -227,6 +229,8 @@ class ModeRunner {
     so.keep_centres = false;  // measured online: memory independent of the run's length
     so.pulse_phase_seed = o_.pulse_phase_seed;
     so.goal_twins = o_.GoalTwins();
+    so.visibility = o_.visibility;
+    so.camera = o_.camera;
     // (Not when T̄ = Ts: half the frame rate is then the Nyquist frequency, nothing above.)
     if (o_.measure_camera_band && o_.time.tbar > o_.time.ts) {
       so.camera_band_hz = 0.5 / o_.time.tbar;

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "control/ripple.h"
 #include "control/schedule.h"
 #include "control/servo.h"
+#include "control/visibility.h"
 #include "core/pose.h"
 #include "core/settings.h"
 
@@ -56,6 +58,11 @@ struct ExperimentOptions {
   std::vector<Modulation> modes = {Modulation::kGain, Modulation::kPwm, Modulation::kPfm};
   // Duty cycles fixed by hand instead of tuned (0: tuned); multiples of Ts/T̄ in (0, 1].
   double duty_v = 0.0, duty_w = 0.0;
+  // Keeping the features in view (control/visibility.h; the control.visibility* keys), and
+  // the camera whose image bounds them (not a key: sim resolves visibility.camera or the
+  // vision section's). With a camera every run makes RunResult's visibility measures.
+  VisibilityOptions visibility;
+  std::optional<PinholeCamera> camera;
 
   std::string Validate() const;
 
@@ -114,6 +121,7 @@ struct ExperimentOptions {
                  .Expect("0 (pulses locked to the frames) or a whole seed up to 2^32 - 1")
                  .Doc("0: pulses locked to the frames (the paper); N: a random phase from seed N"));
     a->Visit(Setting("lost_policy", &lost).Doc("what the controller does on a lost frame"));
+    visibility.Serialize(a);
   }
   template <class Archive>
   void SerializeRun(Archive* a) {

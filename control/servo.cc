@@ -11,6 +11,7 @@
 #include "control/band_rms.h"
 #include "control/pbvs.h"
 #include "control/plant.h"
+#include "control/visibility.h"
 #include "core/error.h"
 
 namespace pulsevs::control {
@@ -30,6 +31,13 @@ std::string ServoOptions::Validate() const {
     os << "converge_threshold must be finite and positive, got " << converge_threshold;
   } else if (!(std::isfinite(diverge_translation_m) && diverge_translation_m > 0.0)) {
     os << "diverge_translation_m must be finite and positive, got " << diverge_translation_m;
+  } else if (!visibility.Validate().empty()) {
+    os << visibility.Validate();
+  } else if (visibility.strategy != Visibility::kNone && !camera) {
+    os << "visibility strategy " << NameOf(visibility.strategy)
+       << " needs the camera whose image bounds the features";
+  } else if (camera && !camera->Validate().empty()) {
+    os << "visibility camera: " << camera->Validate();
   } else if (camera_band_hz != 0.0 && !HighPassRms::Options{camera_band_hz}.Validate().empty()) {
     os << "camera_band_hz must be 0 (off) or finite and positive, got " << camera_band_hz;
   } else {
@@ -203,7 +211,7 @@ class ServoLoop {
   // plans: one, or one per pulse shift (ServoOptions::pulse_phase_seed).
   ServoLoop(const std::vector<PeriodPlan>& plans, const std::vector<Eigen::Vector3d>& points_Cs,
             const ServoOptions& o, PoseSource* source, Plant* plant, TickObserver* observer,
-            CentreSink* centres)
+            CentreSink* centres, const ChannelSchedule& sv, const ChannelSchedule& sw)
       : plans_(plans),
         plan_(&plans.front()),
         phase_rng_(o.pulse_phase_seed),
@@ -213,7 +221,12 @@ class ServoLoop {
         plant_(plant),
         observer_(observer),
         centres_(centres),
-        class_exp_(plans.front().classes.size()) {
+        class_exp_(plans.front().classes.size()),
+        mean_gain_v_(sv.MeanGain()),
+        mean_gain_w_(sw.MeanGain()) {
+    if (o.visibility.strategy != Visibility::kNone) {
+      guard_.emplace(o.visibility, *o.camera, points_Cs, std::max(mean_gain_v_, mean_gain_w_));
+    }
     if (o.camera_band_hz > 0.0) {
       band_.emplace(o.camera_band_hz, o.camera_band_skip_ticks * o.time.ts, 1e-9 * o.time.ts);
     }
@@ -315,6 +328,15 @@ class ServoLoop {
   Pose estimate_;        // what cmd_ was computed from
   bool has_estimate_ = false;
   std::vector<Pose> class_exp_;  // commanded exponential of each piece class (odometry)
+  // Keeping the features in view (control/visibility.h): the guard, the channels' mean gains
+  // it works with, and whether the command in force is a constrained one.
+  std::optional<VisibilityGuard> guard_;
+  double mean_gain_v_, mean_gain_w_;
+  bool constrained_ = false;
+  // The visibility and path measures (RunResult), at the tick ends.
+  Pose X_last_tick_;
+  void MeasurePath();
+  void MeasureBorder();
 
   // Per-tick accumulation for the observer.
   TickRecord rec_;
@@ -422,6 +444,13 @@ void ServoLoop::UpdateCommand(bool tick_instant) {
     if (tu0.norm() > 0.0 && along != 0.0) r_.first_turn = along < 0.0 ? 1 : -1;
   }
   has_estimate_ = true;
+  if (guard_) {
+    const VisibilityGuard::Outcome g =
+        guard_->Constrain(estimate_, cmd_, mean_gain_v_, mean_gain_w_);
+    cmd_ = g.command;
+    constrained_ = g.active;
+    if (g.infeasible) ++r_.visibility_infeasible;
+  }
 }
 
 // Records the lost-policy stop at t; always returns false (the loop stops).
@@ -590,6 +619,9 @@ bool ServoLoop::EndTick() {
   const bool ok = ErrorsOk(X());
   if (ok && r_.convergence_time_s < 0.0) r_.convergence_time_s = tick_ * ts;
   if (!ok) r_.convergence_time_s = -1.0;  // must stay converged
+  if (constrained_) ++r_.visibility_active_ticks;
+  MeasurePath();
+  if (o_.camera) MeasureBorder();
   const double et = X().translation().norm();
   if (!std::isfinite(et) || !X().rotation().allFinite() || et > o_.diverge_translation_m) {
     r_.status = RunStatus::kDiverged;
@@ -605,9 +637,43 @@ bool ServoLoop::EndTick() {
   return !(tick_ >= o_.max_ticks || (o_.stop_on_converge && ok));
 }
 
+// The path since the last tick end, the rotation excursion and each channel's convergence.
+void ServoLoop::MeasurePath() {
+  const Pose step = X_last_tick_.inverse() * X();
+  r_.path_length_m += (X().translation() - X_last_tick_.translation()).norm();
+  r_.rotation_path_rad += step.ThetaU().norm();
+  X_last_tick_ = X();
+  const ErrorNorms e = ErrorNormsOf(X());
+  r_.rotation_excursion_rad = std::max(r_.rotation_excursion_rad, e.rotation_rad);
+  const double t = tick_ * o_.time.ts, thr = o_.converge_threshold;
+  double& tv = r_.convergence_time_v_s;
+  double& tw = r_.convergence_time_w_s;
+  tv = e.translation_m <= thr ? (tv < 0.0 ? t : tv) : -1.0;
+  tw = e.rotation_rad <= thr ? (tw < 0.0 ? t : tw) : -1.0;
+}
+
+// The least distance of the true features' images to the image border so far (px; a point
+// behind the camera counts as kBehindCameraPx).
+void ServoLoop::MeasureBorder() {
+  constexpr double kBehindCameraPx = -1e6;
+  const Eigen::Matrix3d Rt = X().rotation().transpose();
+  double least =
+      std::isnan(r_.min_border_px) ? std::numeric_limits<double>::infinity() : r_.min_border_px;
+  for (const Eigen::Vector3d& P : points_Cs_) {
+    const Eigen::Vector3d p = Rt * (P - X().translation());
+    const double d =
+        p.z() > 0.0
+            ? BorderDistancePx(*o_.camera, o_.camera->ToPixel({p.x() / p.z(), p.y() / p.z()}))
+            : kBehindCameraPx;
+    least = std::min(least, d);
+  }
+  r_.min_border_px = least;
+}
+
 void ServoLoop::Finish() {
   r_.ticks = tick_;
   r_.X_CsC_final = X();
+  r_.visibility = o_.visibility.strategy;
   if (r_.message.empty()) {
     const int goal = GoalReached(X());
     r_.status = goal >= 0 ? RunStatus::kConverged : RunStatus::kTimeLimit;
@@ -648,6 +714,14 @@ RunResult ServoLoop::Run(const Pose& X_CsC0) {
         "expected motion: commanded");
   }
   X_piece_start_ = X();
+  X_last_tick_ = X();
+  {
+    const ErrorNorms e0 = ErrorNormsOf(X());
+    r_.rotation_excursion_rad = e0.rotation_rad;
+    if (e0.translation_m <= o_.converge_threshold) r_.convergence_time_v_s = 0.0;
+    if (e0.rotation_rad <= o_.converge_threshold) r_.convergence_time_w_s = 0.0;
+  }
+  if (o_.camera) MeasureBorder();
   source_->Moved(0.0, X());
   if (o_.keep_centres) r_.p_ticks.reserve(o_.max_ticks);
   if (ErrorsOk(X())) r_.convergence_time_s = 0.0;
@@ -685,7 +759,8 @@ RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelS
   const int shifts = o.pulse_phase_seed != 0 ? M : 1;
   for (int k = 0; k < shifts; ++k) plans.push_back(MakePlan(sv, sw, o, k));
   FreeFlyingCamera free_flying;
-  ServoLoop loop(plans, points_Cs, o, source, plant ? plant : &free_flying, observer, centres);
+  ServoLoop loop(plans, points_Cs, o, source, plant ? plant : &free_flying, observer, centres, sv,
+                 sw);
   return loop.Run(X_CsC0);
 }
 

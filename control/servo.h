@@ -29,6 +29,8 @@
 // arrives the camera is held still.
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -36,6 +38,8 @@
 #include "control/plant.h"
 #include "control/schedule.h"
 #include "control/time_base.h"
+#include "control/visibility.h"
+#include "core/camera.h"
 #include "core/enum_names.h"
 #include "core/pose.h"
 
@@ -181,6 +185,11 @@ struct ServoOptions {
   // plate symmetry S, core/target.h): ending within converge_threshold of one is converged
   // too, RunResult::twin_reached says which.
   std::vector<Pose> goal_twins;
+  // Keeping the features in view (control/visibility.h): the strategy and the camera whose
+  // image bounds them. With a camera, RunResult's visibility measures are made (any strategy,
+  // kNone included); a strategy other than kNone needs one.
+  VisibilityOptions visibility;
+  std::optional<PinholeCamera> camera;
 
   std::string Validate() const;
 };
@@ -227,6 +236,23 @@ struct RunResult {
   // The goal a converged run reached: 0 the goal X_C*C = I (or not converged), k the twin
   // ServoOptions::goal_twins[k − 1].
   int twin_reached = 0;
+  // The visibility strategy that ran (ServoOptions::visibility.strategy).
+  Visibility visibility = Visibility::kNone;
+  // With ServoOptions::camera: the least distance (px) of any feature's true image to the
+  // image border over the run's tick ends and start (< 0: outside; NaN without a camera).
+  double min_border_px = std::numeric_limits<double>::quiet_NaN();
+  // Ticks whose command the visibility constraint changed (at the refresh in force), and
+  // refreshes at which the barrier found no twist meeting every constraint.
+  int visibility_active_ticks = 0;
+  int visibility_infeasible = 0;
+  // The true camera's path over the run, from the poses at the tick ends: the length of the
+  // optical centre's path in C* (m), the angle turned (Σ of each tick's rotation angle, rad),
+  // and the rotation excursion, the largest rotation error ‖θu(t)‖ reached (rad; PBVS's is
+  // the initial one).
+  double path_length_m = 0.0, rotation_path_rad = 0.0, rotation_excursion_rad = 0.0;
+  // Each channel's convergence time: the first tick from which its true error norm stays ≤
+  // converge_threshold (< 0: never). The gain tuning makes them equal (eq. 13–17).
+  double convergence_time_v_s = -1.0, convergence_time_w_s = -1.0;
   // The plant's summary fields at the end of the run (Plant::SummaryFields).
   std::vector<std::pair<std::string, double>> plant_summary;
 };

@@ -183,6 +183,20 @@ void AddTwinFields(const control::ModeRun& m, nlohmann::ordered_json* j) {
   (*j)["twin_final_rotation_error_rad"] = nearest.rotation_rad;
 }
 
+// The visibility strategy's measures (control/visibility.h; RunResult), when one ran.
+void AddVisibilityFields(const control::RunResult& r, nlohmann::ordered_json* j) {
+  (*j)["visibility"] = NameOf(r.visibility);
+  (*j)["min_border_px"] = r.min_border_px;
+  (*j)["visibility_active_fraction"] =
+      r.ticks > 0 ? static_cast<double>(r.visibility_active_ticks) / r.ticks : 0.0;
+  (*j)["visibility_infeasible"] = r.visibility_infeasible;
+  (*j)["path_length_m"] = r.path_length_m;
+  (*j)["rotation_path_rad"] = r.rotation_path_rad;
+  (*j)["rotation_excursion_rad"] = r.rotation_excursion_rad;
+  if (r.convergence_time_v_s >= 0.0) (*j)["convergence_time_v_s"] = r.convergence_time_v_s;
+  if (r.convergence_time_w_s >= 0.0) (*j)["convergence_time_w_s"] = r.convergence_time_w_s;
+}
+
 }  // namespace
 
 nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
@@ -205,6 +219,7 @@ nlohmann::ordered_json ModeJson(const control::ModeRun& m, bool has_estimates) {
   j["frames_invalid"] = m.result.frames_invalid;
   j["first_turn"] = m.result.first_turn;
   if (!m.goal_twins.empty()) AddTwinFields(m, &j);
+  if (m.result.visibility != control::Visibility::kNone) AddVisibilityFields(m.result, &j);
   if (m.result.camera_band_rms_v >= 0.0) {
     j["camera_band_rms_v"] = m.result.camera_band_rms_v;
     j["camera_band_rms_w"] = m.result.camera_band_rms_w;

@@ -315,6 +315,26 @@ void AddLoopFigures(const VisionLoop& loop, double render0, double vision0, RunO
   }
 }
 
+// The camera whose image bounds the features (control.visibility_camera, else the vision
+// section's, else the default 640x480), when a strategy needs one or images are formed.
+void ResolveVisibilityCamera(const ScenarioFile& sc, control::ExperimentOptions* o) {
+  const std::string& name = o->visibility.camera;
+  if (name.empty() && !sc.vision && o->visibility.strategy == control::Visibility::kNone) return;
+  const std::string which = !name.empty() ? name
+                            : sc.vision   ? sc.vision->camera
+                                          : "default-640x480";
+  const std::string path = ResolveCameraPath(which);
+  if (name.empty()) {
+    o->camera = io::LoadCamera(path);  // the vision section's, named as its own
+    return;
+  }
+  try {
+    o->camera = io::LoadCamera(path);
+  } catch (const InputError& e) {
+    throw InputError(sc.path + ": control.visibility_camera: " + e.what());
+  }
+}
+
 }  // namespace
 
 RunOutcome RunScenario(const RunRequest& req) {
@@ -322,6 +342,7 @@ RunOutcome RunScenario(const RunRequest& req) {
   control::ExperimentOptions& o = sc.options;
   o.measure_camera_band = true;  // summary.json: camera_band_rms_v, camera_band_rms_w
   RequireInitialPose(sc);
+  ResolveVisibilityCamera(sc, &o);
   std::unique_ptr<VisionLoop> owned;
   VisionLoop* loop = sc.vision ? MakeVisionLoop(sc, req.out_dir, &o, req.loops, &owned) : nullptr;
   const std::string problem = o.Validate();
