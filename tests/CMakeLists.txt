@@ -77,6 +77,9 @@ pulsevs_add_test(vision_detect_test vision_detect_test.cc LIBS pulsevs_sim pulse
 # Sweeps: --jobs determinism, resume, shards through GNU parallel + merge, bad studies.
 pulsevs_add_test(sweep_test sweep_test.cc LIBS pulsevs_core)
 add_dependencies(sweep_test pulsevs)
+# The visibility benchmark (issue 23): the pose sets, --jobs determinism, bad studies.
+pulsevs_add_test(visibility_study_test visibility_study_test.cc LIBS pulsevs_studies)
+add_dependencies(visibility_study_test pulsevs)
 pulsevs_add_test(image_formation_test image_formation_test.cc LIBS pulsevs_renderer)
 pulsevs_add_test(sensor_test sensor_test.cc LIBS pulsevs_renderer pulsevs_io)
 add_test(NAME plot_scripts COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh

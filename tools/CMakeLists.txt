@@ -4,7 +4,8 @@
 # arguments, call sim/, print), with OpenCV, Ceres, assimp, EGL and MuJoCo behind it.
 find_package(CLI11 REQUIRED)
 add_library(pulsevs_cli MODULE cli.cc cmd_table.cc cmd_run.cc cmd_bench_loop.cc cmd_render.cc
-            cmd_bench.cc cmd_pose_study.cc cmd_bench_vision.cc cmd_sweep.cc cmd_vary.cc cmd_keys.cc)
+            cmd_bench.cc cmd_pose_study.cc cmd_bench_vision.cc cmd_sweep.cc cmd_vary.cc cmd_keys.cc
+            cmd_visibility.cc)
 target_link_libraries(pulsevs_cli PRIVATE pulsevs_studies CLI11::CLI11 pulsevs_warnings)
 set_target_properties(pulsevs_cli PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 

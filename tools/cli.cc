@@ -37,6 +37,7 @@ int RunCommandLine(int argc, char** argv) {
   RegisterSweepCommand(app);
   RegisterVaryCommand(app);
   RegisterKeysCommand(app);
+  RegisterVisibilityCommand(app);
   // Arguments reach the outputs (paths and names in summary.json): refuse what JSON cannot
   // hold before anything runs.
   for (int i = 1; i < argc; ++i) {

@@ -29,6 +29,9 @@ inline constexpr CommandInfo kCommands[] = {
     {"vary",
      "Run a scenario over variants: any of its keys (robot drives, friction, pose refresh, "
      "...) each over a list of values; one CSV row per variant and mode"},
+    {"visibility",
+     "Benchmark keeping the target in view: paper cases and seeded random initial poses x "
+     "visibility strategies x modes; success, border distance, convergence against the ideal"},
     {"keys",
      "List every scenario and study key: type, default, range, unit and description "
      "(docs/scenario-keys.md)"},
@@ -70,6 +73,7 @@ void RegisterBenchLoopCommand(CLI::App& app);    // `bench loop`
 void RegisterSweepCommand(CLI::App& app);        // `sweep` and `merge`
 void RegisterVaryCommand(CLI::App& app);
 void RegisterKeysCommand(CLI::App& app);
+void RegisterVisibilityCommand(CLI::App& app);
 
 // tools/<script_name> DIR with /usr/bin/python3, without a shell (io::RunProgram); its
 // failure is the command's (std::runtime_error: exit 1, one line).
