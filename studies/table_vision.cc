@@ -9,9 +9,12 @@
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "control/experiment.h"
+#include "control/visibility.h"
+#include "core/enum_names.h"
 #include "core/error.h"
 #include "io/camera_io.h"
 #include "io/file.h"
@@ -91,6 +94,76 @@ double LeavesViewAt(const ScenarioFile& sc, const PinholeCamera& cam,
   return check.left_at;
 }
 
+// Why a case does not start with every feature inside the image (ViewCheck's test: in front
+// of the camera, pixel centre within [0, W − 1] × [0, H − 1]), or "" when it does: how many
+// are out, and the farthest (a feature behind the camera first), by how many pixels.
+std::string StartsOutOfView(const control::PaperCase& c, const control::ExperimentOptions& o,
+                            const PinholeCamera& cam, const std::vector<Eigen::Vector3d>& p_T) {
+  const Pose X_CT = control::PaperInitialPose(c, o.depth_m).inverse() * o.X_CsT();
+  int out = 0, worst = -1, behind = -1;
+  double worst_px = 0.0;
+  Eigen::Vector2d worst_uv = Eigen::Vector2d::Zero();
+  for (std::size_t j = 0; j < p_T.size(); ++j) {
+    const Eigen::Vector3d p = X_CT * p_T[j];
+    if (!(p.z() > 0.0)) {
+      ++out;
+      if (behind < 0) behind = static_cast<int>(j);
+      continue;
+    }
+    const Eigen::Vector2d uv = cam.ToPixel(ProjectNormalized(p));
+    const double d =
+        std::max({-uv.x(), uv.x() - (cam.width - 1.0), -uv.y(), uv.y() - (cam.height - 1.0)});
+    if (d <= 0.0) continue;
+    ++out;
+    if (d > worst_px) {
+      worst_px = d;
+      worst = static_cast<int>(j);
+      worst_uv = uv;
+    }
+  }
+  if (out == 0) return "";
+  char buf[200];  // (no comma: table.csv's note is one field even to a plain split)
+  const int n = std::snprintf(buf, sizeof buf,
+                              "not observable: it starts out of view: %d of %zu features outside "
+                              "the image",
+                              out, p_T.size());
+  if (behind >= 0) {
+    std::snprintf(buf + n, sizeof buf - n, " (feature %d behind the camera)", behind);
+  } else {
+    std::snprintf(buf + n, sizeof buf - n,
+                  " (feature %d is %.0f px outside it at u = %.0f v = %.0f px)", worst, worst_px,
+                  worst_uv.x(), worst_uv.y());
+  }
+  return buf;
+}
+
+// Why a case is not run (table --vision), or "": see SelectVisionCases.
+std::string NotRunReason(const ScenarioFile& sc, const PinholeCamera& cam,
+                         const std::vector<Eigen::Vector3d>& p_T, const control::PaperCase& c) {
+  const double tilt = StartTiltDeg(c, sc.options);
+  char buf[120];
+  if (sc.options.visibility.strategy != control::Visibility::kNone) {
+    std::string why = StartsOutOfView(c, sc.options, cam, p_T);
+    if (tilt > kMaxObservableTiltDeg) {
+      std::snprintf(buf, sizeof buf, "the plate starts %.0f deg off the optical axis", tilt);
+      why += why.empty() ? "not observable: " : "; ";
+      why += buf;
+    }
+    return why;
+  }
+  if (tilt > kMaxObservableTiltDeg) {
+    std::snprintf(buf, sizeof buf, "not observable: the plate starts %.0f deg off the optical axis",
+                  tilt);
+    return buf;
+  }
+  if (const double t_out = LeavesViewAt(sc, cam, p_T, c); t_out >= 0.0) {
+    std::snprintf(buf, sizeof buf,
+                  "not observable: its features leave this camera's image at t = %.2f s", t_out);
+    return buf;
+  }
+  return "";
+}
+
 struct Stat {
   std::vector<double> v;
   void Add(const std::string& x) {
@@ -118,7 +191,7 @@ constexpr const char* kColumns[] = {"epsilon_table",           "delta_table",
 struct Cell {
   std::map<std::string, Stat> stats;  // by column of results.csv
   long frames = 0, invalid = 0;
-  int runs = 0;
+  int runs = 0, converged = 0;
 };
 
 // results.csv of the sweep, by case and mode.
@@ -142,6 +215,8 @@ std::map<std::string, Cell> ReadRuns(const std::string& path) {
     for (const char* k : kColumns) c.stats[k].Add(f[col(k)]);
     c.frames += std::atol(f[col("frames")].c_str());
     c.invalid += std::atol(f[col("frames_invalid")].c_str());
+    c.stats["convergence_time_s"].Add(f[col("convergence_time_s")]);
+    c.converged += f[col("status")] == "converged";
     ++c.runs;
   }
   return cells;
@@ -151,6 +226,7 @@ std::map<std::string, Cell> ReadRuns(const std::string& path) {
 std::map<std::string, std::pair<std::string, std::string>> IdealValues(const ScenarioFile& sc) {
   ScenarioFile ideal = sc;
   ideal.vision.reset();
+  ideal.options.visibility.strategy = control::Visibility::kNone;  // the unconstrained values
   std::stringstream in(MakePaperTable(ideal, false).csv);
   std::string line;
   std::getline(in, line);  // phi_xf_deg,phi_yf_deg,phi_z_deg,ratio,mode,epsilon,delta,n_ticks
@@ -175,10 +251,26 @@ void Put(std::string* out, std::initializer_list<std::string_view> parts) {
   for (std::string_view p : parts) out->append(p);
 }
 
+// With a visibility strategy: the CSV's visibility, converged, convergence_time_s_mean and
+// the markdown's converged and t conv columns of one row (nothing for a case not run).
+void AppendConstrained(const std::string& strategy, const Cell& cell, bool run, VisionTable* t) {
+  const std::string t_conv =
+      cell.stats.count("convergence_time_s") ? cell.stats.at("convergence_time_s").Mean() : "";
+  Put(&t->csv, {",", strategy, ",", std::to_string(cell.converged), ",", t_conv});
+  std::string converged = "–";
+  if (run) {
+    converged = std::to_string(cell.converged);
+    Put(&converged, {" of ", std::to_string(cell.runs)});
+  }
+  Put(&t->markdown, {" | ", converged, " | ", Short(t_conv)});
+}
+
+// One row of each table; `strategy` "" without a visibility strategy (today's columns).
 void AppendRow(const control::PaperCase& c, const char* mode,
                const std::map<std::string, Cell>& cells,
                const std::map<std::string, std::pair<std::string, std::string>>& ideal,
-               const std::map<std::string, std::string>& note, VisionTable* t) {
+               const std::map<std::string, std::string>& note, const std::string& strategy,
+               VisionTable* t) {
   const std::string ck = CaseKey(c);
   std::string key = ck;
   Put(&key, {",", mode});
@@ -195,7 +287,6 @@ void AppendRow(const control::PaperCase& c, const char* mode,
   }
   Put(&t->csv, {",", std::to_string(cell.frames), ",", std::to_string(cell.invalid), ","});
   if (!why.empty()) Put(&t->csv, {"\"", why, "\""});
-  t->csv += '\n';
   const Stat et = stat("epsilon_table");
   std::string true_eps = "–", frames = "–";
   if (why.empty()) {
@@ -213,8 +304,10 @@ void AppendRow(const control::PaperCase& c, const char* mode,
                      " | ",  Short(id.second),
                      " | ",  Short(stat("delta_table").Mean()),
                      " | ",  frames,
-                     " | ",  why,
-                     " |\n"});
+                     " | ",  why});
+  if (!strategy.empty()) AppendConstrained(strategy, cell, why.empty(), t);
+  t->csv += '\n';
+  t->markdown += " |\n";
 }
 
 std::string StudyYaml(const std::string& base, const std::vector<control::PaperCase>& cases,
@@ -228,6 +321,20 @@ std::string StudyYaml(const std::string& base, const std::vector<control::PaperC
 }
 
 }  // namespace
+
+VisionCaseSelection SelectVisionCases(const ScenarioFile& sc, const PinholeCamera& cam,
+                                      const std::vector<Eigen::Vector3d>& p_T) {
+  VisionCaseSelection s;
+  for (const control::PaperCase& c : control::PaperTableCases()) {
+    if (std::string why = NotRunReason(sc, cam, p_T, c); !why.empty()) {
+      s.note[CaseKey(c)] = std::move(why);
+    } else if (std::none_of(s.run.begin(), s.run.end(),
+                            [&](const auto& r) { return CaseKey(r) == CaseKey(c); })) {
+      s.run.push_back(c);
+    }
+  }
+  return s;
+}
 
 std::string VisionTableOptions::Validate() const {
   if (seeds < 1 || seeds > 1000) return "--seeds: expected 1 to 1000, got " + std::to_string(seeds);
@@ -283,21 +390,47 @@ Study TableStudy(const VisionTableOptions& o, const std::string& text) {
   return s;
 }
 
+// The line above the markdown table that names the visibility strategy ("" with none).
+std::string StrategyLine(const ScenarioFile& sc) {
+  const control::VisibilityOptions& v = sc.options.visibility;
+  if (v.strategy == control::Visibility::kNone) return "";
+  const std::string camera = v.camera.empty() ? sc.vision->camera : v.camera;
+  std::string run_length = "the paper's N ticks (run.max_time_s 0)";
+  if (sc.options.max_time_s > 0) run_length = io::Num(sc.options.max_time_s) + " s";
+  std::string line;
+  Put(&line, {"Visibility constraint: ", NameOf(v.strategy), " (control.visibility), margin ",
+              io::Num(v.margin_px), " px in the image of ", camera,
+              ". Every case whose features all start in the image is run; ε ideal and Δ ideal "
+              "are the unconstrained ideal-pose values; converged: runs within the threshold at "
+              "the end of ",
+              run_length, ", t conv their mean convergence time.\n\n"});
+  return line;
+}
+
 VisionTable MakeTable(const std::map<std::string, Cell>& cells, const ScenarioFile& sc,
                       const std::map<std::string, std::string>& note) {
   const auto ideal = IdealValues(sc);
+  const std::string line = StrategyLine(sc);
+  const std::string strategy = line.empty() ? "" : NameOf(sc.options.visibility.strategy);
   VisionTable t;
   t.csv = "phi_xf_deg,phi_yf_deg,phi_z_deg,mode,seeds,epsilon_ideal,delta_ideal";
   for (const char* k : kColumns) {
     for (const char* s : {"_mean", "_min", "_max"}) t.csv.append(",").append(k).append(s);
   }
-  t.csv += ",frames,frames_invalid,note\n";
-  t.markdown =
+  t.csv += ",frames,frames_invalid,note";
+  if (!strategy.empty()) t.csv += ",visibility,converged,convergence_time_s_mean";
+  t.csv += '\n';
+  t.markdown = line;
+  t.markdown +=
       "| case | mode | ε ideal | ε true (min–max) | ε estimated | ε vs ideal gain | Δ ideal | "
-      "Δ true | invalid frames | note |\n|---|---|---|---|---|---|---|---|---|---|\n";
+      "Δ true | invalid frames | note |";
+  if (!strategy.empty()) t.markdown += " converged | t conv (s) |";
+  t.markdown += "\n|---|---|---|---|---|---|---|---|---|---|";
+  if (!strategy.empty()) t.markdown += "---|---|";
+  t.markdown += '\n';
   for (const control::PaperCase& c : control::PaperTableCases()) {
     for (const char* mode : {"pwm", "pfm"}) {
-      AppendRow(c, mode, cells, ideal, note, &t);
+      AppendRow(c, mode, cells, ideal, note, strategy, &t);
     }
   }
   return t;
@@ -313,28 +446,11 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
   if (!sc.vision) throw InputError(path + ": vision: table --vision needs a vision section");
   const PinholeCamera cam = io::LoadCamera(ResolveCameraPath(sc.vision->camera));
   const std::vector<Eigen::Vector3d> p_T = io::LoadTarget(sc.vision->target).target.Points();
-  std::vector<control::PaperCase> seen;
-  std::map<std::string, std::string> note;  // unobservable cases and why
-  for (const control::PaperCase& c : control::PaperTableCases()) {
-    const double tilt = StartTiltDeg(c, sc.options);
-    char buf[120];
-    if (tilt > kMaxObservableTiltDeg) {
-      std::snprintf(buf, sizeof buf,
-                    "not observable: the plate starts %.0f deg off the optical axis", tilt);
-      note[CaseKey(c)] = buf;
-    } else if (const double t_out = LeavesViewAt(sc, cam, p_T, c); t_out >= 0.0) {
-      std::snprintf(buf, sizeof buf,
-                    "not observable: its features leave this camera's image at t = %.2f s", t_out);
-      note[CaseKey(c)] = buf;
-    } else if (std::none_of(seen.begin(), seen.end(),
-                            [&](const auto& s) { return CaseKey(s) == CaseKey(c); })) {
-      seen.push_back(c);
-    }
-  }
+  const VisionCaseSelection cases = SelectVisionCases(sc, cam, p_T);
   io::CheckOutputDir("table --vision", o.out_dir);
   CheckTableDir(o.out_dir);
   const Study study =
-      TableStudy(o, StudyYaml(fs::absolute(path).lexically_normal().string(), seen, o.seeds));
+      TableStudy(o, StudyYaml(fs::absolute(path).lexically_normal().string(), cases.run, o.seeds));
   SweepOptions so;
   so.out_dir = o.out_dir + "/runs";
   so.jobs = o.jobs;
@@ -344,7 +460,7 @@ VisionTable RunVisionTable(const VisionTableOptions& o) {
   if (const std::string why = io::NotCommittedReason(results); !why.empty()) {
     throw std::runtime_error("table --vision: " + results + ": " + why);
   }
-  const VisionTable t = MakeTable(ReadRuns(results), sc, note);
+  const VisionTable t = MakeTable(ReadRuns(results), sc, cases.note);
   io::OutputSet out("table --vision", o.out_dir);  // table.csv and table.md as one set
   io::WriteFileAtomic(out.Path("table.csv"), t.csv);
   io::WriteFileAtomic(out.Path("table.md"), t.markdown);

@@ -19,6 +19,21 @@ if /usr/bin/python3 "$src/tools/plot_run.py" "$dir/empty" 2> /dev/null; then
   echo "plot_run.py accepted a folder without traces"; exit 1
 fi
 
+# The image paths of run folders, one panel each; a trace without the x<i>, y<i> columns is
+# projected from its pose; a folder without a summary is an input error (exit 2).
+/usr/bin/python3 "$src/tools/plot_image_paths.py" "$dir/run" --out "$dir/paths.png" > /dev/null
+is_png "$dir/paths.png" || { echo "plot_image_paths.py wrote no PNG"; exit 1; }
+mkdir -p "$dir/pose-only"
+cp "$dir/run/summary.json" "$dir/pose-only/"
+cut -d, -f1-17 "$dir/run/trace_pwm.csv" > "$dir/pose-only/trace_pwm.csv"
+/usr/bin/python3 "$src/tools/plot_image_paths.py" "$dir/run" "$dir/pose-only" --label a --label b \
+  --margin-px 30 --out "$dir/paths2.png" > /dev/null
+is_png "$dir/paths2.png" || { echo "plot_image_paths.py wrote no PNG for two folders"; exit 1; }
+if /usr/bin/python3 "$src/tools/plot_image_paths.py" "$dir/empty" --out "$dir/p3.png" 2> /dev/null
+then
+  echo "plot_image_paths.py accepted a folder without a summary"; exit 1
+fi
+
 "$bin" sweep "$src/assets/studies/smoke.yaml" --out "$dir/sweep" > /dev/null
 /usr/bin/python3 "$src/tools/plot_sweep.py" "$dir/sweep" > /dev/null
 found=$(ls "$dir/sweep"/*.png | wc -l)

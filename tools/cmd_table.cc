@@ -1,6 +1,7 @@
 // pulsevs table: the paper's Tables 1–2 (9 cases × {PWM, PFM}, with (60,10) and (10,60)
 // both printed), computed with the ideal pose in the paper scenario, or with --vision
-// through rendered images (studies/table_vision.h).
+// through rendered images (studies/table_vision.h): the cases that stay in view, or, with a
+// control.visibility strategy in the scenario, every case that starts in view.
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -68,10 +69,13 @@ void RegisterTableCommand(CLI::App& app) {
   cmd->add_option("--out", args->out_dir, "Also write DIR/table.csv and DIR/table.md");
   cmd->add_option("--scenario", args->scenario,
                   "Scenario YAML overriding the paper scenario's parameters (with --vision: "
-                  "a scenario with a vision section; default assets/scenarios/paper-vision.yaml)");
+                  "a scenario with a vision section; default assets/scenarios/paper-vision.yaml, "
+                  "the 90 deg camera; assets/scenarios/paper-vision-default.yaml: the default "
+                  "camera with a visibility strategy)");
   cmd->add_flag("--vision", args->vision,
                 "Through rendered images: every observable case as a sweep in DIR/runs (needs "
-                "--out), mean and range over the seeds beside the ideal values");
+                "--out), mean and range over the seeds beside the ideal values; with a "
+                "control.visibility strategy, every case that starts in view, the strategy named");
   cmd->add_option("--seeds", args->seeds, "With --vision: seeds 1..N")->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "With --vision: worker processes")->capture_default_str();
   cmd->callback([args] { RunTable(*args); });
