@@ -44,6 +44,9 @@ std::string ExperimentOptions::Validate() const {
     os << "converge_threshold must be 0 (2 e_final) or positive, got " << converge_threshold;
   } else if (modes.empty()) {
     os << "at least one mode is needed";
+  } else if (!feature_radii_m.empty() && feature_radii_m.size() != PointsT().size()) {
+    os << "feature_radii_m: " << feature_radii_m.size() << " radii for " << PointsT().size()
+       << " points";
   } else if (!visibility.Validate().empty()) {
     os << visibility.Validate();
   }
@@ -231,6 +234,7 @@ class ModeRunner {
     so.goal_twins = o_.GoalTwins();
     so.visibility = o_.visibility;
     so.camera = o_.camera;
+    so.feature_radii_m = o_.feature_radii_m;
     // (Not when T̄ = Ts: half the frame rate is then the Nyquist frequency, nothing above.)
     if (o_.measure_camera_band && o_.time.tbar > o_.time.ts) {
       so.camera_band_hz = 0.5 / o_.time.tbar;

@@ -63,6 +63,9 @@ struct ExperimentOptions {
   // vision section's). With a camera every run makes RunResult's visibility measures.
   VisibilityOptions visibility;
   std::optional<PinholeCamera> camera;
+  // The features' radii (m), one per point of PointsT() (not a key: sim takes the target's
+  // disc radii; empty: points).
+  std::vector<double> feature_radii_m;
 
   std::string Validate() const;
 

@@ -36,6 +36,10 @@ std::string ServoOptions::Validate() const {
   } else if (visibility.strategy != Visibility::kNone && !camera) {
     os << "visibility strategy " << NameOf(visibility.strategy)
        << " needs the camera whose image bounds the features";
+  } else if (!feature_radii_m.empty() &&
+             std::any_of(feature_radii_m.begin(), feature_radii_m.end(),
+                         [](double r) { return !(std::isfinite(r) && r >= 0.0); })) {
+    os << "feature radii must be finite and >= 0";
   } else if (camera && !camera->Validate().empty()) {
     os << "visibility camera: " << camera->Validate();
   } else if (camera_band_hz != 0.0 && !HighPassRms::Options{camera_band_hz}.Validate().empty()) {
@@ -225,7 +229,8 @@ class ServoLoop {
         mean_gain_v_(sv.MeanGain()),
         mean_gain_w_(sw.MeanGain()) {
     if (o.visibility.strategy != Visibility::kNone) {
-      guard_.emplace(o.visibility, *o.camera, points_Cs, std::max(mean_gain_v_, mean_gain_w_));
+      guard_.emplace(o.visibility, *o.camera, points_Cs, o.feature_radii_m,
+                     std::max(mean_gain_v_, mean_gain_w_));
     }
     if (o.camera_band_hz > 0.0) {
       band_.emplace(o.camera_band_hz, o.camera_band_skip_ticks * o.time.ts, 1e-9 * o.time.ts);
@@ -652,20 +657,15 @@ void ServoLoop::MeasurePath() {
   tw = e.rotation_rad <= thr ? (tw < 0.0 ? t : tw) : -1.0;
 }
 
-// The least distance of the true features' images to the image border so far (px; a point
-// behind the camera counts as kBehindCameraPx).
+// The least distance of the true features' outlines to the image border so far (px).
 void ServoLoop::MeasureBorder() {
-  constexpr double kBehindCameraPx = -1e6;
   const Eigen::Matrix3d Rt = X().rotation().transpose();
   double least =
       std::isnan(r_.min_border_px) ? std::numeric_limits<double>::infinity() : r_.min_border_px;
-  for (const Eigen::Vector3d& P : points_Cs_) {
-    const Eigen::Vector3d p = Rt * (P - X().translation());
-    const double d =
-        p.z() > 0.0
-            ? BorderDistancePx(*o_.camera, o_.camera->ToPixel({p.x() / p.z(), p.y() / p.z()}))
-            : kBehindCameraPx;
-    least = std::min(least, d);
+  for (std::size_t j = 0; j < points_Cs_.size(); ++j) {
+    const Eigen::Vector3d p = Rt * (points_Cs_[j] - X().translation());
+    const double r = o_.feature_radii_m.empty() ? 0.0 : o_.feature_radii_m[j];
+    least = std::min(least, FeatureBorderDistancePx(*o_.camera, p, r));
   }
   r_.min_border_px = least;
 }

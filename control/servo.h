@@ -190,6 +190,9 @@ struct ServoOptions {
   // kNone included); a strategy other than kNone needs one.
   VisibilityOptions visibility;
   std::optional<PinholeCamera> camera;
+  // The features' radii (m), one per point of points_Cs (empty: points): the visibility
+  // constraint and measures keep their outlines in the image.
+  std::vector<double> feature_radii_m;
 
   std::string Validate() const;
 };
@@ -238,8 +241,9 @@ struct RunResult {
   int twin_reached = 0;
   // The visibility strategy that ran (ServoOptions::visibility.strategy).
   Visibility visibility = Visibility::kNone;
-  // With ServoOptions::camera: the least distance (px) of any feature's true image to the
-  // image border over the run's tick ends and start (< 0: outside; NaN without a camera).
+  // With ServoOptions::camera: the least distance (px) of any feature's true image (its
+  // outline, FeatureBorderDistancePx) to the image border over the run's start and tick ends
+  // (< 0: outside; NaN without a camera).
   double min_border_px = std::numeric_limits<double>::quiet_NaN();
   // Ticks whose command the visibility constraint changed (at the refresh in force), and
   // refreshes at which the barrier found no twist meeting every constraint.

@@ -40,6 +40,12 @@ double BorderDistancePx(const PinholeCamera& cam, const Eigen::Vector2d& uv) {
       {uv.x() + 0.5, cam.width - 0.5 - uv.x(), uv.y() + 0.5, cam.height - 0.5 - uv.y()});
 }
 
+double FeatureBorderDistancePx(const PinholeCamera& cam, const Eigen::Vector3d& p, double r_m) {
+  if (!(p.z() > 0.0)) return kBehindCameraPx;
+  const double d = BorderDistancePx(cam, cam.ToPixel({p.x() / p.z(), p.y() / p.z()}));
+  return d - r_m * std::max(cam.fx, cam.fy) / p.z();
+}
+
 namespace {
 
 // The equality-constrained projection onto the rows `active` of A z = b (exact), its
@@ -111,25 +117,32 @@ bool ProjectOntoPolyhedron(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
   return MaxViolation(A, b, *z) <= 1e-9 * scale;
 }
 
-// The features seen from one pose: image point, depth and interaction matrix of each.
+// The features seen from one pose: image point, depth, interaction matrix, image radius ρ
+// and its rate row (dρ/dt = rho_rate ξ) of each.
 struct VisibilityGuard::Seen {
   std::vector<Eigen::Vector2d> s;
-  std::vector<double> Z;
+  std::vector<double> Z, rho;
   std::vector<Eigen::Matrix<double, 2, 6>> L;
+  std::vector<Eigen::Matrix<double, 1, 6>> rho_rate;
   double mean_depth = 0.0;
   bool all_in_front = true;
 
-  Seen(const Pose& X_CsC, const std::vector<Eigen::Vector3d>& points_Cs) {
+  Seen(const Pose& X_CsC, const std::vector<Eigen::Vector3d>& points_Cs,
+       const std::vector<double>& radii_m) {
     const Eigen::Matrix3d Rt = X_CsC.rotation().transpose();
-    for (const Eigen::Vector3d& P : points_Cs) {
-      const Eigen::Vector3d p = Rt * (P - X_CsC.translation());
+    for (std::size_t j = 0; j < points_Cs.size(); ++j) {
+      const Eigen::Vector3d p = Rt * (points_Cs[j] - X_CsC.translation());
       if (!(p.z() > 0.0)) all_in_front = false;
-      const double z = p.z(), x = p.x() / z, y = p.y() / z;
+      const double z = p.z(), x = p.x() / z, y = p.y() / z, r = radii_m[j];
       Eigen::Matrix<double, 2, 6> l;
       l << -1.0 / z, 0.0, x / z, x * y, -(1.0 + x * x), y,  //
           0.0, -1.0 / z, y / z, 1.0 + y * y, -x * y, -x;
+      Eigen::Matrix<double, 1, 6> z_rate;  // Ż = −v_z − Z (ω_x y − ω_y x)
+      z_rate << 0.0, 0.0, -1.0, -z * y, z * x, 0.0;
       s.emplace_back(x, y);
       Z.push_back(z);
+      rho.push_back(r / z);
+      rho_rate.push_back(-r / (z * z) * z_rate);
       L.push_back(l);
       mean_depth += z / static_cast<double>(points_Cs.size());
     }
@@ -137,13 +150,17 @@ struct VisibilityGuard::Seen {
 };
 
 VisibilityGuard::VisibilityGuard(const VisibilityOptions& o, const PinholeCamera& camera,
-                                 std::vector<Eigen::Vector3d> points_Cs, double lambda)
+                                 std::vector<Eigen::Vector3d> points_Cs,
+                                 std::vector<double> radii_m, double lambda)
     : o_(o),
       window_(ImageWindow::Of(camera, o.margin_px)),
       zone_(o.zone_px / std::max(camera.fx, camera.fy)),
       points_Cs_(std::move(points_Cs)),
+      radii_m_(std::move(radii_m)),
       lambda_(lambda) {
   PULSEVS_CHECK(!points_Cs_.empty() && lambda > 0.0);
+  if (radii_m_.empty()) radii_m_.assign(points_Cs_.size(), 0.0);
+  PULSEVS_CHECK(radii_m_.size() == points_Cs_.size());
   centroid_goal_.setZero();
   for (const Eigen::Vector3d& P : points_Cs_) {
     s_goal_.emplace_back(P.x() / P.z(), P.y() / P.z());
@@ -216,10 +233,11 @@ double VisibilityGuard::PathClearance(const Pose& X_CsC, double gv, double gw) c
     const double tau = horizon * k / (kLookaheadSamples - 1);
     const Eigen::Matrix3d Rt = RotationFromThetaU(tu0 * std::exp(-gw * tau)).transpose();
     const Eigen::Vector3d t = t0 * std::exp(-gv * tau);
-    for (const Eigen::Vector3d& P : points_Cs_) {
-      const Eigen::Vector3d p = Rt * (P - t);
+    for (std::size_t j = 0; j < points_Cs_.size(); ++j) {
+      const Eigen::Vector3d p = Rt * (points_Cs_[j] - t);
       if (!(p.z() > 0.0)) return -std::numeric_limits<double>::infinity();
-      least = std::min(least, window_.Clearance({p.x() / p.z(), p.y() / p.z()}));
+      least =
+          std::min(least, window_.Clearance({p.x() / p.z(), p.y() / p.z()}) - radii_m_[j] / p.z());
     }
   }
   return least;
@@ -230,7 +248,7 @@ VisibilityGuard::Outcome VisibilityGuard::Switched(const Pose& X_CsC, const Unit
   const double clear = PathClearance(X_CsC, gv, gw);
   guarding_ = guarding_ ? clear < 0.5 * zone_ : clear < 0.0;
   if (!guarding_) return {u, false, false};
-  const Seen seen(X_CsC, points_Cs_);
+  const Seen seen(X_CsC, points_Cs_, radii_m_);
   if (!seen.all_in_front) return {u, false, false};
   Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
   Eigen::Matrix<double, 2, 6> L = Eigen::Matrix<double, 2, 6>::Zero();
@@ -250,14 +268,14 @@ VisibilityGuard::Outcome VisibilityGuard::Switched(const Pose& X_CsC, const Unit
 
 VisibilityGuard::Outcome VisibilityGuard::Hybrid(const Pose& X_CsC, const UnitCommand& u, double gv,
                                                  double gw) {
-  const Seen seen(X_CsC, points_Cs_);
+  const Seen seen(X_CsC, points_Cs_, radii_m_);
   std::vector<std::pair<int, double>> weighted;  // (row 2j + c, h)
   for (std::size_t j = 0; j < seen.s.size(); ++j) {
     for (int c = 0; c < 2; ++c) {
       const double v = seen.s[j](c);
       const double lo = c == 0 ? window_.x_min : window_.y_min;
       const double hi = c == 0 ? window_.x_max : window_.y_max;
-      const double b = std::min(v - lo, hi - v);
+      const double b = std::min(v - lo, hi - v) - seen.rho[j];
       if (b >= zone_ && seen.Z[j] > 0.0) continue;
       const double h = b > 0.0 && seen.Z[j] > 0.0 ? std::min((zone_ - b) / b, kMaxHybridWeight)
                                                   : kMaxHybridWeight;
@@ -286,7 +304,7 @@ VisibilityGuard::Outcome VisibilityGuard::Hybrid(const Pose& X_CsC, const UnitCo
 
 VisibilityGuard::Outcome VisibilityGuard::Barrier(const Pose& X_CsC, const UnitCommand& u,
                                                   double gv, double gw) {
-  const Seen seen(X_CsC, points_Cs_);
+  const Seen seen(X_CsC, points_Cs_, radii_m_);
   const int n = static_cast<int>(seen.s.size());
   // z = D ξ with D = diag(I/Z̄, I): image-plane units for both channels.
   const double zbar = std::max(seen.mean_depth, 1e-9);
@@ -302,8 +320,9 @@ VisibilityGuard::Outcome VisibilityGuard::Barrier(const Pose& X_CsC, const UnitC
                             window_.y_max - y};
     for (int side = 0; side < 4; ++side) {
       const double sign = side % 2 == 0 ? 1.0 : -1.0;
-      A.row(rows) = sign * seen.L[j].row(side / 2).cwiseProduct(d_inv.transpose());
-      b(rows) = -o_.rate * dist[side];
+      const Eigen::Matrix<double, 1, 6> rate = sign * seen.L[j].row(side / 2) - seen.rho_rate[j];
+      A.row(rows) = rate.cwiseProduct(d_inv.transpose());
+      b(rows) = -o_.rate * (dist[side] - seen.rho[j]);
       ++rows;
     }
   }

@@ -9,8 +9,12 @@
 //     L_j = [ −1/Z   0    x/Z   xy      −(1+x²)   y ]
 //           [  0    −1/Z  y/Z   1+y²    −xy      −x ].
 // The window W is the image less a margin (pixels, in the normalized plane through the
-// intrinsics); each feature's signed distances to W's four sides are b = x − x_min, x_max − x,
-// y − y_min, y_max − y (normalized units; < 0 outside).
+// intrinsics). A feature is a point or a disc of radius r_j (m): its image is taken as the
+// circle of radius ρ_j = r_j/Z about s_j (the fronto-parallel size, the semi-major axis of a
+// tilted disc's ellipse), so that the margin is kept by the feature's outline. Its signed
+// distances to W's four sides are b = x − x_min − ρ, x_max − x − ρ, y − y_min − ρ,
+// y_max − y − ρ (normalized units; < 0 outside), and ḃ = ±L_jc ξ + (r_j/Z²) Ż with
+// Ż = [0 0 −1 −Zy Zx 0] ξ.
 //
 // Where the constraint acts: on the *unmodulated* command. The decoupled law gives the unit
 // command u = (v̂, ω̂) (pbvs.h) and the channels' mean gains ḡ = (λ d_v, λ d_ω) (the gain
@@ -84,6 +88,11 @@ struct ImageWindow {
 
 // The least distance (px) of image point uv to the image border (< 0 outside).
 double BorderDistancePx(const PinholeCamera& camera, const Eigen::Vector2d& uv);
+// The least distance (px) to the image border of the outline of a feature of radius r_m
+// (0: a point) at p_C (in C): BorderDistancePx of its image less its image radius r f/Z
+// (f the larger focal length); kBehindCameraPx when Z ≤ 0.
+inline constexpr double kBehindCameraPx = -1e6;
+double FeatureBorderDistancePx(const PinholeCamera& camera, const Eigen::Vector3d& p_C, double r_m);
 
 struct VisibilityOptions {
   Visibility strategy = Visibility::kNone;
@@ -136,9 +145,11 @@ bool ProjectOntoPolyhedron(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
 // The constraint of one run (the switched strategy's mode is its state).
 class VisibilityGuard {
  public:
-  // points_Cs: the feature points in C*; lambda: the image points' gain (hybrid, switched).
+  // points_Cs: the feature points in C*, radii_m their radii (empty: points); lambda: the
+  // image points' gain (hybrid, switched).
   VisibilityGuard(const VisibilityOptions& o, const PinholeCamera& camera,
-                  std::vector<Eigen::Vector3d> points_Cs, double lambda);
+                  std::vector<Eigen::Vector3d> points_Cs, std::vector<double> radii_m,
+                  double lambda);
 
   struct Outcome {
     UnitCommand command;
@@ -163,6 +174,7 @@ class VisibilityGuard {
   ImageWindow window_;
   double zone_;  // zone_px in the normalized plane
   std::vector<Eigen::Vector3d> points_Cs_;
+  std::vector<double> radii_m_;  // one per point
   Eigen::Vector2d centroid_goal_;
   std::vector<Eigen::Vector2d> s_goal_;
   double lambda_;

@@ -220,6 +220,8 @@ VisionLoop* MakeVisionLoop(const ScenarioFile& sc, const std::string& out_dir,
   const std::string camera_path = ResolveCameraPath(vs.camera);
   const PinholeCamera cam = io::LoadCamera(camera_path);
   o->points_T = ta.target.Points();
+  o->feature_radii_m.clear();
+  for (const TargetFeature& f : ta.target.features) o->feature_radii_m.push_back(f.radius_m);
   o->plate_symmetries = ta.target.SymmetryPoses();  // the goal's twins (symmetric targets)
   VisionLoopOptions lo = vs.loop;
   lo.dump_dir = out_dir + "/images";

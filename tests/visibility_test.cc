@@ -147,7 +147,7 @@ UnitCommand Outward() { return {{0.2, 0.0, 0.0}, {0.0, 0.0, 0.1}}; }
 TEST(Barrier, MeetsEveryConstraintAndIsTheNearestTwistThatDoes) {
   const PinholeCamera cam = PinholeCamera::Default640x480();
   VisibilityOptions vo = Options(Visibility::kBarrier);
-  VisibilityGuard guard(vo, cam, SquareCs(), 1.0);
+  VisibilityGuard guard(vo, cam, SquareCs(), {}, 1.0);
   const Pose X = NearLeftBorder();
   const UnitCommand u = Outward();
   const double gv = 0.6, gw = 1.0;
@@ -185,7 +185,7 @@ TEST(Barrier, MeetsEveryConstraintAndIsTheNearestTwistThatDoes) {
 
 TEST(Hybrid, IsTheDecoupledCommandWhileNoFeatureIsInTheZone) {
   VisibilityGuard guard(Options(Visibility::kHybrid), PinholeCamera::Default640x480(), SquareCs(),
-                        1.0);
+                        {}, 1.0);
   const Pose X = Pose::FromTranslationThetaU({0.01, 0.0, 0.03}, {0.02, 0.01, 2.0});
   const UnitCommand u = DecoupledPbvs(X);
   const VisibilityGuard::Outcome out = guard.Constrain(X, u, 0.7, 1.0);
@@ -196,7 +196,7 @@ TEST(Hybrid, IsTheDecoupledCommandWhileNoFeatureIsInTheZone) {
 
 TEST(Hybrid, PullsTheBorderFeaturesInward) {
   VisibilityGuard guard(Options(Visibility::kHybrid), PinholeCamera::Default640x480(), SquareCs(),
-                        1.0);
+                        {}, 1.0);
   const Pose X = NearLeftBorder();
   const UnitCommand u = Outward();
   const VisibilityGuard::Outcome out = guard.Constrain(X, u, 0.6, 1.0);
@@ -216,7 +216,7 @@ TEST(Hybrid, PullsTheBorderFeaturesInward) {
 
 TEST(Switched, CentresTheFeaturesWithTheTiltWhileTranslationKeepsItsCommand) {
   VisibilityGuard guard(Options(Visibility::kSwitched), PinholeCamera::Default640x480(), SquareCs(),
-                        1.0);
+                        {}, 1.0);
   const Pose safe = Pose::FromTranslationThetaU({0.01, 0.0, 0.0}, {0.0, 0.0, 0.5});
   const UnitCommand us = DecoupledPbvs(safe);
   const VisibilityGuard::Outcome kept = guard.Constrain(safe, us, 1.0, 1.0);
