@@ -43,7 +43,7 @@ double BorderDistancePx(const PinholeCamera& cam, const Eigen::Vector2d& uv) {
 double FeatureBorderDistancePx(const PinholeCamera& cam, const Eigen::Vector3d& p, double r_m) {
   if (!(p.z() > 0.0)) return kBehindCameraPx;
   const double d = BorderDistancePx(cam, cam.ToPixel({p.x() / p.z(), p.y() / p.z()}));
-  return d - r_m * std::max(cam.fx, cam.fy) / p.z();
+  return std::max(kBehindCameraPx, d - r_m * std::max(cam.fx, cam.fy) / p.z());
 }
 
 namespace {

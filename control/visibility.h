@@ -90,7 +90,8 @@ struct ImageWindow {
 double BorderDistancePx(const PinholeCamera& camera, const Eigen::Vector2d& uv);
 // The least distance (px) to the image border of the outline of a feature of radius r_m
 // (0: a point) at p_C (in C): BorderDistancePx of its image less its image radius r f/Z
-// (f the larger focal length); kBehindCameraPx when Z ≤ 0.
+// (f the larger focal length); kBehindCameraPx when Z ≤ 0 (and no less than it near the
+// focal plane).
 inline constexpr double kBehindCameraPx = -1e6;
 double FeatureBorderDistancePx(const PinholeCamera& camera, const Eigen::Vector3d& p_C, double r_m);
 

@@ -62,11 +62,11 @@ Pose DrawPose(std::mt19937_64* e, const RandomPoseOptions& o, double depth_m) {
 double StartView::BorderPx(const Pose& X_CsC0) const {
   const Pose X_C0Cs = X_CsC0.inverse();
   double least = std::numeric_limits<double>::infinity();
-  for (const Eigen::Vector3d& P : points_Cs) {
-    const Eigen::Vector3d p = X_C0Cs * P;
+  for (std::size_t j = 0; j < points_Cs.size(); ++j) {
+    const Eigen::Vector3d p = X_C0Cs * points_Cs[j];
     if (!(p.z() > 0.0)) return -std::numeric_limits<double>::infinity();
-    least =
-        std::min(least, control::BorderDistancePx(camera, camera.ToPixel(ProjectNormalized(p))));
+    const double r = radii_m.empty() ? 0.0 : radii_m[j];
+    least = std::min(least, control::FeatureBorderDistancePx(camera, p, r));
   }
   return least;
 }
@@ -98,7 +98,9 @@ StartView StartViewFor(const ScenarioFile& base, const std::string& where) {
   std::vector<Eigen::Vector3d> p_T = base.options.PointsT();
   if (base.vision) {
     try {
-      p_T = io::LoadTarget(base.vision->target).target.Points();
+      const PlanarTarget target = io::LoadTarget(base.vision->target).target;
+      p_T = target.Points();
+      for (const TargetFeature& f : target.features) v.radii_m.push_back(f.radius_m);
     } catch (const InputError& e) {
       throw InputError(where + ": the target '" + base.vision->target + "': " + e.what());
     }

@@ -25,9 +25,10 @@
 // the default camera too, so that every run measures min_border_px.
 //
 // In view at t = 0 (StartView): from X_C*C0, every feature point of the target (the vision
-// section's target's, else the base's square) is in front of the camera (z > 0), its ideal
-// pinhole image K (x/z, y/z) (no lens distortion) is inside the image (BorderDistancePx > 0;
-// at least in_view_px for the random poses), and the plate faces the camera within
+// section's target's, else the base's square) is in front of the camera (z > 0), the outline
+// of its ideal pinhole image (K (x/z, y/z), no lens distortion, with the disc's image radius
+// r f/z) is inside the image (FeatureBorderDistancePx > 0, as the runs' min_border_px; at
+// least in_view_px for the random poses), and the plate faces the camera within
 // kMaxObservableTiltDeg (table --vision's rule: the (60, 60, ·) paper cases start 85° off
 // the optical axis and are left out). `in-view` keeps the paper cases of
 // control::PaperTableCases() that are in view, in table order (a listed case is kept as
@@ -92,8 +93,10 @@ struct RandomPoseOptions {
 struct StartView {
   PinholeCamera camera;
   std::vector<Eigen::Vector3d> points_Cs;  // the target's feature points in C*
-  // The least distance (px) of any feature point's ideal image to the image border from
-  // X_C*C0 (BorderDistancePx); −∞ when one is not in front of the camera.
+  std::vector<double> radii_m;             // their radii (discs; 0 for points and corners)
+  // The least distance (px) of any feature's outline in its ideal image to the image border
+  // from X_C*C0 (control::FeatureBorderDistancePx, as the runs' min_border_px); −∞ when one is
+  // not in front of the camera.
   double BorderPx(const Pose& X_CsC0) const;
   // The angle (deg) between the plate's normal (the z axis of T, which X_C*T does not turn)
   // and the optical axis of C0.
