@@ -651,8 +651,8 @@ void ServoLoop::MeasurePath() {
   const ErrorNorms e = ErrorNormsOf(X());
   r_.rotation_excursion_rad = std::max(r_.rotation_excursion_rad, e.rotation_rad);
   const double t = tick_ * o_.time.ts, thr = o_.converge_threshold;
-  double& tv = r_.convergence_time_v_s;
-  double& tw = r_.convergence_time_w_s;
+  double& tv = r_.convergence_time_translation_s;
+  double& tw = r_.convergence_time_rotation_s;
   tv = e.translation_m <= thr ? (tv < 0.0 ? t : tv) : -1.0;
   tw = e.rotation_rad <= thr ? (tw < 0.0 ? t : tw) : -1.0;
 }
@@ -718,8 +718,8 @@ RunResult ServoLoop::Run(const Pose& X_CsC0) {
   {
     const ErrorNorms e0 = ErrorNormsOf(X());
     r_.rotation_excursion_rad = e0.rotation_rad;
-    if (e0.translation_m <= o_.converge_threshold) r_.convergence_time_v_s = 0.0;
-    if (e0.rotation_rad <= o_.converge_threshold) r_.convergence_time_w_s = 0.0;
+    if (e0.translation_m <= o_.converge_threshold) r_.convergence_time_translation_s = 0.0;
+    if (e0.rotation_rad <= o_.converge_threshold) r_.convergence_time_rotation_s = 0.0;
   }
   if (o_.camera) MeasureBorder();
   source_->Moved(0.0, X());

@@ -256,7 +256,7 @@ struct RunResult {
   double path_length_m = 0.0, rotation_path_rad = 0.0, rotation_excursion_rad = 0.0;
   // Each channel's convergence time: the first tick from which its true error norm stays ≤
   // converge_threshold (< 0: never). The gain tuning makes them equal (eq. 13–17).
-  double convergence_time_v_s = -1.0, convergence_time_w_s = -1.0;
+  double convergence_time_translation_s = -1.0, convergence_time_rotation_s = -1.0;
   // The plant's summary fields at the end of the run (Plant::SummaryFields).
   std::vector<std::pair<std::string, double>> plant_summary;
 };

@@ -117,8 +117,8 @@ struct VisibilityOptions {
                  .Min(0)
                  .Max(1000)
                  .Unit("px")
-                 .Doc("the features keep this far from the image border (cover the feature's "
-                      "own image radius: paper-dots 14 px at the goal)"));
+                 .Doc("the features' outlines (a disc's image radius included) keep this far "
+                      "from the image border"));
     a->Visit(Setting("visibility_zone_px", &zone_px)
                  .Above(0)
                  .Max(1000)

@@ -193,8 +193,10 @@ void AddVisibilityFields(const control::RunResult& r, nlohmann::ordered_json* j)
   (*j)["path_length_m"] = r.path_length_m;
   (*j)["rotation_path_rad"] = r.rotation_path_rad;
   (*j)["rotation_excursion_rad"] = r.rotation_excursion_rad;
-  if (r.convergence_time_v_s >= 0.0) (*j)["convergence_time_v_s"] = r.convergence_time_v_s;
-  if (r.convergence_time_w_s >= 0.0) (*j)["convergence_time_w_s"] = r.convergence_time_w_s;
+  if (r.convergence_time_translation_s >= 0.0)
+    (*j)["convergence_time_translation_s"] = r.convergence_time_translation_s;
+  if (r.convergence_time_rotation_s >= 0.0)
+    (*j)["convergence_time_rotation_s"] = r.convergence_time_rotation_s;
 }
 
 }  // namespace

@@ -45,24 +45,18 @@ class Progress final : public control::TickObserver {
   int total_;
 };
 
-// Per-channel convergence from the tick records: the first instant from which the true
-// translation (rotation) error norm stays at or below the threshold; −1: never. And the
-// hunting of the last second of the run (a limit cycle of stick-slip would show there):
-// the peak-to-peak of each error norm over it and the number of its local maxima.
-class ChannelConvergence final : public control::TickObserver {
+// The hunting of the last second of the run from the tick records (a limit cycle of
+// stick-slip would show there): the peak-to-peak of each error norm over it and the number of
+// its local maxima. (Each channel's convergence time is the run's own, RunResult.)
+class TailHunting final : public control::TickObserver {
  public:
-  ChannelConvergence(control::TickObserver* inner, double threshold)
-      : inner_(inner), threshold_(threshold) {}
+  explicit TailHunting(control::TickObserver* inner) : inner_(inner) {}
   void OnTick(const control::TickRecord& r) override {
     if (inner_) inner_->OnTick(r);
     const control::ErrorNorms e = control::ErrorNormsOf(r.X_CsC);
-    Update(e.translation_m, r.t, &t_v);
-    Update(e.rotation_rad, r.t, &t_w);
     tail_.push_back({r.t, e.translation_m, e.rotation_rad});
     while (!tail_.empty() && tail_.front()[0] < r.t - 1.0) tail_.pop_front();
   }
-  double t_v = -1.0, t_w = -1.0;
-
   // {peak-to-peak, local maxima} of error k (1 translation, 2 rotation) over the last second.
   std::pair<double, int> Hunting(int k) const {
     double lo = HUGE_VAL, hi = -HUGE_VAL;
@@ -80,15 +74,7 @@ class ChannelConvergence final : public control::TickObserver {
 
  private:
   std::deque<std::array<double, 3>> tail_;  // (t, translation, rotation), the last second
-  void Update(double e, double t, double* since) const {
-    if (!(e <= threshold_)) {
-      *since = -1.0;
-    } else if (*since < 0.0) {
-      *since = t;
-    }
-  }
   control::TickObserver* inner_;
-  double threshold_;
 };
 
 // The robot of a scenario: one ArmModel shared by every run, one RobotPlant (one Arm) per
@@ -96,9 +82,7 @@ class ChannelConvergence final : public control::TickObserver {
 class RobotRig {
  public:
   RobotRig(const RobotSection& s, const control::ExperimentOptions& o)
-      : model_(robot::ArmModel::Load(DescriptionFor(s))),
-        options_(PlantOptionsFor(s, o.time.ts)),
-        threshold_(o.ConvergeThreshold()) {
+      : model_(robot::ArmModel::Load(DescriptionFor(s))), options_(PlantOptionsFor(s, o.time.ts)) {
     RobotPlant probe(model_, options_);  // validates the options before anything runs
   }
   int dof() const { return model_->dof(); }
@@ -108,22 +92,21 @@ class RobotRig {
       return plants_.back().get();
     };
   }
-  // An observer for mode m that records its channels' convergence and forwards to inner.
-  control::TickObserver* Track(std::map<std::string, std::unique_ptr<ChannelConvergence>>* by_mode,
+  // An observer for mode m that records its tail's hunting and forwards to inner.
+  control::TickObserver* Track(std::map<std::string, std::unique_ptr<TailHunting>>* by_mode,
                                control::Modulation m, control::TickObserver* inner) const {
     auto& c = (*by_mode)[NameOf(m)];
-    c = std::make_unique<ChannelConvergence>(inner, threshold_);
+    c = std::make_unique<TailHunting>(inner);
     return c.get();
   }
 
  private:
   std::shared_ptr<const robot::ArmModel> model_;
   RobotPlantOptions options_;
-  double threshold_;
   std::vector<std::unique_ptr<RobotPlant>> plants_;
 };
 
-using ChannelsByMode = std::map<std::string, std::unique_ptr<ChannelConvergence>>;
+using ChannelsByMode = std::map<std::string, std::unique_ptr<TailHunting>>;
 
 void AddRatio(const char* name, double robot, double free_flying,
               std::vector<std::pair<std::string, double>>* fields) {
@@ -136,16 +119,14 @@ void AddRatio(const char* name, double robot, double free_flying,
 // free-flying camera: ε and Δ, their ratios robot / free-flying (the arm's filtering),
 // final errors and convergence times.
 void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& robot_channels,
-                   const ChannelsByMode& ff_channels, control::ExperimentResult* robot) {
+                   control::ExperimentResult* robot) {
   for (control::ModeRun& m : robot->runs) {
     const std::string mode = NameOf(m.mode);
     const control::ModeRun* f = ff.Find(m.mode);
     auto& fields = m.result.plant_summary;
-    const ChannelConvergence* rc =
-        robot_channels.count(mode) ? robot_channels.at(mode).get() : nullptr;
-    const ChannelConvergence* fc = ff_channels.count(mode) ? ff_channels.at(mode).get() : nullptr;
-    fields.emplace_back("convergence_time_translation_s", rc ? rc->t_v : -1.0);
-    fields.emplace_back("convergence_time_rotation_s", rc ? rc->t_w : -1.0);
+    const TailHunting* rc = robot_channels.count(mode) ? robot_channels.at(mode).get() : nullptr;
+    fields.emplace_back("convergence_time_translation_s", m.result.convergence_time_translation_s);
+    fields.emplace_back("convergence_time_rotation_s", m.result.convergence_time_rotation_s);
     if (rc) {
       const auto [ptp_v, peaks_v] = rc->Hunting(1);
       const auto [ptp_w, peaks_w] = rc->Hunting(2);
@@ -176,14 +157,15 @@ void AddComparison(const control::ExperimentResult& ff, const ChannelsByMode& ro
     fields.emplace_back("free_flying_final_translation_error_m", e.translation_m);
     fields.emplace_back("free_flying_final_rotation_error_rad", e.rotation_rad);
     fields.emplace_back("free_flying_convergence_time_s", f->result.convergence_time_s);
-    fields.emplace_back("free_flying_convergence_time_translation_s", fc ? fc->t_v : -1.0);
-    fields.emplace_back("free_flying_convergence_time_rotation_s", fc ? fc->t_w : -1.0);
+    fields.emplace_back("free_flying_convergence_time_translation_s",
+                        f->result.convergence_time_translation_s);
+    fields.emplace_back("free_flying_convergence_time_rotation_s",
+                        f->result.convergence_time_rotation_s);
   }
 }
 
 // The same experiment with the free-flying camera (same source and seeds, no outputs).
-control::ExperimentResult RunFreeFlying(const ScenarioFile& sc, const Pose& X0, VisionLoop* loop,
-                                        const RobotRig& rig, ChannelsByMode* channels) {
+control::ExperimentResult RunFreeFlying(const ScenarioFile& sc, const Pose& X0, VisionLoop* loop) {
   control::ExperimentHooks hooks;
   if (loop) {
     hooks.source = [&](control::Modulation m) -> control::PoseSource* {
@@ -191,7 +173,6 @@ control::ExperimentResult RunFreeFlying(const ScenarioFile& sc, const Pose& X0, 
       return loop;
     };
   }
-  hooks.observer = [&](control::Modulation m) { return rig.Track(channels, m, nullptr); };
   return control::RunExperiment(sc.options, X0, hooks);
 }
 
@@ -385,9 +366,8 @@ RunOutcome RunScenario(const RunRequest& req) {
   frames.Keep();
   AddCameraSummary(&out);
   if (rig) {
-    ChannelsByMode ff_channels;
-    const control::ExperimentResult ff = RunFreeFlying(sc, out.X0, loop, *rig, &ff_channels);
-    AddComparison(ff, robot_channels, ff_channels, &out.experiment);
+    const control::ExperimentResult ff = RunFreeFlying(sc, out.X0, loop);
+    AddComparison(ff, robot_channels, &out.experiment);
   }
   if (loop) loop->FlushDumps();  // the images are outputs of the run: on disk before it ends
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

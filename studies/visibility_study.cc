@@ -158,8 +158,8 @@ const std::vector<std::string> kRunColumns = {"pose_id",
                                               "convergence_time_s",
                                               "t_ideal_s",
                                               "convergence_ratio",
-                                              "convergence_time_v_s",
-                                              "convergence_time_w_s",
+                                              "convergence_time_translation_s",
+                                              "convergence_time_rotation_s",
                                               "path_length_m",
                                               "path_ratio",
                                               "rotation_path_rad",
@@ -470,8 +470,8 @@ std::string ModeRow(const std::string& pose, const StudyPose& p, Visibility v,
   add(TimeField(r.convergence_time_s));
   add("");
   add("");
-  add(TimeField(r.convergence_time_v_s));
-  add(TimeField(r.convergence_time_w_s));
+  add(TimeField(r.convergence_time_translation_s));
+  add(TimeField(r.convergence_time_rotation_s));
   add(io::CsvField(r.path_length_m));
   add(io::CsvField(t0 > 0.0 ? r.path_length_m / t0 : kNaN));
   add(io::CsvField(r.rotation_path_rad));

@@ -14,6 +14,8 @@
 #include "control/pbvs.h"
 #include "sim/robot_file.h"
 #include "sim/robot_settings.h"
+#include "sim/run_scenario.h"
+#include "sim/scenario.h"
 #include "test_util.h"
 
 namespace pulsevs::sim {
@@ -326,6 +328,29 @@ TEST(StickAccount, ABreakawayFromRestIsOneEventAfterTheAnalyticStickTime) {
 // The binary on robot scenarios.
 std::string Bin() { return PULSEVS_BINARY; }
 fs::path Tmp() { return test::TempDir("robot_plant_test"); }
+
+// The UR5e of robot-ur5e.yaml (offset mount, PI drives, friction, joint-speed limits) on
+// (10, 60, 100): its features leave the default camera's image without a visibility
+// constraint, and keep the margin with each strategy, the arm's dynamics filtering the command.
+TEST(RobotScenario, AVisibilityStrategyKeepsTheArmsCameraOnTheTarget) {
+  const std::string path = std::string(PULSEVS_SOURCE_DIR) + "/assets/scenarios/robot-ur5e.yaml";
+  for (const char* strategy : {"none", "switched", "hybrid", "barrier"}) {
+    RunRequest req;
+    req.scenario = LoadScenario(path, {{"control.visibility", strategy},
+                                       {"control.visibility_camera", "default-640x480"},
+                                       {"modes", "[pwm]"}});
+    req.traces = false;
+    const RunOutcome out = RunScenario(req);
+    const control::RunResult& r = out.experiment.runs.at(0).result;
+    if (std::string(strategy) == "none") {
+      EXPECT_LT(r.min_border_px, 0.0);
+      continue;
+    }
+    EXPECT_EQ(r.status, control::RunStatus::kConverged) << strategy << ": " << r.message;
+    EXPECT_GT(r.min_border_px, req.scenario.options.visibility.margin_px - 1.0) << strategy;
+    EXPECT_GT(r.visibility_active_ticks, 0) << strategy;
+  }
+}
 
 TEST(RobotScenario, RunWritesRobotColumnsAndFieldsWithoutNaN) {
   const std::string out = (Tmp() / "ur5e").string();

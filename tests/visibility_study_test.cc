@@ -172,8 +172,8 @@ TEST(VisibilityCommand, ATinyStudyGivesTheSameBytesWithOneAndTwoJobs) {
   EXPECT_EQ(runs.substr(0, runs.find('\n')),
             "pose_id,source,phi_xf_deg,phi_yf_deg,phi_z_deg,tx,ty,tz,rx,ry,rz,strategy,mode,"
             "status,frames,frames_invalid,success,min_border_px,active_fraction,"
-            "convergence_time_s,t_ideal_s,convergence_ratio,convergence_time_v_s,"
-            "convergence_time_w_s,path_length_m,path_ratio,rotation_path_rad,"
+            "convergence_time_s,t_ideal_s,convergence_ratio,convergence_time_translation_s,"
+            "convergence_time_rotation_s,path_length_m,path_ratio,rotation_path_rad,"
             "rotation_excursion_rad,epsilon_table,delta_table");
   int lines = 0;
   for (char c : runs) lines += c == '\n' ? 1 : 0;

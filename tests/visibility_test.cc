@@ -309,10 +309,11 @@ TEST(VisibilityLoop, TheGainTuningsEqualTimesHoldUnconstrainedAndPartWhenConstra
   const RunResult none = RunExperiment(LoopOptions(Visibility::kNone), X0).runs[0].result;
   // Eq. 13-17 make both errors reach the threshold within a few ticks of each other.
   // (The duty cycles are quantised to 1/20: within 2 %.)
-  EXPECT_NEAR(none.convergence_time_v_s, none.convergence_time_w_s, 0.02 * none.convergence_time_s);
+  EXPECT_NEAR(none.convergence_time_translation_s, none.convergence_time_rotation_s,
+              0.02 * none.convergence_time_s);
   const RunResult sw = RunExperiment(LoopOptions(Visibility::kSwitched), X0).runs[0].result;
   EXPECT_GT(sw.visibility_active_ticks, 0);
-  EXPECT_GT(std::abs(sw.convergence_time_v_s - sw.convergence_time_w_s), 0.0);
+  EXPECT_GT(std::abs(sw.convergence_time_translation_s - sw.convergence_time_rotation_s), 0.0);
   EXPECT_GE(sw.rotation_excursion_rad, ErrorNormsOf(X0).rotation_rad);
   // The decoupled translation is a straight line (to the held command's curvature inside a
   // period): its path is ‖t0‖ − ‖t_end‖.

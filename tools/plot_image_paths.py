@@ -15,8 +15,10 @@ start of each path is a dot, the goal (the points seen from the desired pose) a 
 margin the features keep from the border is dashed where the summary or the run's scenario
 gives control.visibility_margin_px (or --margin-px). Each panel is labelled with the run's
 strategy (control.visibility, from summary.json or the scenario file; the folder's name when
-neither says; --label, once per RUN_DIR in order, overrides), and, per mode, the least distance of any feature to the border (px, < 0:
-outside) and the run's status.
+neither says; --label, once per RUN_DIR in order, overrides), and, per mode, the least distance
+of any feature point (centre) to the border (px, < 0: outside), the run's own min_border_px of
+the features' outlines where the summary has it (the margin applies to those), and the run's
+status.
 
 The camera: --camera, else summary.json's vision camera (a name under assets/cameras or a YAML
 path), else its visibility camera, else default-640x480. One PNG is written, atomically.
@@ -224,7 +226,9 @@ def limits(runs):
 
 def mode_line(run, m, uv):
     info = (run["summary"].get("modes") or {}).get(m) or {}
-    text = f"{m}: min {border_distance(uv, run['camera']):.0f} px to border"
+    text = f"{m}: centres ≥ {border_distance(uv, run['camera']):.0f} px from the border"
+    if "min_border_px" in info:  # the run's own measure, of the discs' outlines
+        text += f" (outlines {info['min_border_px']:.0f})"
     if "status" in info:
         text += f", {info['status']}"
     if "frames" in info and "frames_invalid" in info:

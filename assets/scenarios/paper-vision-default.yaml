@@ -3,8 +3,12 @@
 # of paper-vision.yaml, but the paper-dots target seen by default-640x480 (43.6° x 33.4°) and the
 # features kept in its image by a visibility strategy (control/visibility.h). With the strategy
 # the table runs every case whose features all start in the image (9 of 12: the (60, 60, ·)
-# cases start out of view and are listed with the reason). The strategy is a placeholder until
-# the visibility benchmark has named the best one.
+# plates start 85° off the optical axis and are listed with the reason). The strategy is the
+# barrier (the nearest twist that keeps every feature's outline off the margin): in the
+# benchmark (docs/studies.md "Keeping the target in view") every strategy converged on all 9
+# cases and 200 random poses without losing a frame; the barrier keeps exactly the margin,
+# changes the command least after the switched strategy (6-8 % of the ticks) and, unlike the
+# switched strategy, sent no modulated run down another branch than its gain run's there.
 name: paper-vision-default
 target:
   side_m: 0.1
@@ -20,7 +24,7 @@ control:
   latency_frames: 0
   lost_policy: hold
   visibility: barrier
-  visibility_margin_px: 30   # the dots' own image radius (14 px at the goal) and PWM's ripple
+  visibility_margin_px: 30   # of the discs' outlines: PWM's ripple, estimation error, the detector's ring
 run:
   max_time_s: 0            # the paper's N ticks, as the table does (a constrained run may need more)
   stop_on_converge: false
