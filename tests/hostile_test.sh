@@ -75,6 +75,17 @@ expect target-symmetry "symtarget/target.yaml: symmetry: expected at most 4 angl
 printf 'initial: {paper_case: [10, 10, 30]}\nrobot: {physics_step: 1.0e-7}\n' > "$dir/step.yaml"
 expect physics-step "step.yaml: robot.physics_step: a step of 1e-07 s is 20000 MuJoCo steps" -- run "$dir/step.yaml" --out "$dir/out"
 
+# visibility studies: the pose count before any draw, and a set no draw can fill; a strategy
+# by its name, and the camera that bounds the features by its key.
+printf 'base: %s\nstrategies: [none]\nrandom: {count: 1000000000}\n' "$src/assets/scenarios/paper.yaml" > "$dir/vis-count.yaml"
+expect visibility-count "vis-count.yaml: random.count: expected 1 to 10000 poses, got 1000000000" -- visibility "$dir/vis-count.yaml" --out "$dir/out"
+printf 'base: %s\nstrategies: [none]\npaper_cases: none\nrandom: {count: 3, in_view_px: 900}\n' "$src/assets/scenarios/paper.yaml" > "$dir/vis-view.yaml"
+expect visibility-draws "vis-view.yaml: random: only 0 of 3 poses in view \(in_view_px 900\) after 3000 draws" -- visibility "$dir/vis-view.yaml" --out "$dir/out"
+printf 'initial: {paper_case: [10, 10, 30]}\ncontrol: {visibility: wall}\n' > "$dir/vis-name.yaml"
+expect visibility-name "vis-name.yaml: control.visibility: expected none, switched, hybrid or barrier, got 'wall'" -- run "$dir/vis-name.yaml" --out "$dir/out"
+printf 'initial: {paper_case: [10, 10, 30]}\ncontrol: {visibility: barrier, visibility_camera: %s}\n' "$dir/fifo.yaml" > "$dir/vis-cam.yaml"
+expect visibility-camera "vis-cam.yaml: control.visibility_camera: .*fifo.yaml: is a FIFO" -- run "$dir/vis-cam.yaml" --out "$dir/out"
+
 # vary: variants x their size (300 variants of a 1 MB scenario).
 { echo "initial: {paper_case: [10, 10, 30]}"; for ((i = 0; i < 20000; ++i)); do echo "# padding padding padding padding padding padding"; done; } > "$dir/padded.yaml"
 { echo "base: padded.yaml"; printf 'vary:\n  run.max_time_s: ['; for ((i = 1; i < 300; ++i)); do printf '%d, ' "$i"; done; echo '300]'; } > "$dir/wide.yaml"
