@@ -4,6 +4,7 @@
 
 #include "control/experiment.h"
 #include "control/pbvs.h"
+#include "control/visibility.h"
 
 namespace pulsevs::control {
 namespace {
@@ -69,6 +70,35 @@ void BM_ThetaU(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(X.ThetaU());
 }
 BENCHMARK(BM_ThetaU);
+
+// One refresh of a visibility strategy (control/visibility.h) at the start of (10, 60, 180),
+// whose decoupled path leaves the default camera's image: the switched look-ahead over the
+// path, the hybrid's stacked least squares, the barrier's QP (4 features, 16 constraints).
+void BM_VisibilityConstrain(benchmark::State& state) {
+  VisibilityOptions o;
+  o.strategy = static_cast<Visibility>(state.range(0));
+  ExperimentOptions e;
+  std::vector<Eigen::Vector3d> points;
+  for (const Eigen::Vector3d& p : e.PointsT()) points.push_back(e.X_CsT() * p);
+  VisibilityGuard guard(o, PinholeCamera::Default640x480(), points, {}, 1.0);
+  // A pose near the border on the unconstrained path (0.6 s into the gain run).
+  const Pose X0 = PaperInitialPose({10, 60, 180}, 0.5);
+  const UnitCommand u0 = DecoupledPbvs(X0);
+  const Pose X = X0 * Pose::Exp(0.6 * u0.v_hat, 0.6 * u0.w_hat, 1.0);
+  const UnitCommand u = DecoupledPbvs(X);
+  int active = 0;
+  for (auto _ : state) {
+    const VisibilityGuard::Outcome out = guard.Constrain(X, u, 0.6, 1.0);
+    active += out.active;
+    benchmark::DoNotOptimize(out);
+  }
+  state.counters["active"] = static_cast<double>(active) / state.iterations();
+}
+BENCHMARK(BM_VisibilityConstrain)
+    ->Arg(static_cast<int>(Visibility::kSwitched))
+    ->Arg(static_cast<int>(Visibility::kHybrid))
+    ->Arg(static_cast<int>(Visibility::kBarrier))
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace pulsevs::control
