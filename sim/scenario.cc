@@ -70,6 +70,18 @@ void CheckVisionCamera(const io::YamlMap& root, const VisionSection& v) {
   }
 }
 
+// The camera that bounds the features, when named: loaded now, so that a study refuses it
+// before anything runs.
+void CheckVisibilityCamera(const io::YamlMap& root, const ScenarioFile& s) {
+  const std::string& name = s.options.visibility.camera;
+  if (name.empty()) return;
+  try {
+    io::LoadCamera(ResolveCameraPath(name));
+  } catch (const InputError& e) {
+    root.GetMap("control").Fail("visibility_camera", e.what());
+  }
+}
+
 // speedj sends one set-point per control tick: PFM's pulses at k·T̄/n fall between them.
 void CheckSpeedjModes(const io::YamlMap& root, const ScenarioFile& s) {
   if (!s.robot || s.robot->plant.arm.drive != robot::DriveMode::kSpeedj) return;
@@ -148,6 +160,7 @@ ScenarioFile LoadScenario(const std::string& path,
     CheckSpeedjModes(root, s);
   }
   if (s.vision) CheckVisionCamera(root, *s.vision);
+  CheckVisibilityCamera(root, s);
   CheckFilter(root, s);
   return s;
 }
