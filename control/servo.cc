@@ -36,12 +36,17 @@ std::string ServoOptions::Validate() const {
   } else if (visibility.strategy != Visibility::kNone && !camera) {
     os << "visibility strategy " << NameOf(visibility.strategy)
        << " needs the camera whose image bounds the features";
-  } else if (!feature_radii_m.empty() &&
-             std::any_of(feature_radii_m.begin(), feature_radii_m.end(),
-                         [](double r) { return !(std::isfinite(r) && r >= 0.0); })) {
-    os << "feature radii must be finite and >= 0";
+  } else if (const auto bad =
+                 std::find_if(feature_radii_m.begin(), feature_radii_m.end(),
+                              [](double r) { return !(std::isfinite(r) && r >= 0.0); });
+             bad != feature_radii_m.end()) {
+    os << "feature radius " << (bad - feature_radii_m.begin()) << " must be finite and >= 0, got "
+       << *bad;
   } else if (camera && !camera->Validate().empty()) {
     os << "visibility camera: " << camera->Validate();
+  } else if (visibility.strategy != Visibility::kNone &&
+             !visibility.ValidateFor(*camera, time.tbar).empty()) {
+    os << visibility.ValidateFor(*camera, time.tbar);
   } else if (camera_band_hz != 0.0 && !HighPassRms::Options{camera_band_hz}.Validate().empty()) {
     os << "camera_band_hz must be 0 (off) or finite and positive, got " << camera_band_hz;
   } else {
@@ -341,6 +346,7 @@ class ServoLoop {
   // The visibility and path measures (RunResult), at the tick ends.
   Pose X_last_tick_;
   void MeasurePath();
+  void MeasureChannels();
   void MeasureBorder();
 
   // Per-tick accumulation for the observer.
@@ -442,13 +448,6 @@ void ServoLoop::UpdateCommand(bool tick_instant) {
     estimate_ = last_valid_.m.X_CsC;
   }
   cmd_ = DecoupledPbvs(estimate_);
-  if (!has_estimate_) {
-    // ω̂ = −λ θu of the estimate: toward −u₀ is the short way round when θ₀ < π.
-    const Eigen::Vector3d tu0 = X().ThetaU();
-    const double along = cmd_.w_hat.dot(tu0);
-    if (tu0.norm() > 0.0 && along != 0.0) r_.first_turn = along < 0.0 ? 1 : -1;
-  }
-  has_estimate_ = true;
   if (guard_) {
     const VisibilityGuard::Outcome g =
         guard_->Constrain(estimate_, cmd_, mean_gain_v_, mean_gain_w_);
@@ -456,6 +455,14 @@ void ServoLoop::UpdateCommand(bool tick_instant) {
     constrained_ = g.active;
     if (g.infeasible) ++r_.visibility_infeasible;
   }
+  if (!has_estimate_) {
+    // ω̂ = −λ θu of the estimate (or the constrained one): toward −u₀ is the short way round
+    // when θ₀ < π.
+    const Eigen::Vector3d tu0 = X().ThetaU();
+    const double along = cmd_.w_hat.dot(tu0);
+    if (tu0.norm() > 0.0 && along != 0.0) r_.first_turn = along < 0.0 ? 1 : -1;
+  }
+  has_estimate_ = true;
 }
 
 // Records the lost-policy stop at t; always returns false (the loop stops).
@@ -648,6 +655,12 @@ void ServoLoop::MeasurePath() {
   r_.path_length_m += (X().translation() - X_last_tick_.translation()).norm();
   r_.rotation_path_rad += step.ThetaU().norm();
   X_last_tick_ = X();
+  MeasureChannels();
+}
+
+// Each channel's convergence with the pose now, at tick_ · Ts (a tick's end, or where a
+// plant fault stopped the run inside a tick).
+void ServoLoop::MeasureChannels() {
   const ErrorNorms e = ErrorNormsOf(X());
   r_.rotation_excursion_rad = std::max(r_.rotation_excursion_rad, e.rotation_rad);
   const double t = tick_ * o_.time.ts, thr = o_.converge_threshold;
@@ -674,6 +687,7 @@ void ServoLoop::Finish() {
   r_.ticks = tick_;
   r_.X_CsC_final = X();
   r_.visibility = o_.visibility.strategy;
+  MeasureChannels();  // a run stopped inside a tick by a plant fault ends where it stopped
   if (r_.message.empty()) {
     const int goal = GoalReached(X());
     r_.status = goal >= 0 ? RunStatus::kConverged : RunStatus::kTimeLimit;
@@ -746,6 +760,10 @@ RunResult RunServo(const Pose& X_CsC0, const ChannelSchedule& sv, const ChannelS
     throw InputError("servo: gain schedules do not match the time base");
   }
   PULSEVS_CHECK(source != nullptr && !points_Cs.empty());
+  if (!o.feature_radii_m.empty() && o.feature_radii_m.size() != points_Cs.size()) {
+    throw InputError("servo: " + std::to_string(o.feature_radii_m.size()) + " feature radii for " +
+                     std::to_string(points_Cs.size()) + " points");
+  }
   if (!FeatureCentre(X_CsC0, points_Cs).allFinite()) {
     const Eigen::Vector3d t = X_CsC0.translation(), tu = X_CsC0.ThetaU();
     std::ostringstream os;

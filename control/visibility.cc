@@ -24,6 +24,22 @@ std::string VisibilityOptions::Validate() const {
   return os.str();
 }
 
+std::string VisibilityOptions::ValidateFor(const PinholeCamera& cam, double tbar,
+                                           std::string* key) const {
+  std::ostringstream os;
+  os.precision(17);
+  if (!(2.0 * margin_px < std::min(cam.width, cam.height))) {
+    if (key) *key = "visibility_margin_px";
+    os << "visibility_margin_px " << margin_px << " px leaves no window in the " << cam.width
+       << " x " << cam.height << " image: expected less than half its smaller side";
+  } else if (!(rate * tbar <= 1.0 + 1e-12)) {
+    if (key) *key = "visibility_rate";
+    os << "visibility_rate " << rate << " 1/s with tbar " << tbar
+       << " s: expected at most 1/tbar (the barrier holds over one held period)";
+  }
+  return os.str();
+}
+
 ImageWindow ImageWindow::Of(const PinholeCamera& cam, double margin_px) {
   const Eigen::Vector2d lo = cam.ToNormalized({-0.5 + margin_px, -0.5 + margin_px});
   const Eigen::Vector2d hi =
@@ -38,6 +54,15 @@ double ImageWindow::Clearance(const Eigen::Vector2d& s) const {
 double BorderDistancePx(const PinholeCamera& cam, const Eigen::Vector2d& uv) {
   return std::min(
       {uv.x() + 0.5, cam.width - 0.5 - uv.x(), uv.y() + 0.5, cam.height - 0.5 - uv.y()});
+}
+
+Eigen::Matrix3d ThetaURate(const Eigen::Vector3d& tu) {
+  const double th = tu.norm();
+  if (th < 1e-12) return Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d K = Skew(tu / th);
+  const auto sinc = [](double a) { return std::abs(a) < 1e-12 ? 1.0 : std::sin(a) / a; };
+  const double s2 = sinc(0.5 * th);
+  return Eigen::Matrix3d::Identity() + 0.5 * th * K + (1.0 - sinc(th) / (s2 * s2)) * K * K;
 }
 
 double FeatureBorderDistancePx(const PinholeCamera& cam, const Eigen::Vector3d& p, double r_m) {
@@ -83,7 +108,7 @@ bool PolishOnActiveSet(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
   }
   if (active.empty()) return false;
   Eigen::VectorXd zp, mp;
-  if (!ProjectOnActive(A, b, z0, active, &zp, &mp) || mp.minCoeff() < 0.0 ||
+  if (!ProjectOnActive(A, b, z0, active, &zp, &mp) || mp.minCoeff() < -mu_tol ||
       MaxViolation(A, b, zp) > tol) {
     return false;
   }
@@ -198,16 +223,6 @@ UnitCommand UnitOf(const Vector6& xi, double gv, double gw) {
   return {xi.head<3>() / gv, xi.tail<3>() / gw};
 }
 
-// L_θu: d(θu)/dt = L_θu ω (ω in C), with L_θu θu = θu.
-Eigen::Matrix3d LThetaU(const Eigen::Vector3d& tu) {
-  const double th = tu.norm();
-  if (th < 1e-12) return Eigen::Matrix3d::Identity();
-  const Eigen::Matrix3d K = Skew(tu / th);
-  const auto sinc = [](double a) { return std::abs(a) < 1e-12 ? 1.0 : std::sin(a) / a; };
-  const double s2 = sinc(0.5 * th);
-  return Eigen::Matrix3d::Identity() - 0.5 * th * K + (1.0 - sinc(th) / (s2 * s2)) * K * K;
-}
-
 // No twist meets every constraint: the penalised least squares of the constraints violated
 // at z0, argmin ‖z − z0‖² + ρ Σ (a_i z − b_i)² (ρ = 1e4: near the constraints, not a jump).
 Eigen::VectorXd Compromise(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
@@ -262,8 +277,10 @@ VisibilityGuard::Outcome VisibilityGuard::Switched(const Pose& X_CsC, const Unit
   if (!(std::abs(B.determinant()) > 1e-6)) return {u, false, false};
   const Eigen::Vector2d rhs =
       -lambda_ * (centroid - centroid_goal_) - L.leftCols<3>() * xi.head<3>() - L.col(5) * xi(5);
-  xi.segment<2>(3) = B.lu().solve(rhs);
-  return {UnitOf(xi, gv, gw), true, false};
+  const Eigen::Vector2d w_xy = B.lu().solve(rhs);
+  UnitCommand out = u;  // translation and ω_z as commanded, bit for bit
+  out.w_hat.head<2>() = w_xy / gw;
+  return {out, true, false};
 }
 
 VisibilityGuard::Outcome VisibilityGuard::Hybrid(const Pose& X_CsC, const UnitCommand& u, double gv,
@@ -276,9 +293,8 @@ VisibilityGuard::Outcome VisibilityGuard::Hybrid(const Pose& X_CsC, const UnitCo
       const double lo = c == 0 ? window_.x_min : window_.y_min;
       const double hi = c == 0 ? window_.x_max : window_.y_max;
       const double b = std::min(v - lo, hi - v) - seen.rho[j];
-      if (b >= zone_ && seen.Z[j] > 0.0) continue;
-      const double h = b > 0.0 && seen.Z[j] > 0.0 ? std::min((zone_ - b) / b, kMaxHybridWeight)
-                                                  : kMaxHybridWeight;
+      if (b >= zone_ || !(seen.Z[j] > 0.0)) continue;  // safe, or behind: no image point
+      const double h = b > 0.0 ? std::min((zone_ - b) / b, kMaxHybridWeight) : kMaxHybridWeight;
       weighted.emplace_back(static_cast<int>(2 * j) + c, h);
     }
   }
@@ -289,7 +305,7 @@ VisibilityGuard::Outcome VisibilityGuard::Hybrid(const Pose& X_CsC, const UnitCo
   const double inv_z = 1.0 / std::max(seen.mean_depth, 1e-9);
   const Eigen::Vector3d tu = X_CsC.ThetaU();
   A.block<3, 3>(0, 0) = inv_z * X_CsC.rotation();
-  A.block<3, 3>(3, 3) = LThetaU(tu);
+  A.block<3, 3>(3, 3) = ThetaURate(tu);
   r << -inv_z * gv * X_CsC.translation(), -gw * tu;
   for (std::size_t k = 0; k < weighted.size(); ++k) {
     const auto [row, h] = weighted[k];

@@ -43,7 +43,8 @@
 //    e = (t, θu), L_3D = diag(R_C*C, L_θu), D = diag(I/Z̄, I) (m/s to the normalized plane's
 //    units, Z̄ the points' mean depth), s* the goal image points and a weight per coordinate
 //    h = (z − b)/b for 0 < b < z (zero in the safe zone, growing without bound at W's side;
-//    capped at kMaxHybridWeight, which it takes outside W). With every weight zero
+//    capped at kMaxHybridWeight, which it takes outside W; a point behind the camera has no
+//    image and no row). With every weight zero
 //    ξ̄' = ξ̄ exactly.
 //  - kBarrier (a control barrier function, minimally invasive): the closest mean twist to ξ̄
 //    in the metric D that keeps every feature's distances from falling faster than their own
@@ -105,6 +106,11 @@ struct VisibilityOptions {
   std::string camera;
 
   std::string Validate() const;
+  // The rules that need the camera and the vision period: a window left by the margin
+  // (2 margin < the image's smaller side), γ T̄ ≤ 1. "" or the problem, *key (if given) the
+  // setting it is about ("visibility_margin_px", "visibility_rate").
+  std::string ValidateFor(const PinholeCamera& camera, double tbar,
+                          std::string* key = nullptr) const;
 
   template <class Archive>
   void Serialize(Archive* a) {
@@ -130,12 +136,17 @@ struct VisibilityOptions {
                  .Max(1e4)
                  .Unit("1/s")
                  .Doc("barrier: γ, the fastest relative rate at which a feature may near the "
-                      "margin (ḃ ≥ −γ b)"));
+                      "margin (ḃ ≥ −γ b); at most 1/tbar (the command is held a period)"));
     a->Visit(Setting("visibility_camera", &camera)
                  .Doc("the camera whose image bounds the features: a name under assets/cameras or "
                       "a YAML path; empty: the vision section's, else default-640x480"));
   }
 };
+
+// L_θu of θu = Log(R_C*C) for the body angular velocity ω (R_C*C ← R_C*C Exp(ω dt)):
+//     d(θu)/dt = L_θu ω,   L_θu = I + (θ/2)[u]× + (1 − sinc θ / sinc²(θ/2)) [u]×²,
+// the inverse right Jacobian of SO(3); L_θu θu = θu.
+Eigen::Matrix3d ThetaURate(const Eigen::Vector3d& theta_u);
 
 // Projection onto a polyhedron: z* = argmin ½‖z − z0‖² s.t. A z ≥ b, by Hildreth's dual
 // coordinate ascent, then polished on its active set (the equality-constrained projection,

@@ -70,16 +70,25 @@ void CheckVisionCamera(const io::YamlMap& root, const VisionSection& v) {
   }
 }
 
-// The camera that bounds the features, when named: loaded now, so that a study refuses it
-// before anything runs.
-void CheckVisibilityCamera(const io::YamlMap& root, const ScenarioFile& s) {
-  const std::string& name = s.options.visibility.camera;
-  if (name.empty()) return;
+// The camera that bounds the features (named: loaded now, so that a study refuses it before
+// anything runs), and the rules that need it: the margin leaves a window, γ T̄ ≤ 1.
+void CheckVisibility(const io::YamlMap& root, const ScenarioFile& s) {
+  const control::VisibilityOptions& v = s.options.visibility;
+  if (v.camera.empty() && v.strategy == control::Visibility::kNone) return;
+  PinholeCamera cam;
   try {
-    io::LoadCamera(ResolveCameraPath(name));
+    const std::string which = !v.camera.empty() ? v.camera
+                              : s.vision        ? s.vision->camera
+                                                : "default-640x480";
+    cam = io::LoadCamera(ResolveCameraPath(which));
   } catch (const InputError& e) {
+    if (v.camera.empty()) throw;  // the vision section's, named as its own
     root.GetMap("control").Fail("visibility_camera", e.what());
   }
+  if (v.strategy == control::Visibility::kNone) return;
+  std::string key;
+  const std::string p = v.ValidateFor(cam, s.options.time.tbar, &key);
+  if (!p.empty()) root.GetMap("control").Fail(key.c_str(), p);
 }
 
 // speedj sends one set-point per control tick: PFM's pulses at k·T̄/n fall between them.
@@ -160,7 +169,7 @@ ScenarioFile LoadScenario(const std::string& path,
     CheckSpeedjModes(root, s);
   }
   if (s.vision) CheckVisionCamera(root, *s.vision);
-  CheckVisibilityCamera(root, s);
+  CheckVisibility(root, s);
   CheckFilter(root, s);
   return s;
 }
