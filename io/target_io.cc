@@ -10,6 +10,10 @@
 #include "core/error.h"
 #include "io/file.h"
 #include "io/png_io.h"
+
+// Defined by io/assets_dir.cc in a program built against an installed pulsevs; absent (null)
+// in the build tree.
+extern "C" const char* pulsevs_installed_assets_dir() __attribute__((weak));
 #include "io/text.h"
 #include "io/yaml_util.h"
 
@@ -148,6 +152,8 @@ TargetFeature ReadFeature(const YamlMap& m, const std::string& key, std::string*
 std::string AssetsRoot() {
   const char* env = std::getenv("PULSEVS_ASSETS");
   if (env != nullptr && env[0] != '\0') return env;
+  // A program built against an installed pulsevs defines it (io/assets_dir.cc).
+  if (pulsevs_installed_assets_dir != nullptr) return pulsevs_installed_assets_dir();
   return PULSEVS_ASSETS_DIR;
 }
 

@@ -62,8 +62,9 @@ struct TargetAsset {
   std::string description;
 };
 
-// The assets root: $PULSEVS_ASSETS if set and non-empty, else the source tree's assets/
-// (compile definition PULSEVS_ASSETS_DIR).
+// The assets root: $PULSEVS_ASSETS if set and non-empty, else, in a program built against an
+// installed pulsevs, the install's share/pulsevs/assets (io/assets_dir.cc), else the source tree's
+// assets/ (compile definition PULSEVS_ASSETS_DIR).
 std::string AssetsRoot();
 
 // `name_or_dir`: a target name under <assets_root>/targets, a folder holding target.yaml,

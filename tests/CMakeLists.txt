@@ -175,3 +175,12 @@ if(PULSEVS_BUILD_VISP_BENCH)
                         pulsevs_warnings)
   target_compile_definitions(bench_visp_render PRIVATE PULSEVS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# The installable CMake package (cmake/Packaging.cmake): installed to a temporary prefix,
+# examples/cpp built against it with find_package(pulsevs) and run (not in the sanitized tree,
+# whose libraries need the sanitizer runtime).
+if(NOT PULSEVS_SANITIZE)
+  add_test(NAME package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh
+           ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(package PROPERTIES LABELS package TIMEOUT 600)
+endif()
