@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages pulsevs needs. Idempotent: does nothing when all are present.
+# --slurm also installs slurm-wlm (and munge) for scripts/slurm-local.sh.
 set -euo pipefail
 pkgs=(
   build-essential cmake ninja-build pkg-config git
@@ -10,6 +11,7 @@ pkgs=(
   libmujoco-dev libqhull-dev libgl-dev liborocos-kdl-dev clang-format
   clang libclang-rt-14-dev
 )
+[ "${1:-}" = "--slurm" ] && pkgs+=(slurm-wlm munge bc)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
