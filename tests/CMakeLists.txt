@@ -184,3 +184,12 @@ if(NOT PULSEVS_SANITIZE)
            ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(package PROPERTIES LABELS package TIMEOUT 600)
 endif()
+
+# The Python module (python/, WORK IN PROGRESS): pytest against the CLI's files.
+if(TARGET _pulsevs)
+  add_test(NAME python COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES LABELS python TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PULSEVS_BINARY=$<TARGET_FILE:pulsevs>;PULSEVS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  add_dependencies(_pulsevs pulsevs)
+endif()
