@@ -632,8 +632,12 @@ bool ServoLoop::EndTick() {
   if (ok && r_.convergence_time_s < 0.0) r_.convergence_time_s = tick_ * ts;
   if (!ok) r_.convergence_time_s = -1.0;  // must stay converged
   if (constrained_) ++r_.visibility_active_ticks;
-  MeasurePath();
-  if (o_.camera) MeasureBorder();
+  if (o_.camera) {  // the visibility measures, only where a camera asks for them
+    MeasurePath();
+    MeasureBorder();
+  } else {
+    MeasureChannels();
+  }
   const double et = X().translation().norm();
   if (!std::isfinite(et) || !X().rotation().allFinite() || et > o_.diverge_translation_m) {
     r_.status = RunStatus::kDiverged;

@@ -249,10 +249,10 @@ struct RunResult {
   // refreshes at which the barrier found no twist meeting every constraint.
   int visibility_active_ticks = 0;
   int visibility_infeasible = 0;
-  // The true camera's path over the run, from the poses at the tick ends: the length of the
-  // optical centre's path in C* (m), the angle turned (Σ of each tick's rotation angle, rad),
-  // and the rotation excursion, the largest rotation error ‖θu(t)‖ reached (rad; PBVS's is
-  // the initial one).
+  // The true camera's path over the run, from the poses at the tick ends: with
+  // ServoOptions::camera (else 0), the length of the optical centre's path in C* (m) and the
+  // angle turned (Σ of each tick's rotation angle, rad); always, the rotation excursion, the
+  // largest rotation error ‖θu(t)‖ reached (rad; PBVS's is the initial one).
   double path_length_m = 0.0, rotation_path_rad = 0.0, rotation_excursion_rad = 0.0;
   // Each channel's convergence time: the first tick from which its true error norm stays ≤
   // converge_threshold (< 0: never). The gain tuning makes them equal (eq. 13–17).
