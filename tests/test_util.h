@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -59,6 +60,10 @@ inline std::filesystem::path TempDir(const std::string& suite) {
   name += '_';
   name += std::to_string(::getpid());
   const std::filesystem::path d = std::filesystem::temp_directory_path() / name;
+  // The first use in this process clears what a finished process of the same pid left there
+  // (a reused pid found its sweep folders "not empty").
+  static std::set<std::string> made;
+  if (made.insert(name).second) std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
 }
