@@ -1,45 +1,11 @@
-"""pulsevs from Python: scenarios, runs, their summaries and traces as NumPy arrays.
+"""pulsevs from Python: pulse-modulated visual servoing (PWM and PFM in fully decoupled PBVS).
 
-WORK IN PROGRESS (issue 24): load_scenario and run are bound; sweeps, vary, tables and the
-parts on their own (renderer, estimator, controller) are not yet.
+Runs (load_scenario, run: summaries, traces and frames as NumPy arrays), studies (sweep,
+vary, table: rows as columns, a pandas.DataFrame when pandas is present) and the parts on
+their own (Renderer, estimate, DecoupledPbvs, gain tuning, schedules, poses). Bad input
+raises pulsevs.InputError, a ValueError, with the CLI's one-line message.
 """
-import json
-import os
-import tempfile
-
-import numpy as np
-
-from ._pulsevs import InputError, Run as _Run, Scenario, load_scenario  # noqa: F401
-from . import _pulsevs
-
-
-class Run:
-    """One run of a scenario: `summary` (summary.json's dict), `trace(mode)`, `frames(mode)`."""
-
-    def __init__(self, run):
-        self._run = run
-        self.summary = json.loads(run.summary_json)
-        self.dir = run.dir
-
-    def _csv(self, name):
-        path = os.path.join(self.dir, name)
-        if not os.path.isfile(path):
-            raise ValueError(f"{path}: no such file (mode not run?)")
-        a = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
-        return {n: np.atleast_1d(a[n]) for n in a.dtype.names}
-
-    def trace(self, mode):
-        """The per-tick trace of `mode` as a dict of 1-D arrays (trace_<mode>.csv's columns)."""
-        return self._csv(f"trace_{mode}.csv")
-
-    def frames(self, mode):
-        """The per-frame log of `mode` (runs through images), as trace() does."""
-        return self._csv(f"frames_{mode}.csv")
-
-
-def run(scenario, out_dir=None):
-    """Runs `scenario` (every mode) and returns its Run; files go to out_dir (a temporary
-    folder kept with the Run when None)."""
-    if out_dir is None:
-        out_dir = tempfile.mkdtemp(prefix="pulsevs-run-")
-    return Run(_pulsevs._run_into(scenario, out_dir))
+from ._pulsevs import InputError, Scenario, load_scenario  # noqa: F401
+from ._run import Run, run  # noqa: F401
+from ._parts import *  # noqa: F401,F403
+from ._studies import *  # noqa: F401,F403

@@ -1,0 +1,8 @@
+// The studies' bindings (bindings.h). WORK IN PROGRESS (issue 24).
+#include "python/bindings.h"
+
+namespace pulsevs::python {
+
+void BindStudies(pybind11::module_&) {}
+
+}  // namespace pulsevs::python

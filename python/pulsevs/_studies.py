@@ -1,0 +1,2 @@
+"""The studies (WORK IN PROGRESS, issue 24)."""
+__all__ = []
