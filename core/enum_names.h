@@ -52,6 +52,19 @@ std::vector<std::string> EnumNameList() {
   return out;
 }
 
+// Every name at its value's index (names[static_cast<size_t>(e)]: a table whose values are
+// 0 to n - 1, in any order; "?" at an index the table lacks), for a column of codes.
+template <class E>
+std::vector<std::string> EnumNamesByValue() {
+  std::vector<std::string> out;
+  for (const EnumName<E>& n : EnumNames(E{})) {
+    const auto i = static_cast<std::size_t>(n.value);
+    if (i >= out.size()) out.resize(i + 1, "?");
+    out[i] = n.name;
+  }
+  return out;
+}
+
 // "a, b or c" (for "expected a, b or c, got 'x'").
 inline std::string ChoicesText(const std::vector<std::string>& names) {
   std::string s;

@@ -2,7 +2,7 @@
 // Bytes written once and read back in order: the first `memory_bytes` in memory, the rest in
 // an anonymous temporary file (deleted when closed), so that a log or an output of any length
 // costs bounded memory. The one spill-to-file buffer of the project: control::CentreLog (the
-// ripple reference's centres) and io::Spool (CSV text before it is committed) are views of it.
+// ripple reference's centres) and io::NumericTable (a CSV file's rows as numbers) are views of it.
 #include <cstddef>
 #include <cstdio>
 #include <string>

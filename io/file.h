@@ -7,8 +7,6 @@
 #include <cstdio>
 #include <string>
 
-#include "core/spill_buffer.h"
-
 namespace pulsevs::io {
 
 // The largest input file read by default (scenarios, studies, cameras, targets, meshes,
@@ -55,20 +53,6 @@ class AtomicFile {
   [[noreturn]] void Fail(const char* what);
   std::string path_, tmp_;
   int fd_ = -1;
-};
-
-// Text spooled to an anonymous temporary file (deleted when closed), so that output of any
-// length costs bounded memory until it is copied where it belongs.
-class Spool {
- public:
-  void Append(const std::string& s) { bytes_.Append(s.data(), s.size()); }
-  // Copies everything appended so far to `out` (the spool stays as it is).
-  void CopyTo(AtomicFile* out) {
-    bytes_.ForEach([out](const char* data, std::size_t n) { out->Write(data, n); });
-  }
-
- private:
-  SpillBuffer bytes_{std::size_t{64} << 10};  // 64 KiB in memory, the rest on disk
 };
 
 }  // namespace pulsevs::io

@@ -3,69 +3,62 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 #include "core/error.h"
-#include "io/text.h"
 
 namespace pulsevs::sim {
 namespace {
 
+constexpr double kEmpty = std::numeric_limits<double>::quiet_NaN();  // an empty cell
+
 // The 21 upper-triangle entries of a covariance, row by row (empty cells without one).
-void AppendCovariance(const vision::Matrix6d* P, std::string* csv) {
+void AppendCovariance(const vision::Matrix6d* P, std::vector<double>* cells) {
   for (int i = 0; i < 6; ++i) {
-    for (int j = i; j < 6; ++j) {
-      *csv += ',';
-      if (P) *csv += io::CsvField((*P)(i, j));
-    }
+    for (int j = i; j < 6; ++j) cells->push_back(P ? (*P)(i, j) : kEmpty);
   }
+}
+
+void AppendPose(const Pose& X, bool valid, std::vector<double>* cells) {
+  const Eigen::Vector3d t = X.translation(), u = X.ThetaU();
+  for (int k = 0; k < 3; ++k) cells->push_back(valid ? t[k] : kEmpty);
+  for (int k = 0; k < 3; ++k) cells->push_back(valid ? u[k] : kEmpty);
 }
 
 // The filter's columns of a row: its outcome, pose and covariance at the frame's instant,
 // and the measurement's covariance, both in the pose columns' parametrisation.
-void AppendFilterColumns(const FrameRecord& f, std::string* csv) {
+void AppendFilterCells(const FrameRecord& f, std::vector<double>* cells) {
   const vision::Matrix6d meas = vision::ParentFrameCovariance(f.X_CsC_estimate, f.covariance);
-  AppendCovariance(f.HasEstimate() ? &meas : nullptr, csv);
-  *csv += ',';
-  if (f.filter_received) *csv += NameOf(f.filter.outcome);
+  AppendCovariance(f.HasEstimate() ? &meas : nullptr, cells);
+  cells->push_back(f.filter_received ? static_cast<double>(f.filter.outcome) : -1.0);
   const bool valid = f.filter_received && f.filter.valid;
-  const Eigen::Vector3d t = f.filter.X.translation(), u = f.filter.X.ThetaU();
-  for (int k = 0; k < 3; ++k) *csv += ',' + (valid ? io::CsvField(t[k]) : std::string());
-  for (int k = 0; k < 3; ++k) *csv += ',' + (valid ? io::CsvField(u[k]) : std::string());
+  AppendPose(f.filter.X, valid, cells);
   const vision::Matrix6d P = vision::ParentFrameCovariance(f.filter.X, f.filter.P);
-  AppendCovariance(valid ? &P : nullptr, csv);
+  AppendCovariance(valid ? &P : nullptr, cells);
 }
 
-// One row of frames_<mode>.csv (io::CsvField: an empty cell where a frame has no finite
+// One row of frames_<mode>.csv (FrameColumns; an empty cell where a frame has no finite
 // value, and no estimate where it has none).
-std::string CsvRow(const FrameRecord& f, bool filtered) {
-  std::string csv = std::to_string(f.index);
-  auto field = [&csv](const std::string& v) {
-    csv += ',';
-    csv += v;
-  };
-  field(io::Num(f.t));
-  field(NameOf(f.status));
-  field(f.in_view ? "1" : "0");
-  field(std::to_string(f.features_detected));
-  field(io::CsvField(f.rms_reprojection_px));
-  const Eigen::Vector3d t = f.X_CsC_true.translation(), u = f.X_CsC_true.ThetaU();
-  for (int k = 0; k < 3; ++k) field(io::CsvField(t[k]));
-  for (int k = 0; k < 3; ++k) field(io::CsvField(u[k]));
-  const bool valid = f.HasEstimate();
-  const Eigen::Vector3d et = f.X_CsC_estimate.translation(), eu = f.X_CsC_estimate.ThetaU();
-  for (int k = 0; k < 3; ++k) field(valid ? io::CsvField(et[k]) : "");
-  for (int k = 0; k < 3; ++k) field(valid ? io::CsvField(eu[k]) : "");
-  if (filtered) AppendFilterColumns(f, &csv);
-  csv += '\n';
-  return csv;
+const std::vector<double>& Cells(const FrameRecord& f, bool filtered, std::vector<double>* cells) {
+  cells->clear();
+  cells->push_back(f.index);
+  cells->push_back(f.t);
+  cells->push_back(static_cast<double>(f.status));
+  cells->push_back(f.in_view ? 1.0 : 0.0);
+  cells->push_back(f.features_detected);
+  cells->push_back(f.rms_reprojection_px);
+  AppendPose(f.X_CsC_true, true, cells);
+  AppendPose(f.X_CsC_estimate, f.HasEstimate(), cells);
+  if (filtered) AppendFilterCells(f, cells);
+  return *cells;
 }
 
 // "prefix_ij" for the upper triangle, i, j in the pose columns' order.
-void AppendCovarianceHeader(const char* prefix, std::string* h) {
+void AppendCovarianceColumns(const char* prefix, std::vector<io::NumericTable::Column>* c) {
   static const char* const kAxes[6] = {"tx", "ty", "tz", "rx", "ry", "rz"};
   for (int i = 0; i < 6; ++i) {
-    for (int j = i; j < 6; ++j) *h += std::string(",") + prefix + kAxes[i] + "_" + kAxes[j];
+    for (int j = i; j < 6; ++j) c->push_back({std::string(prefix) + kAxes[i] + "_" + kAxes[j]});
   }
 }
 
@@ -84,7 +77,7 @@ void FrameLog::Reset(bool keep_rows, bool filtered) {
   s2t_ = s2r_ = 0.0;
   sum_dt_.setZero();
   last_ = FrameRecord{};
-  rows_ = keep_rows ? std::make_unique<io::Spool>() : nullptr;
+  rows_ = keep_rows ? std::make_unique<io::NumericTable>(Columns(filtered)) : nullptr;
 }
 
 void FrameLog::Add(const FrameRecord& f) {
@@ -103,7 +96,7 @@ void FrameLog::Add(const FrameRecord& f) {
     waiting_.push_back(f);
     Bound(&waiting_.back());
   } else if (rows_) {
-    rows_->Append(CsvRow(f, false));
+    rows_->AppendRow(Cells(f, false, &cells_));
   }
 }
 
@@ -172,12 +165,12 @@ void FrameLog::Received(int index, const vision::FilterStep& step) {
 // Writes the waiting rows the filter has received, in order (all of them: at the end).
 void FrameLog::Flush(bool all) {
   while (!waiting_.empty() && (all || waiting_.front().filter_received)) {
-    if (rows_) rows_->Append(CsvRow(waiting_.front(), true));
+    if (rows_) rows_->AppendRow(Cells(waiting_.front(), true, &cells_));
     waiting_.pop_front();
   }
 }
 
-std::unique_ptr<io::Spool> FrameLog::TakeRows() {
+std::unique_ptr<io::NumericTable> FrameLog::TakeRows() {
   Flush(true);
   return std::move(rows_);
 }
@@ -220,16 +213,28 @@ std::vector<std::pair<std::string, double>> FrameLog::FilterFields() const {
   return f;
 }
 
-std::string FrameLog::CsvHeader(bool filtered) {
-  std::string h =
-      "frame,t,status,in_view,features,rms_px,tx,ty,tz,rx,ry,rz,est_tx,est_ty,est_tz,est_rx,"
-      "est_ry,est_rz";
-  if (filtered) {
-    AppendCovarianceHeader("meas_cov_", &h);
-    h += ",filter,filt_tx,filt_ty,filt_tz,filt_rx,filt_ry,filt_rz";
-    AppendCovarianceHeader("filt_cov_", &h);
+std::vector<io::NumericTable::Column> FrameLog::Columns(bool filtered) {
+  using Kind = io::NumericTable::Kind;
+  std::vector<io::NumericTable::Column> c = {
+      {"frame", Kind::kInteger},
+      {"t"},
+      {"status", Kind::kName, EnumNamesByValue<FrameStatus>()},
+      {"in_view", Kind::kInteger},
+      {"features", Kind::kInteger},
+      {"rms_px"}};
+  for (const char* n : {"tx", "ty", "tz", "rx", "ry", "rz", "est_tx", "est_ty", "est_tz", "est_rx",
+                        "est_ry", "est_rz"}) {
+    c.push_back({n});
   }
-  return h + "\n";
+  if (filtered) {
+    AppendCovarianceColumns("meas_cov_", &c);
+    c.push_back({"filter", Kind::kName, EnumNamesByValue<vision::FilterOutcome>()});
+    for (const char* n : {"filt_tx", "filt_ty", "filt_tz", "filt_rx", "filt_ry", "filt_rz"}) {
+      c.push_back({n});
+    }
+    AppendCovarianceColumns("filt_cov_", &c);
+  }
+  return c;
 }
 
 }  // namespace pulsevs::sim

@@ -1,7 +1,8 @@
 #pragma once
 // The frames of a run through images, logged as they come. The summary's figures are kept as
 // counts and sums, the last frame in memory, and frames_<mode>.csv's rows (when asked for) are
-// spooled to disk: a run's memory does not grow with its length (10⁸ ticks are 2.5·10⁶ frames).
+// kept as numbers, spilled to disk: a run's memory does not grow with its length (10⁸ ticks
+// are 2.5·10⁶ frames).
 #include <Eigen/Core>
 #include <array>
 #include <deque>
@@ -12,7 +13,7 @@
 
 #include "core/enum_names.h"
 #include "core/pose.h"
-#include "io/file.h"
+#include "io/numeric_table.h"
 #include "vision/pipeline.h"
 #include "vision/pose_filter.h"
 
@@ -66,7 +67,7 @@ struct FrameRecord {
 
 class FrameLog {
  public:
-  // Starts a new run's log; `keep_rows`: spool frames_<mode>.csv's rows; `filtered`: the
+  // Starts a new run's log; `keep_rows`: keep frames_<mode>.csv's rows; `filtered`: the
   // rows carry the measurement's and the filter's covariances, each written once the filter
   // has received its frame (Received), or at TakeRows.
   void Reset(bool keep_rows, bool filtered = false);
@@ -101,17 +102,18 @@ class FrameLog {
   // filter with process noise, a carried camera): knowing the motion cannot hurt.
   std::vector<std::pair<std::string, double>> FilterFields() const;
 
-  // frames_<mode>.csv's first line, with its newline (`filtered`: with the filter's columns).
-  static std::string CsvHeader(bool filtered = false);
-  // The rows spooled since Reset (null unless keep_rows), handed over.
-  std::unique_ptr<io::Spool> TakeRows();
+  // frames_<mode>.csv's columns (`filtered`: with the filter's columns).
+  static std::vector<io::NumericTable::Column> Columns(bool filtered = false);
+  // The rows kept since Reset (null unless keep_rows), handed over.
+  std::unique_ptr<io::NumericTable> TakeRows();
 
  private:
   int count_ = 0, out_of_view_ = 0, with_estimate_ = 0;
   double s2t_ = 0.0, s2r_ = 0.0;
   Eigen::Vector3d sum_dt_ = Eigen::Vector3d::Zero();
   FrameRecord last_;
-  std::unique_ptr<io::Spool> rows_;
+  std::unique_ptr<io::NumericTable> rows_;
+  std::vector<double> cells_;  // a row being filled
   // The filter's share (Reset's `filtered`).
   void Flush(bool all);
   bool filtered_ = false;

@@ -6,7 +6,6 @@
 #include "control/pbvs.h"
 #include "core/camera.h"
 #include "io/file.h"
-#include "io/text.h"
 #include "io/yaml_util.h"
 #include "sim/robot_settings.h"
 
@@ -19,27 +18,50 @@ std::vector<Eigen::Vector3d> PointsInDesiredFrame(const control::ExperimentOptio
   return out;
 }
 
-TraceWriter::TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name,
+namespace {
+
+std::vector<io::NumericTable::Column> TraceColumns(std::size_t points, bool vision,
+                                                   const std::vector<std::string>& statuses,
+                                                   const std::vector<std::string>& plant) {
+  using Kind = io::NumericTable::Kind;
+  std::vector<io::NumericTable::Column> c;
+  for (const char* n : {"t", "tx", "ty", "tz", "rx", "ry", "rz", "vx", "vy", "vz", "wx", "wy", "wz",
+                        "gain_v", "gain_w", "px", "py"}) {
+    c.push_back({n});
+  }
+  for (std::size_t i = 0; i < points; ++i) {
+    const std::string index = std::to_string(i);
+    c.emplace_back("x" + index);
+    c.emplace_back("y" + index);
+  }
+  if (vision) {
+    for (const char* n :
+         {"est_tx", "est_ty", "est_tz", "est_rx", "est_ry", "est_rz", "px_est", "py_est"}) {
+      c.push_back({n});
+    }
+    std::vector<std::string> names = statuses;
+    names.emplace_back("none");  // before the first frame
+    c.push_back({"vision_status", Kind::kName, names});
+  }
+  for (const std::string& n : plant) c.push_back({n});
+  return c;
+}
+
+}  // namespace
+
+TraceWriter::TraceWriter(std::vector<Eigen::Vector3d> points_Cs,
+                         std::vector<std::string> status_names,
                          const std::vector<std::string>& plant_columns)
-    : points_Cs_(std::move(points_Cs)), status_name_(status_name) {
-  std::string header = "t,tx,ty,tz,rx,ry,rz,vx,vy,vz,wx,wy,wz,gain_v,gain_w,px,py";
-  for (std::size_t i = 0; i < points_Cs_.size(); ++i) {
-    header += ",x" + std::to_string(i) + ",y" + std::to_string(i);
-  }
-  if (status_name_) {
-    header += ",est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status";
-  }
-  for (const std::string& c : plant_columns) {
-    header += ',';
-    header += c;
-  }
-  header += "\n";
-  csv_.Append(header);
+    : points_Cs_(std::move(points_Cs)),
+      vision_columns_(!status_names.empty()),
+      no_measurement_(static_cast<double>(status_names.size())),
+      table_(TraceColumns(points_Cs_.size(), vision_columns_, status_names, plant_columns)) {
+  row_.reserve(table_.columns().size());
 }
 
 void TraceWriter::WriteTo(const std::string& path) {
   io::AtomicFile f(path);
-  csv_.CopyTo(&f);
+  table_.WriteCsv(&f);
   f.Commit();
 }
 
@@ -47,54 +69,49 @@ void TraceWriter::OnTick(const control::TickRecord& r) {
   const Eigen::Vector3d& t = r.X_CsC.translation();
   const Eigen::Vector3d tu = r.X_CsC.ThetaU();
   const Eigen::Vector2d p = control::FeatureCentre(r.X_CsC, points_Cs_);
-  std::string& row = row_;
-  row = io::Num(r.t);
-  auto add = [&row](double v) {
-    row += ',';
-    row += io::CsvField(v);
-  };
-  for (int k = 0; k < 3; ++k) add(t[k]);
-  for (int k = 0; k < 3; ++k) add(tu[k]);
-  for (int k = 0; k < 3; ++k) add(r.v[k]);
-  for (int k = 0; k < 3; ++k) add(r.w[k]);
-  add(r.gain_v);
-  add(r.gain_w);
-  add(p.x());
-  add(p.y());
+  std::vector<double>& row = row_;
+  row.clear();
+  row.push_back(r.t);
+  for (int k = 0; k < 3; ++k) row.push_back(t[k]);
+  for (int k = 0; k < 3; ++k) row.push_back(tu[k]);
+  for (int k = 0; k < 3; ++k) row.push_back(r.v[k]);
+  for (int k = 0; k < 3; ++k) row.push_back(r.w[k]);
+  row.push_back(r.gain_v);
+  row.push_back(r.gain_w);
+  row.push_back(p.x());
+  row.push_back(p.y());
   const Pose X_CCs = r.X_CsC.inverse();
   for (const Eigen::Vector3d& P : points_Cs_) {
     const Eigen::Vector2d xy = ProjectNormalized(X_CCs * P);
-    add(xy.x());
-    add(xy.y());
+    row.push_back(xy.x());
+    row.push_back(xy.y());
   }
-  if (status_name_) {
+  if (vision_columns_) {
     if (r.has_estimate) {
       const Eigen::Vector3d et = r.X_CsC_estimate.translation(), eu = r.X_CsC_estimate.ThetaU();
-      for (int k = 0; k < 3; ++k) add(et[k]);
-      for (int k = 0; k < 3; ++k) add(eu[k]);
+      for (int k = 0; k < 3; ++k) row.push_back(et[k]);
+      for (int k = 0; k < 3; ++k) row.push_back(eu[k]);
       const Eigen::Vector2d pe = control::FeatureCentre(r.X_CsC_estimate, points_Cs_);
-      add(pe.x());
-      add(pe.y());
+      row.push_back(pe.x());
+      row.push_back(pe.y());
     } else {
-      row += ",,,,,,,,";
+      row.insert(row.end(), 8, std::numeric_limits<double>::quiet_NaN());  // empty cells
     }
-    row += ',';
-    row += r.measurement ? status_name_(r.measurement->status) : "none";
+    row.push_back(r.measurement ? static_cast<double>(r.measurement->status) : no_measurement_);
   }
-  for (double v : r.plant_values) add(v);
-  row += '\n';
-  csv_.Append(row);
+  row.insert(row.end(), r.plant_values.begin(), r.plant_values.end());
+  table_.AppendRow(row);
 }
 
-TraceSet::TraceSet(const control::ExperimentOptions& o, StatusNamer status_name,
+TraceSet::TraceSet(const control::ExperimentOptions& o, std::vector<std::string> status_names,
                    std::vector<std::string> plant_columns)
     : points_Cs_(PointsInDesiredFrame(o)),
-      status_name_(status_name),
+      status_names_(std::move(status_names)),
       plant_columns_(std::move(plant_columns)) {}
 
 control::TickObserver* TraceSet::For(control::Modulation m) {
   auto& w = writers_[NameOf(m)];
-  w = std::make_unique<TraceWriter>(points_Cs_, status_name_, plant_columns_);
+  w = std::make_unique<TraceWriter>(points_Cs_, status_names_, plant_columns_);
   return w.get();
 }
 
@@ -102,6 +119,11 @@ void TraceSet::WriteAll(const std::string& dir) const {
   for (const auto& [mode, w] : writers_) {
     w->WriteTo(dir + "/trace_" + mode + ".csv");
   }
+}
+
+TraceWriter* TraceSet::Find(const std::string& mode) const {
+  const auto it = writers_.find(mode);
+  return it == writers_.end() ? nullptr : it->second.get();
 }
 
 nlohmann::ordered_json SummaryInputs(const ScenarioFile& sc, const Pose& X0) {

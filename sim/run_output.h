@@ -9,6 +9,7 @@
 
 #include "control/experiment.h"
 #include "io/file.h"
+#include "io/numeric_table.h"
 #include "sim/scenario.h"
 
 namespace pulsevs::sim {
@@ -18,39 +19,44 @@ namespace pulsevs::sim {
 // (tx..rz): true X_C*C (θu in rad); (vx..wz): applied camera twist in C, mean over the
 // tick [t, t + Ts); gains: mean over the tick; (px, py): centre of the features in the
 // normalized image plane; (xi, yi): each feature point there.
-// With a status namer (the loop through images) the rows go on with
+// With status names (the loop through images: each frame status's name at its code) the rows
+// go on with
 //   est_tx,est_ty,est_tz,est_rx,est_ry,est_rz,px_est,py_est,vision_status
 // : the estimate the command at t was computed from (empty before the first one), its
 // centre, and the status of the latest frame ("none" before the first). Then the plant's
 // columns, if any (a robot: q_1..q_n,qd_1..qd_n,qd_cmd_1..qd_cmd_n,tau_1..tau_n).
-using StatusNamer = const char* (*)(int);
+// The rows are kept as numbers (io::NumericTable: a trace of any length costs bounded memory)
+// and formatted once, when written; table() hands them over as they are (the Python module).
 class TraceWriter final : public control::TickObserver {
  public:
-  TraceWriter(std::vector<Eigen::Vector3d> points_Cs, StatusNamer status_name = nullptr,
+  TraceWriter(std::vector<Eigen::Vector3d> points_Cs, std::vector<std::string> status_names = {},
               const std::vector<std::string>& plant_columns = {});
   void OnTick(const control::TickRecord& r) override;
-  // Writes the CSV to `path` atomically. The rows wait in a temporary file (io::Spool), so a
-  // trace of any length costs bounded memory.
+  // Writes the CSV to `path` atomically.
   void WriteTo(const std::string& path);
+  io::NumericTable& table() { return table_; }
 
  private:
   std::vector<Eigen::Vector3d> points_Cs_;
-  StatusNamer status_name_;
-  io::Spool csv_;
-  std::string row_;
+  bool vision_columns_;
+  double no_measurement_;  // the status column's code for "none"
+  io::NumericTable table_;
+  std::vector<double> row_;
 };
 
 class TraceSet {
  public:
-  explicit TraceSet(const control::ExperimentOptions& o, StatusNamer status_name = nullptr,
+  explicit TraceSet(const control::ExperimentOptions& o, std::vector<std::string> status_names = {},
                     std::vector<std::string> plant_columns = {});
   control::TickObserver* For(control::Modulation m);
   // Writes DIR/trace_<mode>.csv for every mode seen (atomically, one file at a time).
   void WriteAll(const std::string& dir) const;
+  // The trace of `mode` (its name), or null if it was not run.
+  TraceWriter* Find(const std::string& mode) const;
 
  private:
   std::vector<Eigen::Vector3d> points_Cs_;
-  StatusNamer status_name_;
+  std::vector<std::string> status_names_;
   std::vector<std::string> plant_columns_;
   std::map<std::string, std::unique_ptr<TraceWriter>> writers_;
 };

@@ -24,8 +24,6 @@
 namespace pulsevs::sim {
 namespace {
 
-const char* FrameStatusName(int code) { return NameOf(static_cast<FrameStatus>(code)); }
-
 // Prints "mode k/n  xx%" on stderr, in place.
 class Progress final : public control::TickObserver {
  public:
@@ -337,7 +335,7 @@ RunOutcome RunScenario(const RunRequest& req) {
   if (sc.robot) rig.emplace(*sc.robot, o);
   if (req.traces) {
     out.traces = std::make_shared<TraceSet>(
-        o, loop ? &FrameStatusName : nullptr,
+        o, loop ? EnumNamesByValue<FrameStatus>() : std::vector<std::string>{},
         rig ? RobotTraceColumns(rig->dof()) : std::vector<std::string>{});
   }
   const auto start = std::chrono::steady_clock::now();
@@ -384,8 +382,7 @@ void RunOutcome::WriteFiles(const std::string& dir) const {
   if (traces) traces->WriteAll(dir);
   for (const auto& [mode, rows] : frames) {
     io::AtomicFile f(dir + "/frames_" + mode + ".csv");
-    f.Write(FrameLog::CsvHeader(frames_filtered));
-    rows->CopyTo(&f);
+    rows->WriteCsv(&f);
     f.Commit();
   }
 }

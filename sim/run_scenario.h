@@ -42,8 +42,8 @@ struct RunOutcome {
   std::optional<std::chrono::steady_clock::time_point> first_frame;
   std::string gl_renderer;         // vision runs
   std::string field_of_view_note;  // set when true features left the image
-  // frames_<mode>.csv's rows per mode, spooled (vision runs with traces).
-  std::map<std::string, std::shared_ptr<io::Spool>> frames;
+  // frames_<mode>.csv's rows per mode (vision runs with traces).
+  std::map<std::string, std::shared_ptr<io::NumericTable>> frames;
   bool frames_filtered = false;  // frames_<mode>.csv has the filter's columns
   std::map<std::string, int> frames_out_of_view;
   // A real camera's (exposure, rolling shutter, lens or sensor) pose-error fields per mode,

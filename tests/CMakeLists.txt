@@ -15,6 +15,7 @@ pulsevs_add_test(pose_test pose_test.cc LIBS pulsevs_core)
 pulsevs_add_test(spill_buffer_test spill_buffer_test.cc LIBS pulsevs_core)
 pulsevs_add_test(yaml_util_test yaml_util_test.cc LIBS pulsevs_io)
 pulsevs_add_test(file_test file_test.cc LIBS pulsevs_io)
+pulsevs_add_test(numeric_table_test numeric_table_test.cc LIBS pulsevs_io)
 # Outputs as a set (io/output_set.h), and `pulsevs run` through it.
 pulsevs_add_test(output_set_test output_set_test.cc LIBS pulsevs_io)
 add_dependencies(output_set_test pulsevs)

@@ -126,23 +126,6 @@ TEST(AtomicFile, AppearsWholeAtCommitOrNotAtAll) {
   EXPECT_EQ(ReadFile(p), "a,b\n1,2\n");
 }
 
-TEST(Spool, KeepsTextOfAnyLengthOnDiskAndCopiesItExactly) {
-  Spool spool;
-  std::string expected;
-  for (int i = 0; i < 20000; ++i) {  // ~300 KiB: several flushes to the temporary file
-    const std::string row = std::to_string(i) + ",0.1234567890123," + std::to_string(i * 7) + "\n";
-    spool.Append(row);
-    expected += row;
-  }
-  const std::string p = (Dir() / "spooled.csv").string();
-  for (int pass = 0; pass < 2; ++pass) {  // copying leaves the spool as it was
-    AtomicFile f(p);
-    spool.CopyTo(&f);
-    f.Commit();
-    EXPECT_EQ(ReadFile(p), expected) << pass;
-  }
-}
-
 // Images written on the worker thread arrive whole and in order; a failure is reported by
 // Flush (naming the file) without stopping the images after it.
 TEST(BackgroundPngWriter, WritesEveryImageAndReportsTheFirstFailure) {
