@@ -163,18 +163,36 @@ void BackgroundPngWriter::Flush() {
 
 Image8 ReadPngGray(const std::string& path) { return DecodePngGray(ReadRegularFile(path), path); }
 
-Image8 DecodePngGray(const std::string& bytes, const std::string& path) {
+namespace {
+
+// The image in `bytes` as gray (channels 1) or RGB (channels 3, colour kept).
+Image8 Decode(const std::string& bytes, const std::string& path, int channels) {
   png_image p;
   BeginRead(path, bytes, &p);
-  p.format = PNG_FORMAT_GRAY;
+  p.format = channels == 3 ? PNG_FORMAT_RGB : PNG_FORMAT_GRAY;
   Image8 img;
-  img.Resize(static_cast<int>(p.width), static_cast<int>(p.height), 1);
+  img.Resize(static_cast<int>(p.width), static_cast<int>(p.height), channels);
   if (!png_image_finish_read(&p, nullptr, img.data.data(), 0, nullptr)) {
     const std::string why = p.message;
     png_image_free(&p);
     throw InputError(path + ": cannot decode PNG (" + why + ")");
   }
   return img;
+}
+
+}  // namespace
+
+Image8 DecodePngGray(const std::string& bytes, const std::string& path) {
+  return Decode(bytes, path, 1);
+}
+
+Image8 ReadPng(const std::string& path) {
+  const std::string bytes = ReadRegularFile(path);
+  png_image p;
+  BeginRead(path, bytes, &p);
+  const bool colour = (p.format & PNG_FORMAT_FLAG_COLOR) != 0;
+  png_image_free(&p);
+  return Decode(bytes, path, colour ? 3 : 1);
 }
 
 PngSize ReadPngSize(const std::string& path) { return PngSizeOf(ReadRegularFile(path), path); }

@@ -21,6 +21,9 @@ void WritePng(const std::string& path, const Image8& image);
 Image8 ReadPngGray(const std::string& path);
 // The same from the file's bytes (read once by the caller); `name` names it in messages.
 Image8 DecodePngGray(const std::string& bytes, const std::string& name);
+// Reads a PNG as it is stored: gray (channels 1) or RGB (channels 3; an alpha channel is
+// composed over black). Throws InputError naming the file.
+Image8 ReadPng(const std::string& path);
 
 // Encodes and writes PNGs (atomically, as WritePng) on one worker thread, in the order
 // submitted, so that compression, most of an image dump's cost, leaves the caller's path.

@@ -172,6 +172,22 @@ TEST(BackgroundPngWriter, WritesEveryImageAndReportsTheFirstFailure) {
 }
 
 // A writer that is never used flushes and is destroyed without a hang or an error.
+// ReadPng keeps what was stored: RGB pixels as RGB, gray as gray, bit for bit.
+TEST(ReadPng, ReadsGrayAndColourAsStored) {
+  for (int channels : {1, 3}) {
+    Image8 img;
+    img.Resize(23, 9, channels);
+    for (std::size_t i = 0; i < img.data.size(); ++i) img.data[i] = (i * 37 + channels) % 256;
+    const std::string p = (Dir() / ("read_png_" + std::to_string(channels) + ".png")).string();
+    WritePng(p, img);
+    const Image8 back = ReadPng(p);
+    EXPECT_EQ(back.width, 23);
+    EXPECT_EQ(back.height, 9);
+    EXPECT_EQ(back.channels, channels);
+    EXPECT_EQ(back.data, img.data) << channels;
+  }
+}
+
 TEST(BackgroundPngWriter, UnusedWriterFlushesAndCloses) {
   BackgroundPngWriter w;
   EXPECT_NO_THROW(w.Flush());

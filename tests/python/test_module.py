@@ -1,6 +1,6 @@
-"""The Python module against the CLI (WORK IN PROGRESS, issue 24): a run's summary and traces
-equal `pulsevs run`'s files, overrides equal the same keys in a file, bad input is a
-ValueError with the CLI's one-line message."""
+"""Runs from Python against the CLI: a run's summary, traces, frames and images equal
+`pulsevs run`'s files bit for bit, overrides equal the same keys in a file, out_dir writes the
+CLI's files, bad input is a ValueError with the CLI's one-line message."""
 import json
 import os
 import subprocess
@@ -14,46 +14,103 @@ SRC = os.environ.get("PULSEVS_SOURCE_DIR", os.path.dirname(os.path.dirname(os.pa
     os.path.abspath(__file__)))))
 BIN = os.environ.get("PULSEVS_BINARY", os.path.join(SRC, "build", "bin", "pulsevs"))
 PAPER = os.path.join(SRC, "assets", "scenarios", "paper.yaml")
-TIMING = {"wall_time_s", "real_time_factor", "simulated_s", "process_time_s",
-          "process_real_time_factor", "first_frame_after_launch_s", "loop_wall_s"}
+DEFAULT = os.path.join(SRC, "assets", "scenarios", "default.yaml")
 
 
-def scenario_file(tmp_path, text):
-    p = tmp_path / "s.yaml"
+def scenario_file(tmp_path, text, name="s.yaml"):
+    p = tmp_path / name
     p.write_text(text)
     return str(p)
 
 
 def cli_run(path, out):
-    subprocess.run([BIN, "run", path, "--out", str(out)], check=True, capture_output=True)
+    subprocess.run([BIN, "run", path, "--out", str(out), "--no-timing"], check=True,
+                   capture_output=True)
     with open(out / "summary.json", encoding="utf-8") as f:
         return json.load(f)
 
 
+def read_csv(path):
+    a = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    return a
+
+
+def assert_columns_equal(arrays, path):
+    """Every column of `arrays` equals the CSV's, bit for bit (empty cells: NaN or '')."""
+    b = read_csv(path)
+    assert list(arrays) == list(b.dtype.names), path
+    for name, a in arrays.items():
+        c = np.atleast_1d(b[name])
+        assert a.shape == c.shape, (path, name)
+        if a.dtype.kind == "f":
+            assert np.array_equal(a.view(np.int64)[~np.isnan(a)],
+                                  c.astype(np.float64).view(np.int64)[~np.isnan(a)]), (path, name)
+            assert np.array_equal(np.isnan(a), np.isnan(c.astype(np.float64))), (path, name)
+        elif a.dtype.kind == "U":
+            assert np.array_equal(a, np.where(c == "", "", c).astype(a.dtype)), (path, name)
+        else:
+            assert a.dtype == np.int64 and np.array_equal(a, c), (path, name)
+
+
 def test_summary_and_traces_equal_the_cli(tmp_path):
     path = scenario_file(tmp_path, "name: t\ninitial: {paper_case: [10, 10, 30]}\n")
-    run = pulsevs.run(pulsevs.load_scenario(path), out_dir=str(tmp_path / "py"))
+    run = pulsevs.run(pulsevs.load_scenario(path))
+    cli = cli_run(path, tmp_path / "cli")
+    assert run.summary == cli
+    assert run.modes == ["gain", "pwm", "pfm"]
+    assert run.out_dir is None and len(run.images) == 0
+    for mode in run.modes:
+        assert_columns_equal(run.trace(mode), tmp_path / "cli" / f"trace_{mode}.csv")
+
+
+# Through images with the EKF: the vision columns (estimates empty before the first frame,
+# vision_status names), the frames' integer, name and covariance columns, and the dumps.
+def test_vision_run_traces_frames_and_images_equal_the_cli(tmp_path):
+    over = {"vision.filter": "ekf", "modes": ["pwm"], "run.max_time_s": 1.2,
+            "vision.dump_images_every": 10}
+    run = pulsevs.run(pulsevs.load_scenario(DEFAULT, **over))
+    text = open(DEFAULT, encoding="utf-8").read()
+    path = scenario_file(tmp_path, text.replace("modes: [gain, pwm, pfm]", "modes: [pwm]")
+                         .replace("max_time_s: 0 ", "max_time_s: 1.2 ")
+                         .replace("dump_images_every: 25", "dump_images_every: 10")
+                         .replace("  seed: 1\n", "  seed: 1\n  filter: ekf\n"))
     cli = cli_run(path, tmp_path / "cli")
     assert run.summary["modes"] == cli["modes"]
-    assert run.summary["tuning"] == cli["tuning"]
-    for mode in ("gain", "pwm", "pfm"):
-        a = run.trace(mode)
-        with open(tmp_path / "cli" / f"trace_{mode}.csv", encoding="utf-8") as f:
-            b = np.genfromtxt(f, delimiter=",", names=True, dtype=None, encoding="utf-8")
-        assert list(a) == list(b.dtype.names)
-        for name in a:
-            assert np.array_equal(a[name], b[name]), (mode, name)
+    assert run.summary["inputs"]["max_time_s"] == 1.2
+    assert_columns_equal(run.trace("pwm"), tmp_path / "cli" / "trace_pwm.csv")
+    frames = run.frames("pwm")
+    assert "filt_cov_rz_rz" in frames and frames["frame"].dtype == np.int64
+    assert_columns_equal(frames, tmp_path / "cli" / "frames_pwm.csv")
+    names = sorted(p[:-4] for p in os.listdir(tmp_path / "cli" / "images"))
+    assert list(run.images) == names and {"pwm_00000", "pwm_00010", "pwm_00020"} <= set(names)
+    for name in names:
+        png = pulsevs.read_png(str(tmp_path / "cli" / "images" / (name + ".png")))
+        assert png.shape == (480, 640, 3) and np.array_equal(run.images[name], png)
+
+
+def test_out_dir_writes_the_clis_files(tmp_path):
+    path = scenario_file(tmp_path, "name: t\ninitial: {paper_case: [10, 10, 30]}\n"
+                         "modes: [pfm]\n")
+    run = pulsevs.run(path, out_dir=tmp_path / "py", timings=False)
+    cli_run(path, tmp_path / "cli")
+    for name in ("summary.json", "trace_pfm.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    assert run.out_dir == str(tmp_path / "py")
+    timed = pulsevs.run(path, out_dir=tmp_path / "timed")
+    summary = json.loads((tmp_path / "timed" / "summary.json").read_text())
+    assert summary["real_time_factor"] > 0 and timed.timing["loop_wall_s"] > 0
 
 
 def test_overrides_equal_the_same_keys_in_a_file(tmp_path):
     base = scenario_file(tmp_path, "name: t\ninitial: {paper_case: [10, 10, 30]}\n")
     s = pulsevs.load_scenario(base, **{"control.lambda": 2.0, "modes": ["gain", "pwm"]})
-    a = pulsevs.run(s, out_dir=str(tmp_path / "a")).summary
+    assert s.modes == ["gain", "pwm"]
     path = scenario_file(tmp_path, "name: t\ninitial: {paper_case: [10, 10, 30]}\n"
-                         "control: {lambda: 2.0}\nmodes: [gain, pwm]\n")
-    b = pulsevs.run(pulsevs.load_scenario(path), out_dir=str(tmp_path / "b")).summary
-    assert a["modes"] == b["modes"]
-    assert list(a["modes"]) == ["gain", "pwm"]
+                         "control: {lambda: 2.0}\nmodes: [gain, pwm]\n", "o.yaml")
+    a = pulsevs.run(s).summary
+    b = pulsevs.run(pulsevs.Scenario(path)).summary
+    a["inputs"].pop("scenario_file"), b["inputs"].pop("scenario_file")
+    assert a == b
 
 
 def test_bad_input_is_a_value_error_with_the_clis_message(tmp_path):
@@ -61,9 +118,20 @@ def test_bad_input_is_a_value_error_with_the_clis_message(tmp_path):
                          "control: {visibility: wall}\n")
     with pytest.raises(ValueError) as e:
         pulsevs.load_scenario(path)
+    assert isinstance(e.value, pulsevs.InputError)
     cli = subprocess.run([BIN, "run", path, "--out", str(tmp_path / "o")], capture_output=True,
                          text=True)
     assert cli.returncode == 2
     assert cli.stderr.strip() == "pulsevs: error: " + str(e.value)
     with pytest.raises(ValueError, match="control.lambda"):
         pulsevs.load_scenario(PAPER, **{"control.lambda": -1})
+    run = pulsevs.run(scenario_file(tmp_path, "name: t\ninitial: {paper_case: [10, 10, 30]}\n",
+                                    "ok.yaml"))
+    with pytest.raises(ValueError, match=r"no mode 'psm' in this run \(it ran gain, pwm, pfm\)"):
+        run.trace("psm")
+    with pytest.raises(ValueError, match="no vision section"):
+        run.frames("pwm")
+    out = tmp_path / "a_file"
+    out.write_text("x")
+    with pytest.raises(ValueError, match="--out"):
+        pulsevs.run(PAPER, out_dir=out)  # before any work
