@@ -24,3 +24,17 @@ foreach(f IN LISTS PULSEVS_PYTHON_FILES)
   get_filename_component(name ${f} NAME)
   configure_file(${f} ${PULSEVS_PYTHON_DIR}/${name} COPYONLY)
 endforeach()
+
+# `cmake --install`: the package under P/lib/python3/dist-packages/pulsevs (PYTHONPATH=that
+# folder's parent), finding the installed assets relative to itself (_install.py), so the
+# prefix can be moved.
+include(GNUInstallDirs)
+set(PULSEVS_INSTALL_PYTHON ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/pulsevs)
+file(RELATIVE_PATH PULSEVS_PYTHON_TO_ASSETS ${CMAKE_INSTALL_PREFIX}/${PULSEVS_INSTALL_PYTHON}
+     ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/pulsevs/assets)
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/_install.py
+     "# Written by cmake --install: where the installed assets are, from this folder.\n"
+     "ASSETS = \"${PULSEVS_PYTHON_TO_ASSETS}\"\n")
+install(TARGETS _pulsevs LIBRARY DESTINATION ${PULSEVS_INSTALL_PYTHON})
+install(FILES ${PULSEVS_PYTHON_FILES} ${CMAKE_CURRENT_BINARY_DIR}/_install.py
+        DESTINATION ${PULSEVS_INSTALL_PYTHON})

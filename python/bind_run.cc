@@ -22,6 +22,7 @@
 #include "io/numeric_table.h"
 #include "io/output_set.h"
 #include "io/png_io.h"
+#include "io/target_io.h"
 #include "python/bindings.h"
 #include "sim/run_scenario.h"
 #include "sim/scenario.h"
@@ -268,6 +269,9 @@ void BindRunClass(py::module_& m) {
       .def_property_readonly("timing", &Timing);
   m.def("_run", &RunScenario, py::arg("scenario"), py::arg("out_dir"), py::arg("images_dir"),
         py::arg("timings"));
+  m.def("assets_dir", &io::AssetsRoot,
+        "assets_dir() -> str: where cameras, targets, robots and scenarios are found by name "
+        "($PULSEVS_ASSETS, else the install's or the source tree's assets).");
   m.def("read_png", &ReadPngArray, py::arg("path"),
         "read_png(path) -> ndarray: an 8-bit PNG, (H, W) gray or (H, W, 3) RGB, uint8.");
 }

@@ -7,7 +7,7 @@ pkgs=(
   libeigen3-dev libceres-dev libopencv-dev libassimp-dev libyaml-cpp-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libpng-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-  python3 python3-matplotlib python3-numpy parallel pybind11-dev python3-pybind11 python3-pytest
+  python3 python3-matplotlib python3-numpy parallel pybind11-dev python3-pybind11 python3-pytest python3-venv python3-pandas
   libmujoco-dev libqhull-dev libgl-dev liborocos-kdl-dev clang-format
   clang libclang-rt-14-dev
 )

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The installable CMake package: `cmake --install BUILD --prefix P`, then examples/cpp
 # configured with find_package(pulsevs), built against P and run; its assets must come from P
-# (not the source tree), also after P is moved (the package is relocatable).
+# (not the source tree), also after P is moved (the package is relocatable); then the Python
+# module imported from P in a fresh virtual environment.
 # Usage: package_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$1
@@ -29,4 +30,23 @@ cat "$dir/out.txt"
 grep -qx "assets: $dir/moved/share/pulsevs/assets" "$dir/out.txt" ||
   { echo "assets not found from the install prefix"; exit 1; }
 grep -q "^pwm: converged" "$dir/out.txt" || { echo "the example's run did not converge"; exit 1; }
+# The Python module from the moved prefix, in a fresh virtual environment (Debian's numpy
+# seen through --system-site-packages), its assets from the prefix too.
+py="$dir/moved/lib/python3/dist-packages"
+if [ -d "$py/pulsevs" ]; then
+  /usr/bin/python3 -m venv --system-site-packages --without-pip "$dir/venv"
+  (cd "$dir" && env -u PULSEVS_ASSETS PYTHONPATH="$py" "$dir/venv/bin/python" - "$dir/moved" <<'PY'
+import os, sys
+import pulsevs
+prefix = sys.argv[1]
+assert pulsevs.__file__.startswith(prefix), pulsevs.__file__
+assert pulsevs.assets_dir() == os.path.join(prefix, "share/pulsevs/assets"), pulsevs.assets_dir()
+s = pulsevs.load_scenario(os.path.join(pulsevs.assets_dir(), "scenarios/default.yaml"),
+                          **{"modes": ["pwm"], "run.max_time_s": 0.2})
+r = pulsevs.run(s)
+assert r.trace("pwm")["t"].size == 101 and r.frames("pwm")["frame"].size == 5  # 0.2 s
+print("python: import and run from the prefix ok")
+PY
+  ) || { echo "the Python module does not work from the install prefix"; exit 1; }
+fi
 echo "package: ok"

@@ -5,7 +5,16 @@ vary, table: rows as columns, a pandas.DataFrame when pandas is present) and the
 their own (Renderer, estimate, DecoupledPbvs, gain tuning, schedules, poses). Bad input
 raises pulsevs.InputError, a ValueError, with the CLI's one-line message.
 """
-from ._pulsevs import InputError, Scenario, load_scenario  # noqa: F401
-from ._run import Run, run  # noqa: F401
-from ._parts import *  # noqa: F401,F403
-from ._studies import *  # noqa: F401,F403
+import os as _os
+
+try:  # installed (cmake --install): the assets beside the package, unless PULSEVS_ASSETS says
+    from ._install import ASSETS as _ASSETS
+    _os.environ.setdefault("PULSEVS_ASSETS", _os.path.normpath(
+        _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), _ASSETS)))
+except ImportError:  # the build tree: the source tree's assets
+    pass
+
+from ._pulsevs import InputError, Scenario, assets_dir, load_scenario  # noqa: F401,E402
+from ._run import Run, run  # noqa: F401,E402
+from ._parts import *  # noqa: F401,F403,E402
+from ._studies import *  # noqa: F401,F403,E402
