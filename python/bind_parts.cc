@@ -535,18 +535,7 @@ void BindTarget(py::module_& m) {
 
 void BindImagesAndRenderer(py::module_& m) {
   // --- images ---
-  m.def(
-      "read_png",
-      [](const std::string& path) {
-        Image8 img;
-        {
-          py::gil_scoped_release release;
-          img = io::ReadPngGray(path);
-        }
-        return ImageArray(std::move(img));
-      },
-      py::arg("path"),
-      "A PNG file as an 8-bit gray (H, W) uint8 array (colour converted; libpng).");
+  // (read_png: bind_run.cc)
   m.def(
       "write_png",
       [](const std::string& path, py::handle image) {
