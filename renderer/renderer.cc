@@ -3,6 +3,8 @@
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
 #include <GLES3/gl32.h>
+#include <dlfcn.h>
+#include <link.h>
 
 #include <Eigen/LU>
 #include <algorithm>
@@ -12,6 +14,7 @@
 #include <mutex>
 #include <random>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -69,16 +72,21 @@ bool HasExtension(const char* list, const char* name) {
   return false;
 }
 
-// A display that has served a renderer stays initialised for the life of the process:
-// eglTerminate is process-wide (it would pull the display from under other renderers), a
-// later Renderer then skips driver start-up, and the driver is not unloaded (LeakSanitizer
-// can then attribute its internal allocations to the driver's library).
+// A display that has served a renderer stays initialised when its renderers are gone (a
+// later Renderer then skips driver start-up) until ReleaseIdleDisplays: eglTerminate is
+// process-wide (it would pull the display from under other renderers), so only a display
+// with no live renderer is terminated.
 std::mutex g_display_mutex;
-std::map<EGLDisplay, int> g_display_users;  // renderers created per display
+std::map<EGLDisplay, int> g_display_users;  // the initialised displays: live renderers on each
+std::vector<std::function<void()>> g_idle_releases;  // RegisterIdleRelease's
 
 void MarkDisplayUsed(EGLDisplay d) {
   std::lock_guard<std::mutex> lock(g_display_mutex);
   ++g_display_users[d];
+}
+void MarkDisplayUnused(EGLDisplay d) {
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  --g_display_users[d];
 }
 // For a display that failed half-way and is used by nobody else.
 void TerminateIfUnused(EGLDisplay d) {
@@ -458,6 +466,48 @@ void main() {
 bool AnyDisplayInitialized() {
   std::lock_guard<std::mutex> lock(g_display_mutex);
   return !g_display_users.empty();
+}
+
+namespace {
+
+// Marks the loaded Mesa drivers (.../dri/*.so) never to be unloaded: eglTerminate of the last
+// display would dlclose them, and LeakSanitizer could then no longer attribute the driver's
+// internal allocations to its library (.ci/lsan.supp); a later display skips loading them.
+int PinDriver(dl_phdr_info* info, std::size_t, void*) {
+  if (info->dlpi_name != nullptr && std::strstr(info->dlpi_name, "/dri/") != nullptr) {
+    if (void* h = ::dlopen(info->dlpi_name, RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE)) ::dlclose(h);
+  }
+  return 0;
+}
+
+}  // namespace
+
+void RegisterIdleRelease(std::function<void()> release) {
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  g_idle_releases.push_back(std::move(release));
+}
+
+bool ReleaseIdleDisplays() {
+  std::vector<std::function<void()>> releases;
+  {
+    std::lock_guard<std::mutex> lock(g_display_mutex);
+    releases = g_idle_releases;
+  }
+  for (const auto& release : releases) release();  // (destroying a Renderer takes the lock)
+  std::lock_guard<std::mutex> lock(g_display_mutex);
+  if (g_display_users.empty()) return true;
+  ::dl_iterate_phdr(&PinDriver, nullptr);
+  for (auto it = g_display_users.begin(); it != g_display_users.end();) {
+    if (it->second > 0) {
+      ++it;
+      continue;
+    }
+    eglTerminate(it->first);
+    it = g_display_users.erase(it);
+  }
+  if (!g_display_users.empty()) return false;
+  eglReleaseThread();  // this thread's EGL state (no context is current: no renderer is alive)
+  return true;
 }
 
 std::string RendererOptions::Validate() const {
@@ -1036,6 +1086,7 @@ Renderer::~Renderer() {
   }
   eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
   eglDestroyContext(m.display, m.context);
+  MarkDisplayUnused(m.display);
 }
 
 void Renderer::Impl::UploadMesh(std::string_view mesh_obj, const std::string& mesh_name) {

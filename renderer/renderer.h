@@ -55,9 +55,21 @@ constexpr auto EnumNames(EglPlatform) {
 }
 
 // True once a Renderer has initialised an EGL display in this process (displays stay
-// initialised for the life of the process). A process that forks children which render
-// must fork before this: a driver's state does not survive fork().
+// initialised when their renderers are gone, until ReleaseIdleDisplays). A process that
+// forks children which render must fork with no display initialised: a driver's state does
+// not survive fork() (Mesa's llvmpipe threads are not in the child, which hangs on them).
 bool AnyDisplayInitialized();
+
+// Terminates every initialised display that no live Renderer uses (Mesa's driver threads
+// end with it; its library stays loaded); the next Renderer initialises one again. First
+// calls every release registered by RegisterIdleRelease. Returns !AnyDisplayInitialized():
+// false while a Renderer is alive.
+bool ReleaseIdleDisplays();
+
+// Registers how a keeper of renderers between uses (a process-wide cache of a vision loop)
+// destroys those it is not using at the moment, for ReleaseIdleDisplays (called without the
+// renderer's lock held, in the thread that calls ReleaseIdleDisplays). Never unregistered.
+void RegisterIdleRelease(std::function<void()> release);
 
 struct RendererOptions {
   EglPlatform platform = EglPlatform::kAuto;

@@ -148,9 +148,17 @@ void WaitWorker(pid_t pid, const WorkerPoolOptions& o, WorkQueue* q, WorkerUsage
 // Runs `nworkers` forked worker processes (WorkOff) and waits for them all.
 // Workers are processes, not threads: a driver may serialise the contexts of one process
 // (llvmpipe rasterises all of a process's contexts through one queue, so two threads reached
-// only 1.3x one), while processes share nothing but `q`.
+// only 1.3x one), while processes share nothing but `q`. They fork with no EGL display
+// initialised (a driver's threads do not survive fork()): a process that has rendered (a
+// Python session that ran a scenario through images) first terminates its idle displays, and
+// each worker initialises its own (renderer::ReleaseIdleDisplays); a live Renderer refuses.
 WorkerUsage ForkWorkers(int nworkers, const Work& w, WorkQueue* q) {
-  PULSEVS_CHECK(!renderer::AnyDisplayInitialized());  // fork() before any EGL state
+  if (!renderer::ReleaseIdleDisplays()) {
+    throw std::runtime_error(w.options->name + ": cannot fork " + std::to_string(nworkers) +
+                             " workers while this process holds a live renderer (an EGL "
+                             "context does not survive fork()): release it first, or run "
+                             "with 1 worker");
+  }
   std::fflush(nullptr);
   // Workers must stay waitable: an inherited SIG_IGN for SIGCHLD would have the kernel
   // reap them, hiding how they ended.

@@ -44,7 +44,10 @@ struct WorkerPoolReport {
 };
 
 // Runs jobs 0 to n - 1, each at most once, on o.workers workers, and waits for them all.
-// Throws the first failure (of a job, of fork(2) or of a worker process that died).
+// Throws the first failure (of a job, of fork(2) or of a worker process that died). Forked
+// workers may render in a process that has rendered before: its idle EGL displays are
+// terminated first; with a Renderer alive in this process, more than 1 worker throws
+// std::runtime_error, running nothing.
 WorkerPoolReport RunWorkerPool(std::size_t jobs, const WorkerFactory& make_worker,
                                const WorkerPoolOptions& o);
 

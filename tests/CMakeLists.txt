@@ -78,6 +78,8 @@ pulsevs_add_test(vision_detect_test vision_detect_test.cc LIBS pulsevs_sim pulse
 # Sweeps: --jobs determinism, resume, shards through GNU parallel + merge, bad studies.
 pulsevs_add_test(sweep_test sweep_test.cc LIBS pulsevs_core)
 add_dependencies(sweep_test pulsevs)
+# The worker pool in a process that has rendered (forked workers render; a live renderer refuses).
+pulsevs_add_test(worker_pool_test worker_pool_test.cc LIBS pulsevs_studies)
 # The visibility benchmark (issue 23): the pose sets, --jobs determinism, bad studies.
 pulsevs_add_test(visibility_study_test visibility_study_test.cc LIBS pulsevs_studies)
 add_dependencies(visibility_study_test pulsevs)
