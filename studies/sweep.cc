@@ -92,7 +92,8 @@ SweepReport RunSweepThen(const Study& s, const SweepOptions& o,
   rep.cpu_s = done.cpu_s;
   rep.ran = done.done;
   io::OutputSet out("sweep", o.out_dir);  // results.csv, timing.csv (and `finish`'s) as one set
-  rep.rows = internal::CollectParts(runs, out.staging());
+  rep.results_csv = internal::CollectParts(runs, out.staging());
+  rep.rows = static_cast<int>(std::count(rep.results_csv.begin(), rep.results_csv.end(), '\n')) - 1;
   internal::WriteTiming(runs, done.timings, out.staging());
   if (finish) finish(out.staging());
   out.Commit();

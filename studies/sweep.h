@@ -26,8 +26,9 @@ struct SweepReport {
   double cpu_s = 0.0;          // CPU time of this process and its workers, user + system
   double cpu_s_per_run = 0.0;  // cpu_s / ran
   double runs_per_minute = 0.0;
-  long peak_rss_kib = 0;  // of the largest worker (or of this process, if larger)
-  int workers = 0;        // processes that ran (1: this process)
+  long peak_rss_kib = 0;    // of the largest worker (or of this process, if larger)
+  int workers = 0;          // processes that ran (1: this process)
+  std::string results_csv;  // DIR/results.csv's text (header and rows)
 };
 
 // Runs the study into options.out_dir: DIR/sweep.json (what was swept, with the hash of

@@ -43,9 +43,8 @@ Runs SelectRuns(const Study& s, const std::vector<GridPoint>& grid, const SweepO
 // study's mode order), and then its hash.
 void WritePart(const std::filesystem::path& parts, const GridPoint& p, const sim::RunOutcome& r);
 
-// DIR/results.csv: the shard's rows in run id order, from the parts on disk. Returns the
-// number of rows.
-int CollectParts(const Runs& runs, const std::filesystem::path& dir);
+// DIR/results.csv: the shard's rows in run id order, from the parts on disk. Returns its text.
+std::string CollectParts(const Runs& runs, const std::filesystem::path& dir);
 
 // DIR/timing.csv: wall and CPU seconds of each run made now (timings[i]: runs.todo[i]), in
 // run id order.

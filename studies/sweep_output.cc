@@ -89,6 +89,11 @@ std::string ManifestText(const Study& s, const std::vector<GridPoint>& grid) {
   j["study"] = fs::absolute(s.path).lexically_normal().string();
   j["base"] = fs::absolute(s.base_path).lexically_normal().string();
   j["fingerprint"] = s.fingerprint;
+  if (!s.overrides.empty()) {  // (the keys set over the study file's, as YAML text)
+    nlohmann::ordered_json o = nlohmann::ordered_json::object();
+    for (const auto& [k, v] : s.overrides) o[k] = v;
+    j["overrides"] = o;
+  }
   nlohmann::ordered_json inputs = nlohmann::ordered_json::array();
   for (const StudyInput& in : s.inputs) {
     inputs.push_back({{"role", in.role},
@@ -327,11 +332,9 @@ void WritePart(const fs::path& parts, const GridPoint& p, const RunOutcome& r) {
   io::WriteFileAtomic(HashPath(parts, p.index).string(), Fnv1a(rows) + "\n");
 }
 
-// DIR/results.csv: the shard's rows in run id order, from the parts on disk. Returns the
-// number of rows.
-int CollectParts(const Runs& runs, const fs::path& dir) {
+// DIR/results.csv: the shard's rows in run id order, from the parts on disk. Returns its text.
+std::string CollectParts(const Runs& runs, const fs::path& dir) {
   std::string csv = SweepCsvHeader();
-  int rows = 0;
   for (const GridPoint* p : runs.mine) {
     std::string part;
     const std::string problem = PartProblem(*runs.study, runs.parts, *p, &part);
@@ -339,11 +342,10 @@ int CollectParts(const Runs& runs, const fs::path& dir) {
       throw std::runtime_error("sweep: " + PartPath(runs.parts, p->index).string() + ": " +
                                problem + " (changed while the sweep ran?)");
     }
-    for (char c : part) rows += c == '\n' ? 1 : 0;
     csv += part;
   }
   io::WriteFileAtomic((dir / "results.csv").string(), csv);
-  return rows;
+  return csv;
 }
 
 // DIR/timing.csv: wall and CPU seconds of each run made now, in run id order.
@@ -372,6 +374,27 @@ std::string SweepCsvHeader() {
          "epsilon_table_estimated,delta_table_estimated,epsilon_table_vs_ideal,"
          "delta_table_vs_ideal,final_translation_error_m,final_rotation_error_rad,"
          "convergence_time_s,first_turn\n";
+}
+
+std::string SweepReportJson(const std::string& study, const SweepOptions& o, const SweepReport& r) {
+  nlohmann::ordered_json j;
+  j["study"] = study;
+  j["out"] = o.out_dir;
+  j["results"] = o.out_dir + "/results.csv";
+  j["grid_points"] = r.grid_points;
+  j["shard"] = std::to_string(o.shard_k) + "/" + std::to_string(o.shard_n);
+  j["shard_points"] = r.shard_points;
+  j["skipped_finished"] = r.skipped;
+  j["ran"] = r.ran;
+  j["rows"] = r.rows;
+  j["jobs"] = o.jobs;
+  j["wall_s"] = r.wall_s;
+  j["runs_per_minute"] = r.runs_per_minute;
+  j["cpu_s"] = r.cpu_s;
+  j["cpu_s_per_run"] = r.cpu_s_per_run;
+  j["workers"] = r.workers;
+  j["peak_rss_mib_per_worker"] = static_cast<double>(r.peak_rss_kib) / 1024.0;
+  return j.dump(2);
 }
 
 int MergeSweepCsv(const std::vector<std::string>& inputs, const std::string& out) {

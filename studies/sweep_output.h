@@ -23,6 +23,10 @@ SweepReport RunSweepThen(const Study& s, const SweepOptions& o,
 // The results.csv header line (with its newline).
 std::string SweepCsvHeader();
 
+// What `pulsevs sweep` prints: a JSON object (indented by 2) of the study, the output folder,
+// the runs, their wall and CPU time, the workers and their peak memory.
+std::string SweepReportJson(const std::string& study, const SweepOptions& o, const SweepReport& r);
+
 // Joins results CSVs (same header) into one sorted by run id; a run id in two inputs is
 // an InputError, and so is an input that the manifest of its folder does not list (a file
 // left by an earlier command, io::NotCommittedReason). Returns the number of rows.

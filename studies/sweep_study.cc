@@ -372,8 +372,8 @@ void CheckVisionAssets(Study* s) {
   AddInput(s, "camera", camera_path);
 }
 
-// Identifies the study, the contents of every file it reads and the program's columns, for
-// --resume.
+// Identifies the study, the contents of every file it reads, its overrides and the program's
+// columns, for --resume.
 std::string Fingerprint(const Study& s, const std::vector<GridPoint>& grid) {
   std::string key = SweepCsvHeader();
   for (const StudyInput& in : s.inputs) {
@@ -381,6 +381,12 @@ std::string Fingerprint(const Study& s, const std::vector<GridPoint>& grid) {
     key += '\0';
     key += in.fnv1a;
     key += '\0';
+  }
+  for (const auto& [k, v] : s.overrides) {  // (none: the fingerprint of earlier versions)
+    for (const std::string* part : {&k, &v}) {
+      key += *part;
+      key += '\0';
+    }
   }
   for (const GridPoint& p : grid) {
     key += GridLine(p);
@@ -397,10 +403,12 @@ std::string RunId(int index) {
   return buf;
 }
 
-Study LoadStudy(const std::string& path) {
-  const io::YamlMap root = io::YamlMap::LoadFile(path);
+Study LoadStudy(const std::string& path,
+                const std::vector<std::pair<std::string, std::string>>& overrides) {
+  const io::YamlMap root = io::YamlMap::LoadFile(path, overrides);
   Study s;
   s.path = path;
+  s.overrides = overrides;
   LoadBase(root, &s);
   const io::YamlMap g = root.GetMap("grid");
   ParseGrid(g, &s);

@@ -23,6 +23,7 @@
 #include <iterator>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "control/experiment.h"
@@ -67,6 +68,8 @@ struct Study {
   std::array<std::vector<double>, kNumGridAxes> axes;  // the values of each kGridAxes entry
   std::vector<std::uint64_t> seeds;
   std::optional<double> max_time_s;
+  // Dotted keys set over the study file's own (LoadStudy's overrides), in order.
+  std::vector<std::pair<std::string, std::string>> overrides;
   // Every file the study reads, hashed (the fingerprint covers their contents).
   std::vector<StudyInput> inputs;
   // Identifies the study and every file it reads (contents) for --resume.
@@ -84,8 +87,11 @@ struct GridPoint {
 // would refuse is refused here: each grid point's options and vision settings, the target
 // (its mesh, and its texture decoded once), the camera (no lens distortion: the renderer
 // draws undistorted cameras only), an occluded feature that the target lacks, a grid of
-// more than kMaxGridPoints runs.
-Study LoadStudy(const std::string& path);
+// more than kMaxGridPoints runs. `overrides`: dotted keys of the study set over the file's
+// (io::YamlMap::LoadFile: {"grid.noise_sigma", "[0, 8]"}), validated as the file is; the
+// fingerprint covers them (a sweep resumes only with the same ones).
+Study LoadStudy(const std::string& path,
+                const std::vector<std::pair<std::string, std::string>>& overrides = {});
 // The number of grid points, from the axes' sizes without building the grid (overflow
 // safe: saturates at kMaxGridPoints + 1).
 std::size_t GridSize(const Study& s);

@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -78,24 +77,7 @@ void RunSweepCommand(const SweepArgs& a) {
   const studies::SweepReport r = studies::RunSweepThen(s, o, [&a](const std::string& staging) {
     if (a.plot) RunPlotScript("sweep", "plot_sweep.py", staging);
   });
-  nlohmann::ordered_json j;
-  j["study"] = a.study;
-  j["out"] = a.out_dir;
-  j["results"] = a.out_dir + "/results.csv";
-  j["grid_points"] = r.grid_points;
-  j["shard"] = std::to_string(o.shard_k) + "/" + std::to_string(o.shard_n);
-  j["shard_points"] = r.shard_points;
-  j["skipped_finished"] = r.skipped;
-  j["ran"] = r.ran;
-  j["rows"] = r.rows;
-  j["jobs"] = o.jobs;
-  j["wall_s"] = r.wall_s;
-  j["runs_per_minute"] = r.runs_per_minute;
-  j["cpu_s"] = r.cpu_s;
-  j["cpu_s_per_run"] = r.cpu_s_per_run;
-  j["workers"] = r.workers;
-  j["peak_rss_mib_per_worker"] = static_cast<double>(r.peak_rss_kib) / 1024.0;
-  std::printf("%s\n", j.dump(2).c_str());
+  std::printf("%s\n", studies::SweepReportJson(a.study, o, r).c_str());
 }
 
 struct MergeArgs {
