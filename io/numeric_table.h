@@ -10,7 +10,7 @@
 // negative: empty).
 #include <algorithm>
 #include <cstddef>
-#include <cstdint>
+#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -59,26 +59,21 @@ class NumericTable {
 
 template <class Row>
 void NumericTable::ForEachRow(Row&& row) {
+  // Each row is copied into `cells` (the stored bytes are not doubles to alias) as the chunks
+  // of the buffer come, a row possibly split between two of them.
   const std::size_t row_bytes = columns_.size() * sizeof(double);
-  std::vector<double> carry(columns_.size());
-  std::size_t have = 0;  // bytes of a row split between two chunks, in carry
-  char* const carry_bytes = reinterpret_cast<char*>(carry.data());
+  std::vector<double> cells(columns_.size());
+  char* const bytes = reinterpret_cast<char*>(cells.data());
+  std::size_t have = 0;
   cells_.ForEach([&](const char* data, std::size_t n) {
     while (n > 0) {
-      if (have == 0 && n >= row_bytes &&
-          reinterpret_cast<std::uintptr_t>(data) % alignof(double) == 0) {
-        row(reinterpret_cast<const double*>(data));
-        data += row_bytes;
-        n -= row_bytes;
-        continue;
-      }
       const std::size_t take = std::min(n, row_bytes - have);
-      std::copy(data, data + take, carry_bytes + have);
+      std::memcpy(bytes + have, data, take);
       have += take;
       data += take;
       n -= take;
       if (have == row_bytes) {
-        row(static_cast<const double*>(carry.data()));
+        row(static_cast<const double*>(cells.data()));
         have = 0;
       }
     }
