@@ -65,19 +65,6 @@ Scenario LoadScenario(const std::string& path, const py::kwargs& kw) {
   return Scenario{sim::LoadScenario(path, overrides)};
 }
 
-// The process's vision loop, kept between runs as a sweep's worker keeps it (the EGL context
-// and the loaded target: about 0.2 s a run), by one run at a time; a run that finds it in use
-// (another Python thread) makes its own. Never destroyed: no EGL teardown at the
-// interpreter's exit.
-struct SharedLoop {
-  std::mutex in_use;
-  sim::VisionLoopCache cache;
-};
-SharedLoop& ProcessLoop() {
-  static SharedLoop* const loop = new SharedLoop;
-  return *loop;
-}
-
 bool DumpsImages(const sim::ScenarioFile& sc) {
   return sc.vision && sc.vision->loop.dump_images_every > 0;
 }
@@ -92,8 +79,9 @@ Run RunScenario(const Scenario& s, const std::optional<std::string>& out_dir,
   auto sc = std::make_shared<const sim::ScenarioFile>(s.file);
   sim::RunRequest req;
   req.scenario = *sc;
-  std::unique_lock<std::mutex> shared(ProcessLoop().in_use, std::try_to_lock);
-  if (shared.owns_lock()) req.loops = &ProcessLoop().cache;
+  // The process's vision loop, kept between runs (sim::SharedVisionLoop).
+  const sim::SharedVisionLoop shared = sim::SharedVisionLoop::Take();
+  req.loops = shared.cache;
   std::optional<io::OutputSet> out;
   if (out_dir) {
     io::CheckOutputDir("run", *out_dir);  // before any work, as the CLI does

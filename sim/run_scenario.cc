@@ -8,6 +8,7 @@
 #include <deque>
 #include <filesystem>
 #include <limits>
+#include <mutex>
 #include <optional>
 
 #include "control/pbvs.h"
@@ -17,6 +18,7 @@
 #include "io/target_io.h"
 #include "io/text.h"
 #include "io/yaml_util.h"
+#include "renderer/renderer.h"
 #include "sim/robot_plant.h"
 #include "sim/robot_settings.h"
 #include "sim/settings_json.h"
@@ -317,6 +319,35 @@ void ResolveVisibilityCamera(const ScenarioFile& sc, control::ExperimentOptions*
 }
 
 }  // namespace
+
+namespace {
+
+struct ProcessLoop {
+  std::mutex in_use;
+  VisionLoopCache cache;
+};
+
+// Never destroyed: no EGL teardown at the process's exit.
+ProcessLoop& TheProcessLoop() {
+  static ProcessLoop* const loop = [] {
+    auto* l = new ProcessLoop;
+    renderer::RegisterIdleRelease([l] {
+      std::unique_lock<std::mutex> idle(l->in_use, std::try_to_lock);
+      if (idle.owns_lock()) l->cache.loop.reset();
+    });
+    return l;
+  }();
+  return *loop;
+}
+
+}  // namespace
+
+SharedVisionLoop SharedVisionLoop::Take() {
+  ProcessLoop& p = TheProcessLoop();
+  SharedVisionLoop s{std::unique_lock<std::mutex>(p.in_use, std::try_to_lock), nullptr};
+  if (s.lease.owns_lock()) s.cache = &p.cache;
+  return s;
+}
 
 RunOutcome RunScenario(const RunRequest& req) {
   ScenarioFile sc = req.scenario;

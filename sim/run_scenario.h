@@ -4,6 +4,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -23,6 +24,17 @@ namespace pulsevs::sim {
 struct VisionLoopCache {
   std::string key;
   std::unique_ptr<VisionLoop> loop;
+};
+
+// The process's one shared vision loop, for runs that are not a study's (the Python
+// module's: the EGL context and the loaded target kept from one run to the next). Take()
+// hands its cache to one run at a time: null while another run holds it (that run then
+// makes its own loop). A worker pool about to fork drops it when nobody holds it
+// (renderer::ReleaseIdleDisplays); the next run makes it again.
+struct SharedVisionLoop {
+  std::unique_lock<std::mutex> lease;
+  VisionLoopCache* cache = nullptr;
+  static SharedVisionLoop Take();
 };
 
 struct RunRequest {

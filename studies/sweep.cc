@@ -80,12 +80,7 @@ SweepReport RunSweepThen(const Study& s, const SweepOptions& o,
   pool.killed_note =
       "the finished runs are kept in " + runs.parts.string() + ", --resume continues";
   if (o.progress) pool.on_done = ProgressLine(runs);
-  // A worker is one core: its llvmpipe context rasterises on the worker's own thread
-  // instead of spawning a rasteriser thread per core of the machine (which, in N workers
-  // on an N-core node, oversubscribes the cores). Mesa reads LP_NUM_THREADS when the
-  // display is initialised, in the worker. The user's setting wins; the images do not
-  // depend on it (tests/sweep_test.cc compares a sweep run with LP_NUM_THREADS=2).
-  ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
+  pool.one_core_per_worker = true;
   const WorkerPoolReport done = RunWorkerPool(
       runs.todo.size(), [&runs] { return SweepWorker(runs); }, pool);
   rep.wall_s = done.wall_s;

@@ -717,8 +717,7 @@ VisibilityReport RunVisibilityStudy(const VisibilityStudy& s, const VisibilityRu
   pool.name = "visibility";
   pool.killed_note = "nothing was written";
   if (o.progress) pool.on_done = ProgressLine(static_cast<int>(jobs));
-  // One core per worker (see sweep.cc): llvmpipe rasterises on the worker's own thread.
-  ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
+  pool.one_core_per_worker = true;
   const WorkerPoolReport done = RunWorkerPool(
       jobs, [&s, &parts] { return Worker(s, parts); }, pool);
   const std::vector<std::vector<std::string>> rows = JoinParts(s, parts);

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
@@ -204,8 +205,34 @@ void ThrowIfFailed(const WorkQueue& q, const std::string& name) {
 
 }  // namespace
 
+namespace {
+
+// LP_NUM_THREADS=0 for the pool's life, unless the user set it, then as it was. With the
+// workers in this process, the display they initialised under it is terminated at the end
+// (when idle), so that this process's later renders rasterise on every core again.
+class OneCorePerWorker {
+ public:
+  explicit OneCorePerWorker(bool on, bool in_process)
+      : set_(on && std::getenv("LP_NUM_THREADS") == nullptr), in_process_(in_process) {
+    if (set_) ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/1);
+  }
+  ~OneCorePerWorker() {
+    if (!set_) return;
+    ::unsetenv("LP_NUM_THREADS");
+    if (in_process_) renderer::ReleaseIdleDisplays();
+  }
+  OneCorePerWorker(const OneCorePerWorker&) = delete;
+  OneCorePerWorker& operator=(const OneCorePerWorker&) = delete;
+
+ private:
+  bool set_, in_process_;
+};
+
+}  // namespace
+
 WorkerPoolReport RunWorkerPool(std::size_t jobs, const WorkerFactory& make_worker,
                                const WorkerPoolOptions& o) {
+  const OneCorePerWorker one_core(o.one_core_per_worker, o.workers <= 1);
   const std::unique_ptr<WorkQueue, void (*)(WorkQueue*)> q(
       WorkQueue::Create(jobs, /*shared=*/o.workers > 1, o.name), &WorkQueue::Destroy);
   const Work w{jobs, &make_worker, &o};

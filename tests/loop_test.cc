@@ -24,39 +24,24 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A mode's frames read back from the rows the run spooled for frames_<mode>.csv (exact: the
-// numbers are written as the shortest text that reads back to the same double).
+// A mode's frames read back from the rows the run kept for frames_<mode>.csv (the numbers
+// its cells are formatted from).
 std::vector<FrameRecord> FramesOf(const RunOutcome& r, const std::string& mode) {
-  const fs::path p = test::TempDir("loop_test_frames") / (mode + ".csv");
-  {
-    io::AtomicFile f(p.string());
-    r.frames.at(mode)->CopyTo(&f);
-    f.Commit();
-  }
   std::vector<FrameRecord> out;
-  std::ifstream in(p);
-  std::string line;
-  while (std::getline(in, line)) {
-    std::vector<std::string> c;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
-    c.resize(18);
+  r.frames.at(mode)->ForEachRow([&out](const double* c) {
     FrameRecord f;
-    f.index = std::stoi(c[0]);
-    f.t = std::stod(c[1]);
-    f.status = *ParseEnum<FrameStatus>(c[2]);
-    f.in_view = c[3] == "1";
-    f.features_detected = std::stoi(c[4]);
-    auto num = [&c](int i) { return c[i].empty() ? NAN : std::stod(c[i]); };
-    f.rms_reprojection_px = num(5);
-    f.X_CsC_true =
-        Pose::FromTranslationThetaU({num(6), num(7), num(8)}, {num(9), num(10), num(11)});
+    f.index = static_cast<int>(c[0]);
+    f.t = c[1];
+    f.status = static_cast<FrameStatus>(static_cast<int>(c[2]));
+    f.in_view = c[3] == 1.0;
+    f.features_detected = static_cast<int>(c[4]);
+    f.rms_reprojection_px = c[5];
+    f.X_CsC_true = Pose::FromTranslationThetaU({c[6], c[7], c[8]}, {c[9], c[10], c[11]});
     if (f.HasEstimate()) {
-      f.X_CsC_estimate =
-          Pose::FromTranslationThetaU({num(12), num(13), num(14)}, {num(15), num(16), num(17)});
+      f.X_CsC_estimate = Pose::FromTranslationThetaU({c[12], c[13], c[14]}, {c[15], c[16], c[17]});
     }
     out.push_back(f);
-  }
+  });
   return out;
 }
 
