@@ -7,6 +7,7 @@ from collections.abc import Mapping
 import os
 
 from . import _pulsevs
+from ._studies import Rows
 
 __all__ = ["Run", "run"]
 
@@ -42,7 +43,7 @@ class Run:
 
     summary: summary.json's dict without its timings (inputs, tuning, one block per mode);
     timing: the loop's wall time, simulated time, real-time factor (and render/vision time);
-    modes: the modes run, in order; trace(mode), frames(mode): {column: 1-D array};
+    modes: the modes run, in order; trace(mode), frames(mode): {column: 1-D array} (Rows);
     images: the dumped images; out_dir: where the CLI's files went (None when not asked).
     """
 
@@ -71,18 +72,14 @@ class Run:
     def trace(self, mode):
         """The per-tick trace of `mode` (trace_<mode>.csv's columns, in order): {name: 1-D
         array}, float64 (NaN where the CSV cell is empty; vision_status as str), equal to the
-        CLI's CSV bit for bit. Each call copies the run's numbers once into new arrays."""
-        return self._run.trace(mode)
+        CLI's CSV bit for bit, as a Rows (.nrows, .to_pandas()). Each call copies the run's
+        numbers once into new arrays."""
+        return Rows(self._run.trace(mode))
 
     def frames(self, mode):
         """The per-frame log of `mode` (runs through images; frames_<mode>.csv's columns):
         frame, in_view and features as int64, status and filter as str, the rest float64."""
-        return self._run.frames(mode)
-
-    def trace_frame(self, mode):
-        """trace(mode) as a pandas.DataFrame (pandas must be installed)."""
-        import pandas as pd
-        return pd.DataFrame(self.trace(mode))
+        return Rows(self._run.frames(mode))
 
     def __repr__(self):
         return f"<pulsevs.Run of '{self.summary['inputs']['scenario']}': {', '.join(self.modes)}>"

@@ -61,6 +61,12 @@ def test_summary_and_traces_equal_the_cli(tmp_path):
     assert run.out_dir is None and len(run.images) == 0
     for mode in run.modes:
         assert_columns_equal(run.trace(mode), tmp_path / "cli" / f"trace_{mode}.csv")
+    tr = run.trace("pwm")
+    assert tr.nrows == tr["t"].size == cli["modes"]["pwm"]["n_ticks"] + 1
+    pd = pytest.importorskip("pandas")
+    df = tr.to_pandas()
+    assert isinstance(df, pd.DataFrame) and list(df.columns) == list(tr)
+    assert np.array_equal(df["vx"].to_numpy(), tr["vx"])
 
 
 # Through images with the EKF: the vision columns (estimates empty before the first frame,
