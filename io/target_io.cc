@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <mutex>
 #include <sstream>
 
 #include "core/error.h"
@@ -149,9 +150,25 @@ TargetFeature ReadFeature(const YamlMap& m, const std::string& key, std::string*
 
 }  // namespace
 
+namespace {
+
+std::mutex g_assets_mutex;
+std::string g_assets_root;  // SetAssetsRoot's
+
+}  // namespace
+
+void SetAssetsRoot(const std::string& dir) {
+  const std::lock_guard<std::mutex> lock(g_assets_mutex);
+  g_assets_root = dir;
+}
+
 std::string AssetsRoot() {
   const char* env = std::getenv("PULSEVS_ASSETS");
   if (env != nullptr && env[0] != '\0') return env;
+  {
+    const std::lock_guard<std::mutex> lock(g_assets_mutex);
+    if (!g_assets_root.empty()) return g_assets_root;
+  }
   // A program built against an installed pulsevs defines it (io/assets_dir.cc).
   if (pulsevs_installed_assets_dir != nullptr) return pulsevs_installed_assets_dir();
   return PULSEVS_ASSETS_DIR;

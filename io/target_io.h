@@ -62,10 +62,13 @@ struct TargetAsset {
   std::string description;
 };
 
-// The assets root: $PULSEVS_ASSETS if set and non-empty, else, in a program built against an
-// installed pulsevs, the install's share/pulsevs/assets (io/assets_dir.cc), else the source tree's
-// assets/ (compile definition PULSEVS_ASSETS_DIR).
+// The assets root: $PULSEVS_ASSETS if set and non-empty, else SetAssetsRoot's, else, in a
+// program built against an installed pulsevs, the install's share/pulsevs/assets
+// (io/assets_dir.cc), else the source tree's assets/ (compile definition PULSEVS_ASSETS_DIR).
 std::string AssetsRoot();
+// Sets the root AssetsRoot gives when $PULSEVS_ASSETS is not set, over the built-in one (the
+// installed Python module: the assets installed beside it). Empty: the built-in one again.
+void SetAssetsRoot(const std::string& dir);
 
 // `name_or_dir`: a target name under <assets_root>/targets, a folder holding target.yaml,
 // or the path of a target YAML file. `assets_root` empty means AssetsRoot(). Throws

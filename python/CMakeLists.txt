@@ -25,11 +25,14 @@ foreach(f IN LISTS PULSEVS_PYTHON_FILES)
   configure_file(${f} ${PULSEVS_PYTHON_DIR}/${name} COPYONLY)
 endforeach()
 
-# `cmake --install`: the package under P/lib/python3/dist-packages/pulsevs (PYTHONPATH=that
+# `cmake --install`: the package under P/lib/python3/dist-packages/pulsevs (not LIBDIR: with
+# the prefix /usr that is multiarch, off sys.path) (PYTHONPATH=that
 # folder's parent), finding the installed assets relative to itself (_install.py), so the
 # prefix can be moved.
 include(GNUInstallDirs)
-set(PULSEVS_INSTALL_PYTHON ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages/pulsevs)
+set(PULSEVS_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "where cmake --install puts the Python package, relative to the prefix (Debian's layout)")
+set(PULSEVS_INSTALL_PYTHON ${PULSEVS_PYTHON_INSTALL_DIR}/pulsevs)
 file(RELATIVE_PATH PULSEVS_PYTHON_TO_ASSETS ${CMAKE_INSTALL_PREFIX}/${PULSEVS_INSTALL_PYTHON}
      ${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/pulsevs/assets)
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/_install.py

@@ -241,6 +241,7 @@ class PyRenderer {
     py::gil_scoped_release release;
     renderer_ = std::make_unique<renderer::Renderer>(o);
     sim::LoadAsset(*target_.asset, renderer_.get(), request_.lod_bias, request_.print);
+    renderer_->ReleaseFromThread();  // any thread may render next (one at a time: mu_)
   }
 
   py::array Render(py::handle X_CT_in, py::handle twist_in) {
@@ -258,6 +259,7 @@ class PyRenderer {
       sim::RenderRequest r = request_;
       r.twist = twist;
       sim::RenderFrame(r, X_CT, camera_.camera, renderer_.get(), &img);
+      renderer_->ReleaseFromThread();
     }
     return ImageArray(std::move(img));
   }
@@ -547,9 +549,10 @@ void BindImagesAndRenderer(py::module_& m) {
       "Writes a uint8 (H, W) gray or (H, W, 3) RGB array as PNG, atomically.");
 
   // --- the renderer ---
-  py::class_<PyRenderer>(m, "Renderer",
-                         "The headless EGL renderer of one target seen by one camera: one GL "
-                         "context, made here and reused by every render (use it from one thread).")
+  py::class_<PyRenderer>(
+      m, "Renderer",
+      "The headless EGL renderer of one target seen by one camera: one GL "
+      "context, made here and reused by every render (from any thread, one render at a time).")
       .def(py::init(&MakeRenderer), py::arg("camera"), py::arg("target"), py::kw_only(),
            py::arg("platform") = "auto", py::arg("near") = 0.01, py::arg("far") = 100.0,
            py::arg("background") = 0, py::arg("lod_bias") = py::none(),

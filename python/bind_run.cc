@@ -80,8 +80,8 @@ Run RunScenario(const Scenario& s, const std::optional<std::string>& out_dir,
   sim::RunRequest req;
   req.scenario = *sc;
   // The process's vision loop, kept between runs (sim::SharedVisionLoop).
-  const sim::SharedVisionLoop shared = sim::SharedVisionLoop::Take();
-  req.loops = shared.cache;
+  const sim::SharedVisionLoop shared;
+  req.loops = shared.cache();
   std::optional<io::OutputSet> out;
   if (out_dir) {
     io::CheckOutputDir("run", *out_dir);  // before any work, as the CLI does
@@ -169,18 +169,20 @@ py::dict ColumnArrays(io::NumericTable* table, std::mutex* reading) {
   return out;
 }
 
-std::string RanModes(const sim::RunOutcome& r) {
-  std::string modes;
-  for (const control::ModeRun& m : r.experiment.runs) {
-    modes += (modes.empty() ? "" : ", ") + std::string(NameOf(m.mode));
-  }
-  return modes;
+// "gain, pwm": what a run has (traces: every mode traced; frames: every mode logged).
+template <class Names>
+std::string Listed(const Names& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "none" : out;
 }
 
 py::dict Trace(const Run& run, const std::string& mode) {
   sim::TraceWriter* w = run.outcome->traces ? run.outcome->traces->Find(mode) : nullptr;
   if (w == nullptr) {
-    throw InputError("trace: no mode '" + mode + "' in this run (it ran " + RanModes(*run.outcome) +
+    const auto traced =
+        run.outcome->traces ? run.outcome->traces->Modes() : std::vector<std::string>{};
+    throw InputError("trace: no mode '" + mode + "' in this run (its traces: " + Listed(traced) +
                      ")");
   }
   return ColumnArrays(&w->table(), run.reading.get());
@@ -192,8 +194,10 @@ py::dict Frames(const Run& run, const std::string& mode) {
   }
   const auto it = run.outcome->frames.find(mode);
   if (it == run.outcome->frames.end()) {
-    throw InputError("frames: no mode '" + mode + "' in this run (it ran " +
-                     RanModes(*run.outcome) + ")");
+    std::vector<std::string> logged;
+    for (const auto& [name, rows] : run.outcome->frames) logged.push_back(name);
+    throw InputError("frames: no mode '" + mode +
+                     "' in this run (its frame logs: " + Listed(logged) + ")");
   }
   return ColumnArrays(it->second.get(), run.reading.get());
 }
@@ -265,6 +269,11 @@ void BindRunClass(py::module_& m) {
                                  v.emplace_back(NameOf(mr.mode));
                                return v;
                              })
+      .def_property_readonly("traced",
+                             [](const Run& r) {
+                               return r.outcome->traces ? r.outcome->traces->Modes()
+                                                        : std::vector<std::string>{};
+                             })
       .def_readonly("out_dir", &Run::out_dir)
       .def_readonly("images_dir", &Run::images_dir)
       .def("trace", &Trace, py::arg("mode"))
@@ -275,6 +284,7 @@ void BindRunClass(py::module_& m) {
   m.def("assets_dir", &io::AssetsRoot,
         "assets_dir() -> str: where cameras, targets, robots and scenarios are found by name "
         "($PULSEVS_ASSETS, else the install's or the source tree's assets).");
+  m.def("_set_assets_root", &io::SetAssetsRoot, py::arg("dir"));
   m.def("read_png", &ReadPngArray, py::arg("path"),
         "read_png(path) -> ndarray: an 8-bit PNG, (H, W) gray or (H, W, 3) RGB, uint8.");
 }

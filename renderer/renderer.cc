@@ -77,6 +77,9 @@ bool HasExtension(const char* list, const char* name) {
 // process-wide (it would pull the display from under other renderers), so only a display
 // with no live renderer is terminated.
 std::mutex g_display_mutex;
+// Held from a display's eglInitialize to its MarkDisplayUsed (CreateContext), and by
+// HoldDisplayStarts: taken before g_display_mutex.
+std::mutex g_display_start_mutex;
 std::map<EGLDisplay, int> g_display_users;  // the initialised displays: live renderers on each
 std::vector<std::function<void()>> g_idle_releases;  // RegisterIdleRelease's
 
@@ -481,6 +484,10 @@ int PinDriver(dl_phdr_info* info, std::size_t, void*) {
 }
 
 }  // namespace
+
+std::unique_lock<std::mutex> HoldDisplayStarts() {
+  return std::unique_lock<std::mutex>(g_display_start_mutex);
+}
 
 void RegisterIdleRelease(std::function<void()> release) {
   std::lock_guard<std::mutex> lock(g_display_mutex);
@@ -1059,9 +1066,19 @@ Renderer::Renderer(const RendererOptions& options) : impl_(std::make_unique<Impl
   const std::string problem = options.Validate();
   if (!problem.empty()) throw InputError("renderer options: " + problem);
   impl_->options = options;
-  impl_->CreateContext();
+  {
+    const std::lock_guard<std::mutex> starting(g_display_start_mutex);
+    impl_->CreateContext();
+  }
   impl_->CreatePrograms();
   impl_->ApplyFormation();
+}
+
+void Renderer::ReleaseFromThread() {
+  const Impl& m = *impl_;
+  if (m.display != EGL_NO_DISPLAY && eglGetCurrentContext() == m.context) {
+    eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+  }
 }
 
 Renderer::~Renderer() {

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -65,6 +66,12 @@ bool AnyDisplayInitialized();
 // calls every release registered by RegisterIdleRelease. Returns !AnyDisplayInitialized():
 // false while a Renderer is alive.
 bool ReleaseIdleDisplays();
+
+// While the returned lock is held, no Renderer of this process starts a display (one being
+// made waits for it). A worker pool takes it, calls ReleaseIdleDisplays and forks under it,
+// so that no display can start between the two (a child would inherit a driver's half-made
+// state and hang); it unlocks it in the parent and in each child after fork().
+std::unique_lock<std::mutex> HoldDisplayStarts();
 
 // Registers how a keeper of renderers between uses (a process-wide cache of a vision loop)
 // destroys those it is not using at the moment, for ReleaseIdleDisplays (called without the
@@ -124,6 +131,12 @@ class Renderer {
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
+
+  // Makes this renderer's GL context no longer current on the calling thread, so that
+  // another thread may use the renderer next (an EGL context is current on one thread at a
+  // time, and stays so until released: a thread that ended holding it would lock it out for
+  // good). Every call that draws makes it current again. Cheap; harmless when not current.
+  void ReleaseFromThread();
 
   // Loads the target mesh (Wavefront OBJ text, parsed by assimp; positions in the target
   // frame T, metres, with texture coordinates) and its texture (8-bit gray, rows top first).

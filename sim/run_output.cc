@@ -121,6 +121,12 @@ void TraceSet::WriteAll(const std::string& dir) const {
   }
 }
 
+std::vector<std::string> TraceSet::Modes() const {
+  std::vector<std::string> out;
+  for (const auto& [mode, w] : writers_) out.push_back(mode);
+  return out;
+}
+
 TraceWriter* TraceSet::Find(const std::string& mode) const {
   const auto it = writers_.find(mode);
   return it == writers_.end() ? nullptr : it->second.get();

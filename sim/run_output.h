@@ -53,6 +53,8 @@ class TraceSet {
   void WriteAll(const std::string& dir) const;
   // The trace of `mode` (its name), or null if it was not run.
   TraceWriter* Find(const std::string& mode) const;
+  // The modes traced, by name (a run through images traces its ideal reference gain run too).
+  std::vector<std::string> Modes() const;
 
  private:
   std::vector<Eigen::Vector3d> points_Cs_;

@@ -342,11 +342,12 @@ ProcessLoop& TheProcessLoop() {
 
 }  // namespace
 
-SharedVisionLoop SharedVisionLoop::Take() {
-  ProcessLoop& p = TheProcessLoop();
-  SharedVisionLoop s{std::unique_lock<std::mutex>(p.in_use, std::try_to_lock), nullptr};
-  if (s.lease.owns_lock()) s.cache = &p.cache;
-  return s;
+SharedVisionLoop::SharedVisionLoop() : lease_(TheProcessLoop().in_use, std::try_to_lock) {
+  if (lease_.owns_lock()) cache_ = &TheProcessLoop().cache;
+}
+
+SharedVisionLoop::~SharedVisionLoop() {
+  if (cache_ != nullptr && cache_->loop) cache_->loop->ReleaseFromThread();
 }
 
 RunOutcome RunScenario(const RunRequest& req) {

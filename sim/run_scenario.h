@@ -27,14 +27,22 @@ struct VisionLoopCache {
 };
 
 // The process's one shared vision loop, for runs that are not a study's (the Python
-// module's: the EGL context and the loaded target kept from one run to the next). Take()
-// hands its cache to one run at a time: null while another run holds it (that run then
-// makes its own loop). A worker pool about to fork drops it when nobody holds it
-// (renderer::ReleaseIdleDisplays); the next run makes it again.
-struct SharedVisionLoop {
-  std::unique_lock<std::mutex> lease;
-  VisionLoopCache* cache = nullptr;
-  static SharedVisionLoop Take();
+// module's: the EGL context and the loaded target kept from one run to the next), lent to
+// one run at a time: cache() is null while another run holds it (that run then makes its
+// own loop). When the lease ends the loop's context is released from the thread, so that
+// the next run may come from any thread. A worker pool about to fork drops the loop when
+// nobody holds it (renderer::ReleaseIdleDisplays); the next run makes it again.
+class SharedVisionLoop {
+ public:
+  SharedVisionLoop();
+  ~SharedVisionLoop();
+  SharedVisionLoop(const SharedVisionLoop&) = delete;
+  SharedVisionLoop& operator=(const SharedVisionLoop&) = delete;
+  VisionLoopCache* cache() const { return cache_; }
+
+ private:
+  std::unique_lock<std::mutex> lease_;
+  VisionLoopCache* cache_ = nullptr;
 };
 
 struct RunRequest {

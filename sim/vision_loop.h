@@ -179,6 +179,8 @@ class VisionLoop final : public control::PoseSource {
   // thread, off the loop's path); rethrows the first failure to write one.
   void FlushDumps() { dumps_.Flush(); }
   const renderer::GlInfo& gl_info() const { return renderer_.info(); }
+  // Lets another thread run this loop next (renderer::Renderer::ReleaseFromThread).
+  void ReleaseFromThread() { renderer_.ReleaseFromThread(); }
   // Seconds spent rendering and in vision since construction (for the benchmark).
   double render_seconds() const { return render_s_; }
   double vision_seconds() const { return vision_s_; }

@@ -17,6 +17,7 @@
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <stdexcept>
 
@@ -154,6 +155,8 @@ void WaitWorker(pid_t pid, const WorkerPoolOptions& o, WorkQueue* q, WorkerUsage
 // Python session that ran a scenario through images) first terminates its idle displays, and
 // each worker initialises its own (renderer::ReleaseIdleDisplays); a live Renderer refuses.
 WorkerUsage ForkWorkers(int nworkers, const Work& w, WorkQueue* q) {
+  // No display starts (another thread making a Renderer) from here to the last fork().
+  std::unique_lock<std::mutex> no_display_starts = renderer::HoldDisplayStarts();
   if (!renderer::ReleaseIdleDisplays()) {
     throw std::runtime_error(w.options->name + ": cannot fork " + std::to_string(nworkers) +
                              " workers while this process holds a live renderer (an EGL "
@@ -180,12 +183,18 @@ WorkerUsage ForkWorkers(int nworkers, const Work& w, WorkQueue* q) {
     if (pid == 0) {
       ::prctl(PR_SET_PDEATHSIG, SIGTERM);  // do not outlive a killed parent
       if (::getppid() != parent) ::_exit(1);
+      no_display_starts.unlock();  // (this thread's copy of the lock: the child's own)
+      // One core per worker, set in the child (one thread: no other reads the environment).
+      if (w.options->one_core_per_worker && std::getenv("LP_NUM_THREADS") == nullptr) {
+        ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/1);
+      }
       WorkOff(w, q);
       std::fflush(nullptr);
       ::_exit(0);  // no atexit handlers or destructors of the parent's state
     }
     pids.push_back(pid);
   }
+  no_display_starts.unlock();  // this process may render again while the workers run
   WorkerUsage usage;
   for (const pid_t pid : pids) WaitWorker(pid, *w.options, q, &usage);
   ::sigaction(SIGCHLD, &old_chld, nullptr);
@@ -205,34 +214,8 @@ void ThrowIfFailed(const WorkQueue& q, const std::string& name) {
 
 }  // namespace
 
-namespace {
-
-// LP_NUM_THREADS=0 for the pool's life, unless the user set it, then as it was. With the
-// workers in this process, the display they initialised under it is terminated at the end
-// (when idle), so that this process's later renders rasterise on every core again.
-class OneCorePerWorker {
- public:
-  explicit OneCorePerWorker(bool on, bool in_process)
-      : set_(on && std::getenv("LP_NUM_THREADS") == nullptr), in_process_(in_process) {
-    if (set_) ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/1);
-  }
-  ~OneCorePerWorker() {
-    if (!set_) return;
-    ::unsetenv("LP_NUM_THREADS");
-    if (in_process_) renderer::ReleaseIdleDisplays();
-  }
-  OneCorePerWorker(const OneCorePerWorker&) = delete;
-  OneCorePerWorker& operator=(const OneCorePerWorker&) = delete;
-
- private:
-  bool set_, in_process_;
-};
-
-}  // namespace
-
 WorkerPoolReport RunWorkerPool(std::size_t jobs, const WorkerFactory& make_worker,
                                const WorkerPoolOptions& o) {
-  const OneCorePerWorker one_core(o.one_core_per_worker, o.workers <= 1);
   const std::unique_ptr<WorkQueue, void (*)(WorkQueue*)> q(
       WorkQueue::Create(jobs, /*shared=*/o.workers > 1, o.name), &WorkQueue::Destroy);
   const Work w{jobs, &make_worker, &o};

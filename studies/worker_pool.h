@@ -24,11 +24,12 @@ struct WorkerPoolOptions {
   std::string name = "pool";  // the messages' prefix ("sweep: fork failed: ...")
   // Appended to the message about a worker killed by a signal ("; <killed_note>").
   std::string killed_note;
-  // A worker is one core: llvmpipe rasterises on the worker's own thread instead of
+  // A forked worker is one core: llvmpipe rasterises on the worker's own thread instead of
   // spawning a rasteriser thread per core of the machine (which, in N workers on an N-core
-  // node, oversubscribes the cores): LP_NUM_THREADS=0 while the pool runs, unless the user
-  // set it (Mesa reads it when a display is initialised, in the worker). The images do not
-  // depend on it (tests/sweep_test.cc compares a sweep run with LP_NUM_THREADS=2).
+  // node, oversubscribes the cores): LP_NUM_THREADS=0 in each forked worker, unless the user
+  // set it (Mesa reads it when a display is initialised, in the worker); a pool of 1 in this
+  // process renders as this process does. The images do not depend on it
+  // (tests/sweep_test.cc compares a sweep run with LP_NUM_THREADS=2).
   bool one_core_per_worker = false;
   // Called in the worker after each finished job with the number of jobs finished by all
   // workers (optional).

@@ -7,14 +7,16 @@ raises pulsevs.InputError, a ValueError, with the CLI's one-line message.
 """
 import os as _os
 
+from ._pulsevs import InputError, Scenario, assets_dir, load_scenario  # noqa: F401
+
 try:  # installed (cmake --install): the assets beside the package, unless PULSEVS_ASSETS says
     from ._install import ASSETS as _ASSETS
-    _os.environ.setdefault("PULSEVS_ASSETS", _os.path.normpath(
+    from ._pulsevs import _set_assets_root
+    _set_assets_root(_os.path.normpath(
         _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), _ASSETS)))
 except ImportError:  # the build tree: the source tree's assets
     pass
 
-from ._pulsevs import InputError, Scenario, assets_dir, load_scenario  # noqa: F401,E402
-from ._run import Run, run  # noqa: F401,E402
-from ._parts import *  # noqa: F401,F403,E402
-from ._studies import *  # noqa: F401,F403,E402
+from ._run import Run, run  # noqa: F401
+from ._parts import *  # noqa: F401,F403
+from ._studies import *  # noqa: F401,F403

@@ -67,7 +67,14 @@ class Run:
 
     @property
     def modes(self):
+        """The modes the scenario asked for, in order."""
         return self._run.modes
+
+    @property
+    def traced(self):
+        """The modes with a trace: modes, and the ideal reference gain run of a run through
+        images (its ripple against the ideal)."""
+        return self._run.traced
 
     def trace(self, mode):
         """The per-tick trace of `mode` (trace_<mode>.csv's columns, in order): {name: 1-D
@@ -92,9 +99,17 @@ def run(scenario, out_dir=None, timings=True):
     as one set. The GIL is released while it runs."""
     if isinstance(scenario, (str, os.PathLike)):
         scenario = _pulsevs.load_scenario(os.fspath(scenario))
+    if not isinstance(scenario, _pulsevs.Scenario):
+        raise TypeError(f"run: expected a pulsevs.Scenario or a scenario file's path, got "
+                        f"{type(scenario).__name__}")
     tmp = None
     if out_dir is None and scenario.dumps_images:
         tmp = tempfile.mkdtemp(prefix="pulsevs-images-")
-    r = _pulsevs._run(scenario, None if out_dir is None else os.fspath(out_dir), tmp or "",
-                      timings)
+    try:
+        r = _pulsevs._run(scenario, None if out_dir is None else os.fspath(out_dir), tmp or "",
+                          timings)
+    except BaseException:
+        if tmp is not None:
+            shutil.rmtree(tmp, True)
+        raise
     return Run(r, tmp)

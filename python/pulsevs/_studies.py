@@ -67,8 +67,10 @@ def sweep(study: Path, jobs: int = 1, out_dir: Optional[Path] = None,
     tmp = tempfile.mkdtemp(prefix="pulsevs-sweep-") if out_dir is None else None
     try:
         out = os.path.join(tmp, "sweep") if tmp else _path(out_dir)
+        # In key order: the same overrides given in another order are the same study (its
+        # fingerprint, which resume compares).
         columns, report = _pulsevs._sweep(_path(study), out, int(jobs), (int(k), int(n)),
-                                          bool(resume), overrides)
+                                          bool(resume), dict(sorted(overrides.items())))
     finally:
         if tmp:
             shutil.rmtree(tmp, ignore_errors=True)

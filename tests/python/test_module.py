@@ -4,6 +4,7 @@ CLI's files, bad input is a ValueError with the CLI's one-line message."""
 import json
 import os
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -133,7 +134,7 @@ def test_bad_input_is_a_value_error_with_the_clis_message(tmp_path):
         pulsevs.load_scenario(PAPER, **{"control.lambda": -1})
     run = pulsevs.run(scenario_file(tmp_path, "name: t\ninitial: {paper_case: [10, 10, 30]}\n",
                                     "ok.yaml"))
-    with pytest.raises(ValueError, match=r"no mode 'psm' in this run \(it ran gain, pwm, pfm\)"):
+    with pytest.raises(ValueError, match=r"no mode 'psm' in this run \(its traces: gain, pfm, pwm\)"):
         run.trace("psm")
     with pytest.raises(ValueError, match="no vision section"):
         run.frames("pwm")
@@ -141,3 +142,60 @@ def test_bad_input_is_a_value_error_with_the_clis_message(tmp_path):
     out.write_text("x")
     with pytest.raises(ValueError, match="--out"):
         pulsevs.run(PAPER, out_dir=out)  # before any work
+
+
+# An EGL context is current on one thread at a time: the process's kept vision loop and a
+# Renderer are released from their thread after each use, so that runs and renders may come
+# from any thread, one after the other (a thread that ended holding a context locked it out).
+def test_runs_and_renders_from_any_thread():
+    import threading
+    s = pulsevs.load_scenario(DEFAULT, **{"modes": ["pwm"], "run.max_time_s": 0.3,
+                                          "vision.dump_images_every": 0})
+    results = {}
+
+    def in_thread(name, f):
+        t = threading.Thread(target=lambda: results.__setitem__(name, f()))
+        t.start()
+        t.join()
+
+    in_thread("thread", lambda: pulsevs.run(s).summary["modes"])
+    main = pulsevs.run(s).summary["modes"]
+    in_thread("thread again", lambda: pulsevs.run(s).summary["modes"])
+    assert results["thread"] == main == results["thread again"]
+    cam, tgt = pulsevs.Camera(), pulsevs.Target()
+    r = pulsevs.Renderer(cam, tgt)
+    X = pulsevs.paper_case_X_CT(10, 10, 30)
+    here = r.render(X)
+    in_thread("render", lambda: r.render(X))
+    assert np.array_equal(results["render"], here)
+
+
+# A sweep on 2 workers while another thread keeps making renderers: no display may start
+# between the idle ones' release and fork() (a worker would hang on a half-made driver), so
+# each sweep either runs or refuses at once (a renderer alive), and none hangs.
+RACE = """
+import sys, threading, pulsevs
+cam, tgt = pulsevs.Camera(), pulsevs.Target()
+stop = []
+def churn():
+    while not stop:
+        r = pulsevs.Renderer(cam, tgt); del r
+t = threading.Thread(target=churn); t.start()
+ran = refused = 0
+for i in range(4):
+    try:
+        pulsevs.sweep(sys.argv[1], jobs=2, **{"grid.noise_sigma": [0]}); ran += 1
+    except RuntimeError as e:
+        assert "live renderer" in str(e), e; refused += 1
+stop.append(1); t.join()
+print(ran, refused)
+"""
+
+
+def test_a_sweep_forks_safely_while_another_thread_renders():
+    smoke = os.path.join(SRC, "assets", "studies", "smoke.yaml")
+    out = subprocess.run([sys.executable, "-c", RACE, smoke], capture_output=True, text=True,
+                         timeout=240, env=os.environ)
+    assert out.returncode == 0, out.stderr
+    ran, refused = map(int, out.stdout.split())
+    assert ran + refused == 4
