@@ -212,7 +212,10 @@ def test_the_gil_is_released_while_a_study_runs():
     done.set()
     t.join()
     during = [x for x in ticks if t0 < x < t1]
-    assert t1 - t0 > 0.2 and len(during) > 0.3 * (t1 - t0) / 0.005
+    # Held, the GIL would let the counter tick at most once during the sweep (switch interval
+    # 5 ms: it is asked for back, but never given up by C++ that does not return); released, it
+    # ticks every few ms, fewer only on a machine too loaded to wake it: 10 is far from both.
+    assert t1 - t0 > 0.2 and len(during) >= 10, (t1 - t0, len(during))
 
 
 def test_to_pandas(cli_smoke):
