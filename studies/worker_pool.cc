@@ -214,6 +214,32 @@ void ThrowIfFailed(const WorkQueue& q, const std::string& name) {
 
 }  // namespace
 
+namespace {
+
+// A pool of 1 in this process is one core too: LP_NUM_THREADS=0 while it runs, unless the
+// user set it, then unset, and the display its worker started under it released (when idle),
+// so that this process's later renders (a Python session's) rasterise on every core again.
+// (Setting the environment races only with another thread reading it during the call: the
+// CLI has none; glibc never frees an environment it replaced.)
+class OneCoreHere {
+ public:
+  explicit OneCoreHere(bool on) : set_(on && std::getenv("LP_NUM_THREADS") == nullptr) {
+    if (set_) ::setenv("LP_NUM_THREADS", "0", /*overwrite=*/1);
+  }
+  ~OneCoreHere() {
+    if (!set_) return;
+    ::unsetenv("LP_NUM_THREADS");
+    renderer::ReleaseIdleDisplays();
+  }
+  OneCoreHere(const OneCoreHere&) = delete;
+  OneCoreHere& operator=(const OneCoreHere&) = delete;
+
+ private:
+  bool set_;
+};
+
+}  // namespace
+
 WorkerPoolReport RunWorkerPool(std::size_t jobs, const WorkerFactory& make_worker,
                                const WorkerPoolOptions& o) {
   const std::unique_ptr<WorkQueue, void (*)(WorkQueue*)> q(
@@ -223,6 +249,7 @@ WorkerPoolReport RunWorkerPool(std::size_t jobs, const WorkerFactory& make_worke
   const auto t0 = std::chrono::steady_clock::now();
   WorkerUsage workers;
   if (o.workers <= 1) {
+    const OneCoreHere one_core(o.one_core_per_worker);
     WorkOff(w, q.get());
   } else {
     workers = ForkWorkers(o.workers, w, q.get());

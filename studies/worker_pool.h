@@ -26,9 +26,9 @@ struct WorkerPoolOptions {
   std::string killed_note;
   // A forked worker is one core: llvmpipe rasterises on the worker's own thread instead of
   // spawning a rasteriser thread per core of the machine (which, in N workers on an N-core
-  // node, oversubscribes the cores): LP_NUM_THREADS=0 in each forked worker, unless the user
-  // set it (Mesa reads it when a display is initialised, in the worker); a pool of 1 in this
-  // process renders as this process does. The images do not depend on it
+  // node, oversubscribes the cores): LP_NUM_THREADS=0 in each forked worker, or in this
+  // process while a pool of 1 runs here, unless the user set it (Mesa reads it when a display
+  // is initialised, in the worker). The images do not depend on it
   // (tests/sweep_test.cc compares a sweep run with LP_NUM_THREADS=2).
   bool one_core_per_worker = false;
   // Called in the worker after each finished job with the number of jobs finished by all
