@@ -761,7 +761,9 @@ void BindSchedule(py::module_& m) {
 }  // namespace
 
 void BindParts(py::module_& m) {
-  py::register_exception<renderer::RendererError>(m, "RendererError", PyExc_RuntimeError);
+  py::register_exception<renderer::RendererError>(m, "RendererError", PyExc_RuntimeError).doc() =
+      "No EGL display or GL context could be had (the message says which calls failed). A "
+      "RuntimeError.";
   BindPoses(m);
   BindCamera(m);
   BindTarget(m);

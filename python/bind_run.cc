@@ -258,7 +258,7 @@ void BindScenario(py::module_& m) {
 }
 
 void BindRunClass(py::module_& m) {
-  py::class_<Run>(m, "_Run")
+  py::class_<Run>(m, "_Run", "One run as the C++ keeps it (pulsevs.Run wraps it).")
       .def_property_readonly(
           "summary_json",
           [](const Run& r) { return sim::SummaryJson(*r.scenario, *r.outcome).dump(); })

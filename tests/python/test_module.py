@@ -199,3 +199,15 @@ def test_a_sweep_forks_safely_while_another_thread_renders():
     assert out.returncode == 0, out.stderr
     ran, refused = map(int, out.stdout.split())
     assert ran + refused == 4
+
+
+def test_the_stubs_name_everything_the_extension_has():
+    import ast
+    from pulsevs import _pulsevs
+    stub = os.path.join(os.path.dirname(_pulsevs.__file__), "_pulsevs.pyi")
+    tree = ast.parse(open(stub, encoding="utf-8").read())
+    named = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+    have = {n for n in dir(_pulsevs) if not n.startswith("__")}
+    assert have - named == set()
+    for name in have:  # and every binding says what it is
+        assert getattr(_pulsevs, name).__doc__, name
