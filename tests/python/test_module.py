@@ -211,3 +211,19 @@ def test_the_stubs_name_everything_the_extension_has():
     assert have - named == set()
     for name in have:  # and every binding says what it is
         assert getattr(_pulsevs, name).__doc__, name
+
+
+# The build tree's module in a fresh virtual environment of Debian's python3 (seeing Debian's
+# NumPy), with the one documented PYTHONPATH.
+def test_imports_in_a_fresh_virtual_environment(tmp_path):
+    import pulsevs as here
+    build_python = os.path.dirname(os.path.dirname(here.__file__))
+    subprocess.run(["/usr/bin/python3", "-m", "venv", "--system-site-packages", "--without-pip",
+                    str(tmp_path / "venv")], check=True)
+    code = ("import pulsevs; r = pulsevs.run(pulsevs.load_scenario(%r, **{'modes': ['pwm']}));"
+            "print(pulsevs.__file__, r.summary['modes']['pwm']['status'], r.trace('pwm').nrows)"
+            % scenario_file(tmp_path, "name: t\ninitial: {paper_case: [10, 10, 30]}\n"))
+    env = dict(os.environ, PYTHONPATH=build_python)
+    out = subprocess.run([str(tmp_path / "venv" / "bin" / "python"), "-c", code], env=env,
+                         capture_output=True, text=True, check=True).stdout.split()
+    assert out[0].startswith(build_python) and out[1] == "converged" and int(out[2]) > 100
