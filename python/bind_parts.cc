@@ -6,6 +6,7 @@
 // one-line message, as the CLI prints it. Like tools/, python/ reaches control/, renderer/
 // and vision/ only through sim/'s headers (scripts/check-structure.py): run_scenario.h brings
 // the experiment (gain tuning, schedules, PBVS) and the vision loop (renderer, pipeline).
+#include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -75,21 +76,11 @@ Eigen::Vector3d Vector3(py::handle h, const std::string& what) {
   return {a.at(0), a.at(1), a.at(2)};
 }
 
-// A copy of an Eigen matrix as a float64 array: (n,) for a column vector, else (rows, cols).
+// A copy of an Eigen matrix as a float64 array, by pybind11/eigen.h: (n,) for a column vector
+// type, else (rows, cols).
 template <class Derived>
 py::array_t<double> ToArray(const Eigen::MatrixBase<Derived>& m) {
-  if (Derived::ColsAtCompileTime == 1) {
-    py::array_t<double> a(m.rows());
-    auto r = a.mutable_unchecked<1>();
-    for (Eigen::Index i = 0; i < m.rows(); ++i) r(i) = m(i, 0);
-    return a;
-  }
-  py::array_t<double> a({m.rows(), m.cols()});
-  auto r = a.mutable_unchecked<2>();
-  for (Eigen::Index i = 0; i < m.rows(); ++i) {
-    for (Eigen::Index j = 0; j < m.cols(); ++j) r(i, j) = m(i, j);
-  }
-  return a;
+  return py::cast(m.eval());
 }
 
 py::array_t<double> PoseArray(const Pose& X) {
@@ -199,16 +190,6 @@ Eigen::MatrixXd PointsOf(const std::vector<TargetFeature>& fs) {
 }
 
 // --- images ---
-
-// An Image8 handed to NumPy without a copy: the array owns it.
-py::array ImageArray(Image8&& image) {
-  auto* owned = new Image8(std::move(image));
-  py::capsule base(owned, [](void* p) { delete static_cast<Image8*>(p); });
-  const py::ssize_t h = owned->height, w = owned->width, c = owned->channels;
-  if (c == 1)
-    return py::array_t<std::uint8_t>({h, w}, {w, py::ssize_t{1}}, owned->data.data(), base);
-  return py::array_t<std::uint8_t>({h, w, c}, {w * c, c, py::ssize_t{1}}, owned->data.data(), base);
-}
 
 // An 8-bit gray (H, W) or RGB (H, W, 3) array as an Image8 (copied, GIL held).
 Image8 ImageFrom(py::handle h, const std::string& what) {

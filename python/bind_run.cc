@@ -41,6 +41,16 @@ std::vector<std::pair<std::string, std::string>> DottedOverrides(const py::dict&
   return out;
 }
 
+// An Image8 handed to NumPy without a copy: the array owns it.
+py::array ImageArray(Image8&& image) {
+  auto* owned = new Image8(std::move(image));
+  py::capsule base(owned, [](void* p) { delete static_cast<Image8*>(p); });
+  const py::ssize_t h = owned->height, w = owned->width, c = owned->channels;
+  if (c == 1)
+    return py::array_t<std::uint8_t>({h, w}, {w, py::ssize_t{1}}, owned->data.data(), base);
+  return py::array_t<std::uint8_t>({h, w, c}, {w * c, c, py::ssize_t{1}}, owned->data.data(), base);
+}
+
 namespace {
 
 // A scenario as loaded (sim::ScenarioFile), immutable from Python.
@@ -223,11 +233,7 @@ py::array ReadPngArray(const std::string& path) {
     py::gil_scoped_release release;
     img = io::ReadPng(path);
   }
-  std::vector<py::ssize_t> shape = {img.height, img.width};
-  if (img.channels > 1) shape.push_back(img.channels);
-  py::array_t<std::uint8_t> a(shape);
-  std::memcpy(a.mutable_data(), img.data.data(), img.data.size());
-  return a;
+  return ImageArray(std::move(img));
 }
 
 void BindScenario(py::module_& m) {
